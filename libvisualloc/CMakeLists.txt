@@ -1,0 +1,87 @@
+# libvisualloc: the ROS-free core. Builds alone (cmake -S libvisualloc -B b)
+# or as part of the top-level catkin package. Never includes a ROS header.
+cmake_minimum_required(VERSION 3.13)
+project(libvisualloc VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_CXX_STANDARD)
+  set(CMAKE_CXX_STANDARD 17)
+endif()
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VISUALLOC_BUILD_TESTS "Build the core's unit, real-data and CLI tests" ON)
+option(VISUALLOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Real data from public projects (read-only); tests that need it skip
+# themselves, saying why, where it is absent (a user's clone has none).
+get_filename_component(_visualloc_repo_root "${CMAKE_CURRENT_LIST_DIR}/.." ABSOLUTE)
+set(VISUALLOC_SHARED_DATA "${_visualloc_repo_root}/../shared/data" CACHE PATH
+    "Folder of the shared real data sets (apriltag-test-images, tagslam-stereo, ...)")
+
+if(VISUALLOC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(apriltag REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(visualloc_core SHARED "")
+set_target_properties(visualloc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(visualloc_core PRIVATE -Wall -Wextra)
+target_include_directories(visualloc_core
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(visualloc_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE ${OpenCV_LIBS} apriltag::apriltag Ceres::ceres yaml-cpp Threads::Threads)
+target_include_directories(visualloc_core SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+if(VISUALLOC_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+endif()
+
+# visualloc_add_test(<name> <sources>...): a gtest next to the code it tests.
+# A test that skips itself (GTEST_SKIP) is reported by ctest as skipped, not passed.
+function(visualloc_add_test name)
+  if(NOT VISUALLOC_BUILD_TESTS)
+    return()
+  endif()
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(${name} visualloc_core ${OpenCV_LIBS} apriltag::apriltag Ceres::ceres
+                        yaml-cpp GTest::gtest GTest::gtest_main Threads::Threads)
+  target_compile_definitions(${name} PRIVATE
+    VISUALLOC_SHARED_DATA="${VISUALLOC_SHARED_DATA}"
+    VISUALLOC_REPO_ROOT="${_visualloc_repo_root}"
+    VISUALLOC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/test_tmp"
+    VISUALLOC_CLI="$<TARGET_FILE:visualloc>")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 900)
+endfunction()
+
+# The pipeline, one folder a stage: detect -> measure (pose) -> fuse; log ->
+# calibrate; and the simulator and evaluation every claim is measured on.
+add_subdirectory(src/core)
+add_subdirectory(src/camera)
+add_subdirectory(src/map)
+add_subdirectory(src/io)
+add_subdirectory(src/detection)
+add_subdirectory(src/pose)
+add_subdirectory(src/fusion)
+add_subdirectory(src/calibration)
+add_subdirectory(src/sim)
+add_subdirectory(src/eval)
+add_subdirectory(tools)
+
+install(TARGETS visualloc_core visualloc
+  LIBRARY DESTINATION lib ARCHIVE DESTINATION lib RUNTIME DESTINATION bin)
+install(DIRECTORY include/ DESTINATION include)
+install(DIRECTORY scenarios/ DESTINATION share/visualloc/scenarios)

@@ -1,0 +1,65 @@
+// AprilTag detection: a thin RAII wrapper of libapriltag.
+//
+// Corners come out in this project's pixel convention (centre of pixel (0,0)
+// at (0,0)): libapriltag's p[k] and c minus 0.5 in x and y, shifted once
+// here. Corner order is libapriltag's p[k] (core/tag_geometry.h).
+// Not thread-safe: one TagDetector per thread (libapriltag's own worker pool
+// is set by `threads`).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "visualloc/core/image_view.h"
+#include "visualloc/core/tag_geometry.h"
+
+namespace visualloc {
+
+struct TagDetection {
+  std::string family;
+  int id = 0;
+  TagCornersPx corners_px;    // raw (distorted) pixels, our convention
+  Eigen::Vector2d center_px;  // likewise
+  double decision_margin = 0.0;
+  int hamming = 0;
+};
+
+struct DetectorOptions {
+  std::vector<std::string> families{"tag36h11"};  // tag36h11 tag25h9 tag16h5 tagStandard41h12
+  float decimate = 1.0f;      // quad_decimate
+  float blur_sigma = 0.0f;    // quad_sigma
+  int threads = 1;
+  bool refine_edges = true;
+  double sharpening = 0.25;   // decode_sharpening
+  double min_decision_margin = 0.0;  // weaker decodes are dropped
+  int max_hamming = 1;               // decodes with more corrected bits are dropped (0..2)
+};
+
+// The families this build can detect.
+std::vector<std::string> supportedTagFamilies();
+
+class TagDetector {
+ public:
+  // Throws InputError on an unknown family or an option out of range.
+  explicit TagDetector(const DetectorOptions& options = {});
+  ~TagDetector();
+  TagDetector(const TagDetector&) = delete;
+  TagDetector& operator=(const TagDetector&) = delete;
+
+  // Detects tags in an 8-bit grey or BGR image. Throws InputError for an
+  // empty image, one smaller than 8x8 pixels (libapriltag silently returns
+  // nothing there), or an unsupported channel count.
+  std::vector<TagDetection> detect(const ImageView& image) const;
+
+  const DetectorOptions& options() const { return options_; }
+
+ private:
+  struct Impl;
+  DetectorOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace visualloc

@@ -1,0 +1,38 @@
+// A dataset folder (design.md): map.yaml, rig.yaml, odometry.csv, optionally
+// groundtruth.csv and initial_pose.csv, and either sightings.csv or
+// frames.csv + images/<camera>/<stamp_ns>.png.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "visualloc/camera/rig.h"
+#include "visualloc/io/csv_files.h"
+#include "visualloc/map/tag_map.h"
+
+namespace visualloc {
+
+struct Dataset {
+  std::string dir;
+  TagMap map;
+  Rig rig;
+  std::vector<StampedPose> odometry;     // T_odom_base, may be empty (hand-held rigs)
+  std::vector<StampedPose> groundtruth;  // T_map_base, may be empty
+  std::vector<Sighting> sightings;       // empty when the dataset has images only
+  std::vector<FrameRecord> frames;       // empty when the dataset has sightings only
+  std::optional<StampedPose> initial_pose;  // T_map_base as an operator gave it
+
+  bool hasImages() const { return !frames.empty(); }
+};
+
+struct DatasetLoadOptions {
+  bool require_odometry = true;   // localize needs it; calibrate does not
+  bool load_sightings = true;     // read sightings.csv when present
+};
+
+// Throws InputError naming the missing or bad file. Every sighting's and
+// frame's camera must be in the rig.
+Dataset loadDataset(const std::string& dir, const DatasetLoadOptions& options = {});
+
+}  // namespace visualloc

@@ -1,0 +1,15 @@
+// The visualloc sub-commands (design.md, "The command-line tool"). Each takes
+// argv with argv[0] = its own name, prints a clear error and returns non-zero
+// on bad input, and prints its help on --help.
+#pragma once
+
+namespace visualloc::cli {
+
+int runSimulate(int argc, char** argv);   // cmd_simulate.cc
+int runDetect(int argc, char** argv);     // cmd_detect.cc
+int runLocalize(int argc, char** argv);   // cmd_localize.cc
+int runEvaluate(int argc, char** argv);   // cmd_evaluate.cc
+int runCalibrate(int argc, char** argv);  // cmd_calibrate.cc
+int runBench(int argc, char** argv);      // cmd_bench.cc
+
+}  // namespace visualloc::cli
