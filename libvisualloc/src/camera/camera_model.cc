@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <ceres/jet.h>
 #include <opencv2/calib3d.hpp>
 
 #include "visualloc/core/error.h"
@@ -55,24 +56,22 @@ bool CameraModel::project(const Eigen::Vector3d& p, Eigen::Vector2d* px,
     projectT(p.data(), px->data());
     return true;
   }
-  // Jacobian by central differences of the distortion in normalized
-  // coordinates (smooth, cheap), chained with the pinhole part analytically.
+  // Exact Jacobian: the distortion is differentiated by forward-mode
+  // automatic differentiation (ceres::Jet through the templated model in
+  // camera/distortion.h), chained with the pinhole part analytically.
+  using Jet2 = ceres::Jet<double, 2>;
   const double x = p.x() / p.z(), y = p.y() / p.z();
-  auto distort = [&](double a, double b) {
-    double xd, yd;
-    distortNormalized(k_.model, k_.coefficients.data(), a, b, &xd, &yd);
-    return Eigen::Vector2d(xd, yd);
-  };
-  const double h = 1e-7;
+  const Jet2 xj(x, 0), yj(y, 1);
+  Jet2 xd, yd;
+  distortNormalized(k_.model, k_.coefficients.data(), xj, yj, &xd, &yd);
   Eigen::Matrix2d J_d_n;
-  J_d_n.col(0) = (distort(x + h, y) - distort(x - h, y)) / (2 * h);
-  J_d_n.col(1) = (distort(x, y + h) - distort(x, y - h)) / (2 * h);
+  J_d_n.row(0) = xd.v.transpose();
+  J_d_n.row(1) = yd.v.transpose();
   Eigen::Matrix<double, 2, 3> J_n_p;
   J_n_p << 1.0 / p.z(), 0.0, -x / p.z(), 0.0, 1.0 / p.z(), -y / p.z();
   const Eigen::Matrix2d J_px_d = Eigen::Vector2d(k_.fx, k_.fy).asDiagonal();
   *J_px_p = J_px_d * J_d_n * J_n_p;
-  const Eigen::Vector2d d = distort(x, y);
-  *px = Eigen::Vector2d(k_.fx * d.x() + k_.cx, k_.fy * d.y() + k_.cy);
+  *px = Eigen::Vector2d(k_.fx * xd.a + k_.cx, k_.fy * yd.a + k_.cy);
   return true;
 }
 
