@@ -1,1 +1,13 @@
-# io
+# io: the file formats of design.md (map.yaml, rig.yaml, the CSV files, a
+# dataset folder), strict readers and atomic writers.
+target_sources(visualloc_core PRIVATE
+  atomic_file.cc
+  text_format.cc
+  strict_yaml.cc
+  yaml_files.cc
+  csv_reader.cc
+  csv_files.cc
+  dataset.cc)
+visualloc_add_test(io_yaml_files_test yaml_files_test.cc)
+visualloc_add_test(io_csv_files_test csv_files_test.cc)
+visualloc_add_test(io_dataset_test dataset_test.cc)

@@ -1,11 +1,21 @@
 // The CSV files of a dataset (design.md, "File formats"), strict.
 //
 // Readers throw InputError naming the file, the 1-based line and the column
-// on: a missing or wrong header, a wrong column count, a non-numeric or
-// non-finite number, a non-unit quaternion (|q| outside 1 +- 1e-3), stamps
-// that go backwards (poses must be strictly increasing; sightings
-// non-decreasing). An empty file (no header) is an error; a header alone is
-// an empty list. Writers write atomically (io/atomic_file.h).
+// (InputError::key() is the column name) on: a missing or wrong header, a
+// wrong column count, a non-numeric or non-finite number, trailing junk in a
+// field, a non-integer or out-of-range stamp (int64, parsed exactly), a
+// non-unit quaternion (|q| outside 1 +- 1e-3), stamps that go backwards
+// (poses must be strictly increasing; sightings and frames must not decrease
+// *per camera*: cameras are unsynchronized and a log interleaves them as
+// images arrive, so a row may be older than the previous row of another
+// camera; the real tagslam-stereo log does this), an invalid camera or
+// family name (empty, whitespace, , " ' / \ #), a negative tag id, an empty
+// line between rows. Tolerated: CRLF line endings, a UTF-8 BOM, spaces around
+// fields, empty lines at the end. An empty file (no header) is an error; a
+// header alone is an empty list. Quaternions are returned normalized.
+// Writers write atomically (io/atomic_file.h) with the fewest digits that
+// read back bit-exact, and throw InputError (file, no line) rather than write
+// a file the reader would reject (NaN, bad names, stamp order).
 #pragma once
 
 #include <string>
@@ -47,7 +57,8 @@ void writePosesCsv(const std::string& path, const std::vector<StampedPose>& pose
                    const std::vector<std::string>& extra_names = {},
                    const std::vector<std::vector<double>>& extra_values = {});
 
-// frames.csv: stamp_ns,camera,path (path relative to the dataset folder).
+// frames.csv: stamp_ns,camera,path (path relative to the dataset folder, or
+// absolute). At most one image per (stamp, camera).
 struct FrameRecord {
   TimeNs stamp_ns = 0;
   std::string camera;

@@ -31,8 +31,14 @@ struct DatasetLoadOptions {
   bool load_sightings = true;     // read sightings.csv when present
 };
 
-// Throws InputError naming the missing or bad file. Every sighting's and
-// frame's camera must be in the rig.
+// Throws InputError naming the missing or bad file (and line and key where
+// there is one): a missing folder, map.yaml or rig.yaml; a missing
+// odometry.csv when options.require_odometry; neither sightings.csv nor
+// frames.csv; any reader error (io/yaml_files.h, io/csv_files.h); a
+// sighting's or frame's camera that is not in the rig; a frame whose image
+// file does not exist (only existence is checked, not the content); an
+// initial_pose.csv without exactly one row. Sightings and frames keep the
+// file order (per camera non-decreasing stamps, see io/csv_files.h).
 Dataset loadDataset(const std::string& dir, const DatasetLoadOptions& options = {});
 
 }  // namespace visualloc
