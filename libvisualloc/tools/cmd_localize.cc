@@ -1,9 +1,125 @@
-// visualloc localize: placeholder until its issue lands (prints an error, exits 2).
+// visualloc localize DIR [--fusion ekf|seed|odometry] --out estimates.csv
+//   [--sightings-out sightings.csv] [--timing timing.csv] [--from-sightings]
+//   [--pixel-sigma PX] [--image-latency-ms MS] [--force]
+// Runs the localizer over a dataset folder (design.md) and writes
+// estimates.csv: the pose columns, then cov_xx,cov_xy,cov_xyaw,cov_yy,
+// cov_yyaw,cov_yawyaw,tags_used.
+#include <cstdio>
+
 #include "cli_args.h"
 #include "commands.h"
+#include "json_writer.h"
+#include "visualloc/dataset_replay.h"
+#include "visualloc/io/atomic_file.h"
+#include "visualloc/io/csv_files.h"
+#include "visualloc/io/dataset.h"
 
 namespace visualloc::cli {
+namespace {
 
-int runLocalize(int, char**) { throw CliError("'localize' is not built yet"); }
+void refuseToOverwrite(const std::string& path, bool force, const std::string& option) {
+  if (!force && fileExists(path)) throw CliError(option + " " + path + " exists (use --force to replace it)");
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / v.size();
+}
+
+}  // namespace
+
+int runLocalize(int argc, char** argv) {
+  Args args("visualloc localize DIR --out estimates.csv [options]",
+            {{"fusion", true, false, "ekf (default) | seed | odometry", "MODE"},
+             {"out", true, false, "estimates.csv to write", "FILE"},
+             {"sightings-out", true, false, "also write every detection as sightings.csv", "FILE"},
+             {"timing", true, false, "per-image stage times (detect, measure, fuse) as CSV", "FILE"},
+             {"from-sightings", false, false, "use sightings.csv even when the dataset has images"},
+             {"pixel-sigma", true, false, "corner noise of the measurement model, px (default 0.5)", "PX"},
+             {"image-latency-ms", true, false, "how late images arrive after their stamp (default 40)", "MS"},
+             {"force", false, false, "replace existing output files"}},
+            argc, argv);
+  if (args.help()) {
+    std::printf("%s", args.helpText().c_str());
+    return 0;
+  }
+  if (args.positional().size() != 1) throw CliError("expects one dataset folder (see --help)");
+  const std::string out_path = args.required("out");
+  const bool force = args.has("force");
+  refuseToOverwrite(out_path, force, "--out");
+  if (args.has("sightings-out")) refuseToOverwrite(args.get("sightings-out"), force, "--sightings-out");
+  if (args.has("timing")) refuseToOverwrite(args.get("timing"), force, "--timing");
+
+  LocalizerOptions options;
+  if (!parseFusionMode(args.get("fusion", "ekf"), &options.mode))
+    throw CliError("--fusion must be ekf, seed or odometry, got '" + args.get("fusion") + "'");
+  options.measurement.pixel_sigma_px = args.getDouble("pixel-sigma", options.measurement.pixel_sigma_px);
+  if (!(options.measurement.pixel_sigma_px > 0)) throw CliError("--pixel-sigma must be > 0");
+  ReplayOptions replay;
+  replay.image_latency_ms = args.getDouble("image-latency-ms", replay.image_latency_ms);
+  replay.use_images = !args.has("from-sightings");
+
+  const Dataset ds = loadDataset(args.positional()[0]);
+  if (ds.sightings.empty() && !ds.hasImages())
+    throw CliError("dataset " + ds.dir + " has neither sightings.csv nor frames.csv");
+  std::fprintf(stderr, "localize: %s, %zu odometry samples, %s, fusion %s\n", ds.dir.c_str(), ds.odometry.size(),
+               replay.use_images && ds.hasImages() ? (std::to_string(ds.frames.size()) + " images").c_str()
+                                                   : (std::to_string(ds.sightings.size()) + " sightings").c_str(),
+               fusionModeName(options.mode));
+  long images = 0;
+  const long total = static_cast<long>(replay.use_images && ds.hasImages() ? ds.frames.size() : 0);
+  replay.on_image = [&](const ImageReport&) {
+    ++images;
+    if (total > 0 && images % 500 == 0) std::fprintf(stderr, "  %ld / %ld images\n", images, total);
+  };
+  const ReplayResult result = replayDataset(ds, options, replay);
+
+  std::vector<std::vector<double>> extra;
+  extra.reserve(result.estimates.size());
+  for (std::size_t i = 0; i < result.estimates.size(); ++i) {
+    const Cov3& P = result.covariances[i];
+    extra.push_back({P(0, 0), P(0, 1), P(0, 2), P(1, 1), P(1, 2), P(2, 2), double(result.tags_used[i])});
+  }
+  writePosesCsv(out_path, result.estimates,
+                {"cov_xx", "cov_xy", "cov_xyaw", "cov_yy", "cov_yyaw", "cov_yawyaw", "tags_used"}, extra);
+  if (args.has("sightings-out")) writeSightingsCsv(args.get("sightings-out"), result.detected);
+  if (args.has("timing")) {
+    std::string csv = "image,tags,detect_ms,measure_ms,fuse_ms\n";
+    for (std::size_t i = 0; i < result.detect_ms.size(); ++i)
+      csv += std::to_string(i) + "," + std::to_string(result.tags_per_image[i]) + "," +
+             std::to_string(result.detect_ms[i]) + "," + std::to_string(result.measure_ms[i]) + "," +
+             std::to_string(result.fuse_ms[i]) + "\n";
+    writeFileAtomically(args.get("timing"), csv);
+  }
+
+  const LocalizerStatus& s = result.status;
+  std::printf("estimates: %zu poses -> %s\n", result.estimates.size(), out_path.c_str());
+  std::printf("images: %ld (%ld with tags), tags seen %ld, rejected %ld\n", s.images, s.images_with_tags,
+              s.tags_seen, s.tags_rejected);
+  std::printf("measurements: %ld applied, %ld rejected, %ld relocalizations, %ld too old\n",
+              s.measurements_applied, s.measurements_rejected, s.relocalizations, s.dropped_too_old);
+  std::printf("mean per image: detect %.3f ms, measure %.3f ms, fuse %.3f ms\n", mean(result.detect_ms),
+              mean(result.measure_ms), mean(result.fuse_ms));
+  std::string suspicious = "[";
+  for (const auto& [tag, n] : s.suspicious_tags) {
+    std::printf("warning: tag %s disagreed with the rest %d times: moved since the map was made?\n", tag.c_str(), n);
+    suspicious += (suspicious.size() > 1 ? "," : "") + JsonObject::quote(tag);
+  }
+  suspicious += "]";
+  if (!s.initialized) std::printf("warning: the localizer never initialized (no consistent multi-tag view)\n");
+  JsonObject json;
+  json.add("estimates", static_cast<long long>(result.estimates.size()))
+      .add("fusion", fusionModeName(options.mode))
+      .add("measurements_applied", static_cast<long long>(s.measurements_applied))
+      .add("measurements_rejected", static_cast<long long>(s.measurements_rejected))
+      .add("relocalizations", static_cast<long long>(s.relocalizations))
+      .add("detect_ms", mean(result.detect_ms))
+      .add("measure_ms", mean(result.measure_ms))
+      .add("fuse_ms", mean(result.fuse_ms))
+      .raw("suspicious_tags", suspicious);
+  std::printf("%s\n", json.str().c_str());
+  return 0;
+}
 
 }  // namespace visualloc::cli

@@ -1,0 +1,40 @@
+// Runs the localizer over a dataset folder as a robot would have lived it:
+// odometry at its stamps, each image (or its logged sightings) arriving
+// `image_latency_ms` after its stamp (cameras lag odometry), so the filter's
+// delayed-measurement path is exercised. Used by `visualloc localize` and
+// `visualloc bench localize`.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "visualloc/io/dataset.h"
+#include "visualloc/localizer.h"
+
+namespace visualloc {
+
+struct ReplayOptions {
+  double image_latency_ms = 40.0;        // arrival = stamp + latency (+ camera_index * skew)
+  double camera_latency_skew_ms = 15.0;  // makes cameras arrive out of order
+  bool use_images = true;                // detect on images when the dataset has them
+  // Called after every image with its report (progress, --sightings-out, timing).
+  std::function<void(const ImageReport&)> on_image;
+};
+
+struct ReplayResult {
+  std::vector<StampedPose> estimates;   // T_map_base at every odometry stamp once initialized
+  std::vector<Cov3> covariances;        // same length
+  std::vector<int> tags_used;           // same length
+  std::vector<Sighting> detected;       // every tag detected (the sightings log)
+  LocalizerStatus status;
+  // per image timing, ms
+  std::vector<double> detect_ms, measure_ms, fuse_ms;
+  std::vector<int> tags_per_image;
+};
+
+// Throws InputError on an unreadable image (names the file).
+ReplayResult replayDataset(const Dataset& dataset, const LocalizerOptions& options,
+                           const ReplayOptions& replay = {});
+
+}  // namespace visualloc

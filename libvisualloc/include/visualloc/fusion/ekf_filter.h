@@ -1,0 +1,120 @@
+// The default fusion (mode `ekf`): an extended Kalman filter on the planar
+// robot pose (x, y, yaw) in the map, driven by wheel odometry.
+//
+// Motion model. Between odometry samples the robot moves by the increment
+// d = inv(T_odom_base(t0)) * T_odom_base(t1) = (dx, dy, dyaw) in its own
+// frame; x(t1) = x(t0) (+) d, with noise sigma_trans = a_tt*|d| + a_tr*|dyaw|
+// along and across the motion and sigma_rot = a_rr*|dyaw| + a_rt*|d|, plus a
+// small floor per second (so covariance grows even when standing).
+// Measurement. z = (x, y, yaw) from pose/joint_pose.h with its covariance R;
+// H = I. Innovation nu = z (-) x (yaw wrapped), S = P + R,
+// d2 = nu^T S^-1 nu; the update is applied only if d2 < gate_chi2 (3 dof).
+// Delayed measurements. Images arrive late and out of order: the filter keeps
+// a short, time-ordered history of odometry samples and measurements; a
+// measurement older than the newest odometry is inserted at its stamp and
+// everything after it is replayed. Measurements older than the history are
+// dropped (counted).
+// Relocalization. When `reloc_count` consecutive gated-out measurements, each
+// from >= 2 agreeing tags, agree with each other (after odometry) within
+// reloc_radius_m / reloc_angle_rad, the filter re-initialises from the newest;
+// a lone tag never moves it that way. A lost filter (no initial pose)
+// initialises from the first measurement with >= 2 tags.
+#pragma once
+
+#include <deque>
+#include <optional>
+
+#include "visualloc/core/covariance.h"
+#include "visualloc/core/time.h"
+#include "visualloc/core/transform.h"
+
+namespace visualloc {
+
+struct EkfOptions {
+  double a_tt = 0.02;     // m of translation noise per m travelled (1 sigma)
+  double a_tr = 0.01;     // m per rad turned
+  double a_rr = 0.02;     // rad per rad turned
+  double a_rt = 0.005;    // rad per m travelled
+  double floor_trans_m_per_sqrt_s = 0.002;
+  double floor_rot_rad_per_sqrt_s = 0.0005;
+  double gate_chi2 = 16.27;   // 3 dof, 99.9 %
+  int reloc_count = 3;
+  double reloc_radius_m = 0.3;
+  double reloc_angle_rad = 0.1;
+  double history_s = 3.0;     // how late a measurement may arrive
+  double init_sigma_m = 1.0;  // covariance given to an operator's initial pose
+  double init_sigma_rad = 0.35;
+};
+
+struct PlanarMeasurement {
+  TimeNs stamp_ns = 0;
+  Pose2 z;
+  Cov3 R = Cov3::Identity();
+  int tags = 0;           // agreeing tags behind it
+};
+
+enum class MeasurementOutcome { kApplied, kGated, kInitialized, kRelocalized, kTooOld, kIgnoredLost };
+const char* measurementOutcomeName(MeasurementOutcome o);
+
+struct EkfState {
+  TimeNs stamp_ns = 0;
+  Pose2 x;
+  Cov3 P = Cov3::Identity();
+};
+
+class EkfFilter {
+ public:
+  explicit EkfFilter(const EkfOptions& options = {});
+
+  // Odometry samples must come with increasing stamps (older or equal ones are ignored
+  // and counted). T_odom_base's z, roll and pitch are ignored.
+  void addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base);
+  // A measurement at its image stamp (may be older than the newest odometry).
+  // mahalanobis2, if given, receives d2 of the innovation (NaN if not computed).
+  MeasurementOutcome addMeasurement(const PlanarMeasurement& m, double* mahalanobis2 = nullptr);
+  // Sets the pose (operator, rviz "2D Pose Estimate") at a stamp with a covariance.
+  void setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& P);
+
+  bool initialized() const { return initialized_; }
+  // The state at the newest odometry stamp (nullopt while lost).
+  std::optional<EkfState> current() const;
+  // The odometry pose at the newest stamp (for T_map_odom).
+  std::optional<Pose2> currentOdometry() const;
+
+  int droppedTooOld() const { return dropped_too_old_; }
+  int relocalizations() const { return relocalizations_; }
+  int rejectedOdometry() const { return rejected_odometry_; }
+  int consecutiveGated() const { return static_cast<int>(gated_streak_.size()); }
+
+ private:
+  // One step of the history: an odometry sample, a measurement, or a reset
+  // (operator pose, initialisation, relocalization) whose state is fixed.
+  struct Event {
+    enum Kind { kOdometry, kMeasurement, kReset } kind = kOdometry;
+    TimeNs stamp_ns = 0;
+    Pose2 odom;                // odometry pose at this stamp (interpolated for non-odometry events)
+    PlanarMeasurement meas;    // kMeasurement
+    MeasurementOutcome outcome = MeasurementOutcome::kApplied;
+    double d2 = 0.0;
+    EkfState after;            // filter state after the event
+    bool state_valid = false;
+  };
+  void predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_to, TimeNs t_to) const;
+  MeasurementOutcome update(EkfState* s, const PlanarMeasurement& m, double* d2);
+  void replayFrom(std::size_t index);
+  void trimHistory();
+  std::size_t insertEvent(Event e);
+  Pose2 odometryAt(TimeNs t) const;
+  TimeNs newestOdometryStamp() const;
+
+  EkfOptions options_;
+  std::deque<Event> history_;  // time-ordered
+  bool initialized_ = false;
+  bool pending_odom_base_ = false;  // a reset arrived before any odometry
+  std::deque<std::pair<PlanarMeasurement, Pose2>> gated_streak_;  // gated multi-tag measurements + odometry
+  int dropped_too_old_ = 0;
+  int rejected_odometry_ = 0;
+  int relocalizations_ = 0;
+};
+
+}  // namespace visualloc

@@ -1,0 +1,116 @@
+// The localizer: what the node and `visualloc localize` run.
+//
+//   images (N cameras) --detect--> corners --measure--> T_map_base (+ cov) --+
+//   odometry T_odom_base -------------------------------------------------> fuse --> estimate
+//
+// Feed it odometry and images (or detections) as they arrive, in arrival
+// order; image stamps may lag odometry and arrive out of order. It never
+// throws on per-message problems: they are reported in the returned results
+// and in the counters of status(). Single-threaded: the caller serialises
+// calls (the node guards it with a mutex).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "visualloc/camera/rig.h"
+#include "visualloc/core/covariance.h"
+#include "visualloc/core/image_view.h"
+#include "visualloc/core/time.h"
+#include "visualloc/detection/tag_detector.h"
+#include "visualloc/fusion/ekf_filter.h"
+#include "visualloc/fusion/seed_fusion.h"
+#include "visualloc/map/tag_map.h"
+#include "visualloc/pose/joint_pose.h"
+
+namespace visualloc {
+
+enum class FusionMode { kEkf, kSeed, kOdometry };
+// "ekf" | "seed" | "odometry"; false on an unknown name.
+bool parseFusionMode(const std::string& name, FusionMode* mode);
+const char* fusionModeName(FusionMode m);
+
+struct LocalizerOptions {
+  FusionMode mode = FusionMode::kEkf;
+  DetectorOptions detector;
+  JointPoseOptions measurement;
+  EkfOptions ekf;
+  SeedOptions seed;
+};
+
+// What became of one tag of one image.
+struct TagReport {
+  std::string family;
+  int id = 0;
+  TagCornersPx corners_px;
+  bool accepted = false;
+  std::string reason;          // "used", "not_in_map", "outlier", "gated", ...
+  double residual_rms_px = 0.0;
+  double distance_m = 0.0;
+  Pose3 T_camera_tag = Pose3::Identity();
+};
+
+// What became of one image.
+struct ImageReport {
+  TimeNs stamp_ns = 0;
+  int camera_index = 0;
+  std::vector<TagReport> tags;
+  bool measured = false;        // a joint pose could be solved
+  bool applied = false;         // the filter took it
+  std::string outcome;          // measurementOutcomeName, or why nothing was measured
+  Pose2 measurement;
+  Cov3 measurement_covariance = Cov3::Zero();
+  double detect_ms = 0.0, measure_ms = 0.0, fuse_ms = 0.0;
+};
+
+struct Estimate {
+  TimeNs stamp_ns = 0;          // the newest odometry stamp
+  Pose3 T_map_base = Pose3::Identity();
+  Cov3 covariance = Cov3::Identity();  // (x, y, yaw); seed/odometry modes: not estimated (zero)
+  Pose3 T_map_odom = Pose3::Identity();  // REP-105: T_map_base * inv(T_odom_base)
+  int tags_used = 0;            // by the last applied measurement
+};
+
+struct LocalizerStatus {
+  bool initialized = false;
+  long images = 0, images_with_tags = 0, measurements_applied = 0, measurements_rejected = 0;
+  long tags_seen = 0, tags_rejected = 0, relocalizations = 0, dropped_too_old = 0;
+  long odometry_rejected = 0;   // non-finite or out-of-order samples
+  // Mapped tags that repeatedly disagree with the others (moved since the map
+  // was made?): "family:id", with how often they were rejected as outliers.
+  std::vector<std::pair<std::string, int>> suspicious_tags;
+};
+
+class Localizer {
+ public:
+  // Throws InputError if the options or the rig are unusable.
+  Localizer(TagMap map, Rig rig, const LocalizerOptions& options);
+  ~Localizer();
+
+  void addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base);
+  ImageReport addDetections(TimeNs stamp_ns, int camera_index, const std::vector<TagDetection>& detections);
+  // Detects (one detector per camera), then addDetections. A bad image (empty,
+  // wrong channels) yields a report whose outcome names the problem.
+  ImageReport addImage(TimeNs stamp_ns, int camera_index, const ImageView& image);
+  // The operator's pose (initial_pose.csv, rviz's "2D Pose Estimate").
+  void setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& covariance);
+
+  // Nullopt while lost (no estimate written before the localizer has one).
+  std::optional<Estimate> estimate() const;
+  LocalizerStatus status() const;
+
+  const TagMap& map() const { return map_; }
+  const Rig& rig() const { return rig_; }
+  const LocalizerOptions& options() const { return options_; }
+
+ private:
+  struct Impl;
+  TagMap map_;
+  Rig rig_;
+  LocalizerOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace visualloc

@@ -1,0 +1,254 @@
+#include "visualloc/fusion/ekf_filter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace visualloc {
+
+const char* measurementOutcomeName(MeasurementOutcome o) {
+  switch (o) {
+    case MeasurementOutcome::kApplied: return "applied";
+    case MeasurementOutcome::kGated: return "gated";
+    case MeasurementOutcome::kInitialized: return "initialized";
+    case MeasurementOutcome::kRelocalized: return "relocalized";
+    case MeasurementOutcome::kTooOld: return "too_old";
+    case MeasurementOutcome::kIgnoredLost: return "ignored_lost";
+  }
+  return "unknown";
+}
+
+EkfFilter::EkfFilter(const EkfOptions& options) : options_(options) {}
+
+namespace {
+
+Eigen::Vector3d innovation(const Pose2& z, const Pose2& x) {
+  return Eigen::Vector3d(z.x - x.x, z.y - x.y, wrapAngle(z.yaw - x.yaw));
+}
+
+Cov3 symmetric(const Cov3& P) { return 0.5 * (P + P.transpose()); }
+
+}  // namespace
+
+void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_to, TimeNs t_to) const {
+  const Pose2 d = between(odom_from, odom_to);
+  const double c = std::cos(s->x.yaw), sn = std::sin(s->x.yaw);
+  Eigen::Matrix3d F;
+  F << 1, 0, -(sn * d.x + c * d.y),  //
+      0, 1, (c * d.x - sn * d.y),    //
+      0, 0, 1;
+  Eigen::Matrix3d G;
+  G << c, -sn, 0, sn, c, 0, 0, 0, 1;
+  // Random-walk noise: variance grows linearly with distance and rotation
+  // (so it does not depend on the odometry rate), plus a floor per second.
+  const double dist = std::hypot(d.x, d.y), rot = std::abs(d.yaw);
+  const double dt = std::max(0.0, nsToSeconds(t_to - s->stamp_ns));
+  const double var_t = options_.a_tt * options_.a_tt * dist + options_.a_tr * options_.a_tr * rot +
+                       options_.floor_trans_m_per_sqrt_s * options_.floor_trans_m_per_sqrt_s * dt;
+  const double var_r = options_.a_rr * options_.a_rr * rot + options_.a_rt * options_.a_rt * dist +
+                       options_.floor_rot_rad_per_sqrt_s * options_.floor_rot_rad_per_sqrt_s * dt;
+  const Eigen::Matrix3d Q = Eigen::Vector3d(var_t, var_t, var_r).asDiagonal();
+  s->x = compose(s->x, d);
+  s->P = symmetric(F * s->P * F.transpose() + G * Q * G.transpose());
+  s->stamp_ns = t_to;
+}
+
+MeasurementOutcome EkfFilter::update(EkfState* s, const PlanarMeasurement& m, double* d2_out) {
+  const Eigen::Vector3d nu = innovation(m.z, s->x);
+  const Cov3 S = s->P + m.R;
+  const Eigen::LDLT<Cov3> S_ldlt(S);
+  const double d2 = nu.dot(S_ldlt.solve(nu));
+  if (d2_out) *d2_out = d2;
+  if (!std::isfinite(d2) || d2 > options_.gate_chi2) return MeasurementOutcome::kGated;
+  const Eigen::Matrix3d K = S_ldlt.solve(s->P).transpose();  // P S^-1 (both symmetric)
+  const Eigen::Vector3d dx = K * nu;
+  s->x.x += dx.x();
+  s->x.y += dx.y();
+  s->x.yaw = wrapAngle(s->x.yaw + dx.z());
+  const Eigen::Matrix3d IK = Eigen::Matrix3d::Identity() - K;
+  s->P = symmetric(IK * s->P * IK.transpose() + K * m.R * K.transpose());  // Joseph form
+  return MeasurementOutcome::kApplied;
+}
+
+Pose2 EkfFilter::odometryAt(TimeNs t) const {
+  // Interpolates the odometry samples of the history at t (holds the ends).
+  const Event* before = nullptr;
+  const Event* after = nullptr;
+  for (const Event& e : history_) {
+    if (e.kind != Event::kOdometry) continue;
+    if (e.stamp_ns <= t) before = &e;
+    if (e.stamp_ns >= t) {
+      after = &e;
+      break;
+    }
+  }
+  if (!before) return after ? after->odom : Pose2{};
+  if (!after || after->stamp_ns == before->stamp_ns) return before->odom;
+  const double s = static_cast<double>(t - before->stamp_ns) / static_cast<double>(after->stamp_ns - before->stamp_ns);
+  const Pose2 d = between(before->odom, after->odom);
+  return compose(before->odom, Pose2{s * d.x, s * d.y, s * d.yaw});
+}
+
+void EkfFilter::replayFrom(std::size_t index) {
+  for (std::size_t k = index; k < history_.size(); ++k) {
+    Event& e = history_[k];
+    const Event* prev = k > 0 ? &history_[k - 1] : nullptr;
+    if (e.kind == Event::kReset) {
+      e.state_valid = true;  // e.after holds the reset state
+      continue;
+    }
+    if (!prev || !prev->state_valid) {
+      e.state_valid = false;
+      continue;
+    }
+    e.after = prev->after;
+    predict(&e.after, prev->odom, e.odom, e.stamp_ns);
+    e.state_valid = true;
+    if (e.kind == Event::kMeasurement) e.outcome = update(&e.after, e.meas, &e.d2);
+  }
+}
+
+void EkfFilter::trimHistory() {
+  if (history_.empty()) return;
+  const TimeNs cutoff = history_.back().stamp_ns - secondsToNs(options_.history_s);
+  // Keep the newest event at or before the cutoff as the base of replays.
+  while (history_.size() > 2 && history_[1].stamp_ns <= cutoff) history_.pop_front();
+}
+
+void EkfFilter::addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base) {
+  Event e;
+  e.kind = Event::kOdometry;
+  e.stamp_ns = stamp_ns;
+  e.odom = toPose2(T_odom_base);
+  if (!history_.empty() && stamp_ns <= newestOdometryStamp()) {
+    ++rejected_odometry_;
+    return;
+  }
+  if (pending_odom_base_ && !history_.empty()) {
+    // The operator's pose came before any odometry: anchor it here.
+    history_.back().odom = e.odom;
+    history_.back().stamp_ns = std::min(history_.back().stamp_ns, stamp_ns);
+    history_.back().after.stamp_ns = history_.back().stamp_ns;
+    pending_odom_base_ = false;
+  }
+  // Events already inserted past the newest odometry (an image whose stamp is
+  // ahead of odometry) stay after it, re-anchored on the new sample.
+  const std::size_t index = insertEvent(e);
+  for (std::size_t k = index + 1; k < history_.size(); ++k)
+    if (history_[k].kind != Event::kOdometry) history_[k].odom = odometryAt(history_[k].stamp_ns);
+  replayFrom(index);
+  trimHistory();
+}
+
+TimeNs EkfFilter::newestOdometryStamp() const {
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it)
+    if (it->kind == Event::kOdometry) return it->stamp_ns;
+  return std::numeric_limits<TimeNs>::min();
+}
+
+std::size_t EkfFilter::insertEvent(Event e) {
+  // After every event with a stamp <= e's (stable for equal stamps).
+  auto it = std::upper_bound(history_.begin(), history_.end(), e.stamp_ns,
+                             [](TimeNs t, const Event& x) { return t < x.stamp_ns; });
+  const std::size_t index = static_cast<std::size_t>(it - history_.begin());
+  history_.insert(it, std::move(e));
+  return index;
+}
+
+MeasurementOutcome EkfFilter::addMeasurement(const PlanarMeasurement& m, double* mahalanobis2) {
+  if (mahalanobis2) *mahalanobis2 = std::numeric_limits<double>::quiet_NaN();
+  if (history_.empty()) return MeasurementOutcome::kIgnoredLost;  // no odometry to carry it yet
+  if (m.stamp_ns < history_.front().stamp_ns) {
+    ++dropped_too_old_;
+    return MeasurementOutcome::kTooOld;
+  }
+  Event e;
+  e.kind = Event::kMeasurement;
+  e.stamp_ns = m.stamp_ns;
+  e.meas = m;
+  e.odom = odometryAt(m.stamp_ns);
+  const std::size_t index = insertEvent(e);
+  Event& inserted = history_[index];
+  const bool lost_here = index == 0 || !history_[index - 1].state_valid;
+
+  if (lost_here) {
+    if (m.tags < 2) {
+      history_.erase(history_.begin() + static_cast<long>(index));
+      return MeasurementOutcome::kIgnoredLost;
+    }
+    inserted.kind = Event::kReset;  // initialise from consistent multi-tag evidence
+    inserted.after = EkfState{m.stamp_ns, m.z, m.R};
+    initialized_ = true;
+    gated_streak_.clear();
+    replayFrom(index);
+    return MeasurementOutcome::kInitialized;
+  }
+
+  replayFrom(index);
+  const MeasurementOutcome outcome = history_[index].outcome;
+  if (mahalanobis2) *mahalanobis2 = history_[index].d2;
+  if (outcome == MeasurementOutcome::kApplied) {
+    if (m.tags >= 2) gated_streak_.clear();
+    return outcome;
+  }
+  // Gated. Multi-tag evidence that keeps disagreeing with the filter, but
+  // agrees with itself over time (moved through odometry), means the filter
+  // is wrong (kidnapped robot, wrong start): relocalize. Lone tags never do.
+  if (m.tags < 2) return outcome;
+  gated_streak_.push_back({m, history_[index].odom});
+  while (!gated_streak_.empty() &&
+         gated_streak_.front().first.stamp_ns < m.stamp_ns - secondsToNs(options_.history_s))
+    gated_streak_.pop_front();
+  if (static_cast<int>(gated_streak_.size()) < options_.reloc_count) return outcome;
+  const Pose2 odom_now = history_[index].odom;
+  for (const auto& [g, g_odom] : gated_streak_) {
+    const Pose2 carried = compose(g.z, between(g_odom, odom_now));
+    if (std::hypot(carried.x - m.z.x, carried.y - m.z.y) > options_.reloc_radius_m ||
+        std::abs(wrapAngle(carried.yaw - m.z.yaw)) > options_.reloc_angle_rad)
+      return outcome;
+  }
+  Event& reset = history_[index];
+  reset.kind = Event::kReset;
+  reset.after = EkfState{m.stamp_ns, m.z, m.R};
+  reset.outcome = MeasurementOutcome::kRelocalized;
+  gated_streak_.clear();
+  ++relocalizations_;
+  replayFrom(index);
+  return MeasurementOutcome::kRelocalized;
+}
+
+void EkfFilter::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& P) {
+  Event e;
+  e.kind = Event::kReset;
+  e.stamp_ns = stamp_ns;
+  e.after = EkfState{stamp_ns, T_map_base, P};
+  if (history_.empty() || stamp_ns < history_.front().stamp_ns) {
+    // Before anything we hold: it becomes the base of the history.
+    history_.clear();
+    e.odom = Pose2{};
+    e.state_valid = true;
+    history_.push_back(e);
+    initialized_ = true;
+    pending_odom_base_ = true;
+    return;
+  }
+  e.odom = odometryAt(stamp_ns);
+  const std::size_t index = insertEvent(e);
+  initialized_ = true;
+  gated_streak_.clear();
+  replayFrom(index);
+}
+
+std::optional<EkfState> EkfFilter::current() const {
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it)
+    if (it->state_valid) return it->after;
+  return std::nullopt;
+}
+
+std::optional<Pose2> EkfFilter::currentOdometry() const {
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it)
+    if (it->kind == Event::kOdometry) return it->odom;
+  return std::nullopt;
+}
+
+}  // namespace visualloc

@@ -1,0 +1,3 @@
+# localizer: detect -> measure -> fuse for live data, and the replay of a dataset folder.
+target_sources(visualloc_core PRIVATE localizer.cc dataset_replay.cc)
+visualloc_add_test(localizer_test localizer_test.cc)

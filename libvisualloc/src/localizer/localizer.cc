@@ -1,0 +1,310 @@
+#include "visualloc/localizer.h"
+
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include "visualloc/core/error.h"
+#include "visualloc/pose/tag_pose.h"
+
+namespace visualloc {
+
+bool parseFusionMode(const std::string& name, FusionMode* mode) {
+  if (name == "ekf") *mode = FusionMode::kEkf;
+  else if (name == "seed") *mode = FusionMode::kSeed;
+  else if (name == "odometry") *mode = FusionMode::kOdometry;
+  else return false;
+  return true;
+}
+
+const char* fusionModeName(FusionMode m) {
+  switch (m) {
+    case FusionMode::kEkf: return "ekf";
+    case FusionMode::kSeed: return "seed";
+    case FusionMode::kOdometry: return "odometry";
+  }
+  return "ekf";
+}
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool finitePose(const Pose3& T) { return T.matrix().allFinite(); }
+
+// A lone mapped tag gated out while the filter is confident is suspicious
+// (moved?) only if the filter is this sure of itself (1 sigma, m).
+constexpr double kConfidentSigmaM = 0.05;
+constexpr int kSuspiciousAfter = 3;
+
+}  // namespace
+
+struct Localizer::Impl {
+  EkfFilter ekf;
+  SeedFusion seed;
+  std::vector<std::unique_ptr<TagDetector>> detectors;  // one per camera, made on first use
+  // odometry mode: start pose and the odometry there
+  std::optional<Pose2> odom_start_map, odom_start_odom;
+  std::optional<Pose2> last_odom;
+  TimeNs last_odom_stamp = 0;
+  int last_tags_used = 0;
+  LocalizerStatus status;
+  std::map<std::string, int> suspicious;
+
+  Impl(const LocalizerOptions& o) : ekf(o.ekf), seed(o.seed) {}
+};
+
+Localizer::Localizer(TagMap map, Rig rig, const LocalizerOptions& options)
+    : map_(std::move(map)), rig_(std::move(rig)), options_(options), impl_(std::make_unique<Impl>(options)) {
+  if (rig_.cameras.empty()) throw InputError("the rig has no cameras");
+  if (!(options_.measurement.pixel_sigma_px > 0)) throw InputError("measurement pixel sigma must be > 0");
+  impl_->detectors.resize(rig_.cameras.size());
+}
+
+Localizer::~Localizer() = default;
+
+void Localizer::addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base) {
+  Impl& m = *impl_;
+  if (!finitePose(T_odom_base) || (m.last_odom && stamp_ns <= m.last_odom_stamp)) {
+    ++m.status.odometry_rejected;
+    return;
+  }
+  const Pose2 odom = toPose2(T_odom_base);
+  m.last_odom = odom;
+  m.last_odom_stamp = stamp_ns;
+  switch (options_.mode) {
+    case FusionMode::kEkf: m.ekf.addOdometry(stamp_ns, T_odom_base); break;
+    case FusionMode::kSeed: m.seed.addOdometry(stamp_ns, T_odom_base); break;
+    case FusionMode::kOdometry:
+      if (m.odom_start_map && !m.odom_start_odom) m.odom_start_odom = odom;
+      break;
+  }
+}
+
+void Localizer::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& covariance) {
+  Impl& m = *impl_;
+  switch (options_.mode) {
+    case FusionMode::kEkf: m.ekf.setPose(stamp_ns, T_map_base, covariance); break;
+    case FusionMode::kSeed: m.seed.setPose(T_map_base); break;
+    case FusionMode::kOdometry:
+      m.odom_start_map = T_map_base;
+      m.odom_start_odom = m.last_odom;  // nullopt: taken from the next odometry sample
+      break;
+  }
+}
+
+ImageReport Localizer::addImage(TimeNs stamp_ns, int camera_index, const ImageView& image) {
+  ImageReport report;
+  report.stamp_ns = stamp_ns;
+  report.camera_index = camera_index;
+  if (camera_index < 0 || camera_index >= static_cast<int>(rig_.cameras.size())) {
+    report.outcome = "unknown camera index " + std::to_string(camera_index);
+    return report;
+  }
+  const CameraModel& cam = rig_.cameras[camera_index].model;
+  if (image.width != cam.width() || image.height != cam.height()) {
+    report.outcome = "image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                     ", camera '" + rig_.cameras[camera_index].name + "' is " + std::to_string(cam.width()) +
+                     "x" + std::to_string(cam.height());
+    return report;
+  }
+  auto& detector = impl_->detectors[camera_index];
+  if (!detector) detector = std::make_unique<TagDetector>(options_.detector);
+  std::vector<TagDetection> detections;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    detections = detector->detect(image);
+  } catch (const InputError& e) {
+    report.outcome = std::string("bad image: ") + e.what();
+    return report;
+  }
+  const double detect_ms = msSince(t0);
+  report = addDetections(stamp_ns, camera_index, detections);
+  report.detect_ms = detect_ms;
+  return report;
+}
+
+ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const std::vector<TagDetection>& detections) {
+  Impl& m = *impl_;
+  ImageReport report;
+  report.stamp_ns = stamp_ns;
+  report.camera_index = camera_index;
+  ++m.status.images;
+  if (camera_index < 0 || camera_index >= static_cast<int>(rig_.cameras.size())) {
+    report.outcome = "unknown camera index " + std::to_string(camera_index);
+    return report;
+  }
+  if (detections.empty()) {
+    report.outcome = "no_tags";
+    return report;
+  }
+  ++m.status.images_with_tags;
+  m.status.tags_seen += static_cast<long>(detections.size());
+
+  std::vector<TagObservation> observations;
+  observations.reserve(detections.size());
+  for (const auto& d : detections) {
+    observations.push_back(TagObservation{camera_index, d.family, d.id, d.corners_px});
+    TagReport t;
+    t.family = d.family;
+    t.id = d.id;
+    t.corners_px = d.corners_px;
+    report.tags.push_back(t);
+  }
+
+  if (options_.mode == FusionMode::kSeed) {
+    // The thesis: one robot pose per tag (best IPPE solution), weighted by distance.
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<SeedTagEstimate> per_tag;
+    const RigCamera& cam = rig_.cameras[camera_index];
+    for (std::size_t i = 0; i < observations.size(); ++i) {
+      const MapTag* tag = map_.find(observations[i].family, observations[i].tag_id);
+      TagReport& t = report.tags[i];
+      if (!tag) {
+        t.reason = "not_in_map";
+        continue;
+      }
+      const auto cands = solveTagPoseCandidates(cam.model, observations[i].corners_px, tag->size_m);
+      if (cands.empty()) {
+        t.reason = "no_pose";
+        continue;
+      }
+      const Pose3 T_map_base = tag->T_map_tag * cands.front().T_camera_tag.inverse() * cam.T_base_camera.inverse();
+      t.T_camera_tag = cands.front().T_camera_tag;
+      t.distance_m = cands.front().T_camera_tag.translation().norm();
+      t.residual_rms_px = cands.front().reprojection_rms_px;
+      t.accepted = true;
+      t.reason = "used";
+      per_tag.push_back(SeedTagEstimate{toPose2(T_map_base), t.distance_m});
+    }
+    report.measure_ms = msSince(t0);
+    const auto t1 = std::chrono::steady_clock::now();
+    const int kept = m.seed.addVisual(per_tag);
+    report.fuse_ms = msSince(t1);
+    report.measured = !per_tag.empty();
+    report.applied = kept > 0;
+    report.outcome = kept > 0 ? "applied" : "disk_rejected";
+    if (kept > 0) {
+      m.last_tags_used = kept;
+      ++m.status.measurements_applied;
+    } else if (!per_tag.empty()) {
+      ++m.status.measurements_rejected;
+    }
+    return report;
+  }
+
+  // ekf and odometry: the joint measurement.
+  std::optional<std::pair<Pose2, Cov3>> prior;
+  if (options_.mode == FusionMode::kEkf) {
+    if (const auto s = m.ekf.current()) prior = std::make_pair(s->x, s->P);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const JointPoseResult joint = solveJointPose(map_, rig_, observations, prior, options_.measurement);
+  report.measure_ms = msSince(t0);
+  for (std::size_t i = 0; i < joint.tags.size(); ++i) {
+    TagReport& t = report.tags[i];
+    const TagUse& u = joint.tags[i];
+    t.accepted = u.verdict == TagVerdict::kUsed;
+    t.reason = tagVerdictName(u.verdict);
+    t.residual_rms_px = u.residual_rms_px;
+    t.distance_m = u.distance_m;
+    t.T_camera_tag = u.T_camera_tag;
+    if (!t.accepted) ++m.status.tags_rejected;
+    if ((u.verdict == TagVerdict::kOutlierCluster || u.verdict == TagVerdict::kHighResidual) && joint.valid)
+      ++m.suspicious[t.family + ":" + std::to_string(t.id)];
+  }
+  if (!joint.valid) {
+    report.outcome = "no_measurement";
+    return report;
+  }
+  report.measured = true;
+  report.measurement = joint.T_map_base;
+  report.measurement_covariance = joint.covariance;
+
+  if (options_.mode == FusionMode::kOdometry) {
+    // Odometry alone; a measurement only gives the start when nobody did.
+    if (!m.odom_start_map && joint.tags_used >= 2) {
+      m.odom_start_map = joint.T_map_base;
+      m.odom_start_odom = m.last_odom;
+    }
+    report.outcome = "odometry_mode";
+    return report;
+  }
+
+  const auto t1 = std::chrono::steady_clock::now();
+  const PlanarMeasurement meas{stamp_ns, joint.T_map_base, joint.covariance, joint.tags_used};
+  const auto prior_state = m.ekf.current();
+  const MeasurementOutcome outcome = m.ekf.addMeasurement(meas);
+  report.fuse_ms = msSince(t1);
+  report.outcome = measurementOutcomeName(outcome);
+  report.applied = outcome == MeasurementOutcome::kApplied || outcome == MeasurementOutcome::kInitialized ||
+                   outcome == MeasurementOutcome::kRelocalized;
+  if (outcome == MeasurementOutcome::kRelocalized) ++m.status.relocalizations;
+  if (report.applied) {
+    ++m.status.measurements_applied;
+    m.last_tags_used = joint.tags_used;
+  } else {
+    ++m.status.measurements_rejected;
+    for (auto& t : report.tags)
+      if (t.accepted) t.accepted = false, t.reason = "gated";
+    // A lone tag gated out while the filter is sure of itself: suspicious.
+    if (outcome == MeasurementOutcome::kGated && joint.tags_used == 1 && prior_state &&
+        std::sqrt(prior_state->P(0, 0) + prior_state->P(1, 1)) < kConfidentSigmaM)
+      for (std::size_t i = 0; i < joint.tags.size(); ++i)
+        if (joint.tags[i].verdict == TagVerdict::kUsed)
+          ++m.suspicious[report.tags[i].family + ":" + std::to_string(report.tags[i].id)];
+  }
+  return report;
+}
+
+std::optional<Estimate> Localizer::estimate() const {
+  const Impl& m = *impl_;
+  if (!m.last_odom) return std::nullopt;
+  Estimate e;
+  e.stamp_ns = m.last_odom_stamp;
+  e.tags_used = m.last_tags_used;
+  Pose2 pose;
+  switch (options_.mode) {
+    case FusionMode::kEkf: {
+      const auto s = m.ekf.current();
+      if (!s) return std::nullopt;
+      pose = s->x;
+      e.covariance = s->P;
+      break;
+    }
+    case FusionMode::kSeed: {
+      const auto s = m.seed.estimate();
+      if (!s) return std::nullopt;
+      pose = *s;
+      e.covariance = Cov3::Zero();
+      break;
+    }
+    case FusionMode::kOdometry: {
+      if (!m.odom_start_map || !m.odom_start_odom) return std::nullopt;
+      pose = compose(*m.odom_start_map, between(*m.odom_start_odom, *m.last_odom));
+      e.covariance = Cov3::Zero();
+      break;
+    }
+  }
+  e.T_map_base = toPose3(pose);
+  e.T_map_odom = e.T_map_base * toPose3(*m.last_odom).inverse();
+  return e;
+}
+
+LocalizerStatus Localizer::status() const {
+  LocalizerStatus s = impl_->status;
+  switch (options_.mode) {
+    case FusionMode::kEkf: s.initialized = impl_->ekf.initialized(); break;
+    case FusionMode::kSeed: s.initialized = impl_->seed.initialized(); break;
+    case FusionMode::kOdometry: s.initialized = impl_->odom_start_map.has_value(); break;
+  }
+  s.dropped_too_old = impl_->ekf.droppedTooOld();
+  s.suspicious_tags.clear();
+  for (const auto& [k, n] : impl_->suspicious)
+    if (n >= kSuspiciousAfter) s.suspicious_tags.emplace_back(k, n);
+  return s;
+}
+
+}  // namespace visualloc

@@ -1,0 +1,89 @@
+// The localizer's online API on a synthetic scene: starts lost, initializes
+// from several tags, follows odometry, reports bad input instead of failing.
+#include "visualloc/localizer.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "testing/synthetic_scene.h"
+
+namespace visualloc {
+namespace {
+
+constexpr TimeNs kMs = 1000000;
+
+TagMap sceneMap() {
+  TagMap map;
+  for (int i = 0; i < 6; ++i) map.add(testing::wallTag(i, 6.0, -2.5 + i, 1.2));
+  return map;
+}
+
+std::vector<TagDetection> detect(const TagMap& map, const Rig& rig, int cam, const Pose2& truth, std::mt19937* rng) {
+  std::vector<TagDetection> out;
+  for (const auto& tag : map.tags())
+    if (const auto px = testing::projectTag(rig, cam, toPose3(truth), tag, 0.3, rng)) {
+      TagDetection d;
+      d.family = tag.family;
+      d.id = tag.id;
+      d.corners_px = *px;
+      out.push_back(d);
+    }
+  return out;
+}
+
+TEST(Localizer, StartsLostThenInitializesAndTracks) {
+  const TagMap map = sceneMap();
+  const Rig rig = testing::testRig();
+  Localizer loc(map, rig, LocalizerOptions{});
+  std::mt19937 rng(5);
+  Pose2 truth{0.5, 0.0, 0.0};
+  const Pose2 odom0{10.0, -3.0, 1.0};  // odometry has its own origin
+  loc.addOdometry(0, toPose3(odom0));
+  EXPECT_FALSE(loc.estimate().has_value());  // nothing before the first measurement
+  for (int k = 1; k <= 100; ++k) {
+    truth = compose(truth, Pose2{0.01, 0, 0.002});
+    const Pose2 odom = compose(odom0, between(Pose2{0.5, 0, 0}, truth));
+    loc.addOdometry(k * 20 * kMs, toPose3(odom));
+    if (k % 3 == 0) {
+      const int cam = (k / 3) % 2;
+      loc.addDetections(k * 20 * kMs - 10 * kMs, cam, detect(map, rig, cam, truth, &rng));
+    }
+  }
+  const auto est = loc.estimate();
+  ASSERT_TRUE(est.has_value());
+  EXPECT_NEAR(est->T_map_base.translation().x(), truth.x, 0.03);
+  EXPECT_NEAR(est->T_map_base.translation().y(), truth.y, 0.03);
+  EXPECT_TRUE(loc.status().initialized);
+  // REP-105: map->odom composed with odom->base is map->base.
+  const Pose3 T_map_base = est->T_map_odom * toPose3(compose(odom0, between(Pose2{0.5, 0, 0}, truth)));
+  EXPECT_NEAR((T_map_base.translation() - est->T_map_base.translation()).norm(), 0.0, 1e-9);
+}
+
+TEST(Localizer, ReportsAWrongSizedImageInsteadOfFailing) {
+  Localizer loc(sceneMap(), testing::testRig(), LocalizerOptions{});
+  std::vector<std::uint8_t> pixels(320 * 240, 128);
+  const ImageReport r = loc.addImage(0, 0, ImageView{320, 240, 1, 320, pixels.data()});
+  EXPECT_FALSE(r.measured);
+  EXPECT_NE(r.outcome.find("320x240"), std::string::npos) << r.outcome;
+}
+
+TEST(Localizer, NonFiniteOdometryIsRejectedAndCounted) {
+  Localizer loc(sceneMap(), testing::testRig(), LocalizerOptions{});
+  Pose3 bad = Pose3::Identity();
+  bad.translation().x() = std::nan("");
+  loc.addOdometry(0, bad);
+  loc.addOdometry(10, Pose3::Identity());
+  loc.addOdometry(5, Pose3::Identity());  // backwards in time
+  EXPECT_EQ(loc.status().odometry_rejected, 2);
+}
+
+TEST(Localizer, ParsesFusionModes) {
+  FusionMode m;
+  EXPECT_TRUE(parseFusionMode("seed", &m));
+  EXPECT_EQ(m, FusionMode::kSeed);
+  EXPECT_FALSE(parseFusionMode("kalman", &m));
+}
+
+}  // namespace
+}  // namespace visualloc
