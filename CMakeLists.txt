@@ -15,13 +15,16 @@ endif()
 set(VISUALLOC_ROS_COMPONENTS
   roscpp tf2 tf2_ros tf2_geometry_msgs geometry_msgs nav_msgs sensor_msgs std_msgs std_srvs
   visualization_msgs diagnostic_msgs diagnostic_updater cv_bridge image_transport)
-find_package(catkin QUIET COMPONENTS ${VISUALLOC_ROS_COMPONENTS})
+find_package(catkin QUIET COMPONENTS ${VISUALLOC_ROS_COMPONENTS} message_generation)
 
 if(catkin_FOUND)
+  # The node's messages (msg/): per-image detections for rviz and for logging.
+  add_message_files(DIRECTORY msg FILES TagDetection.msg ImageDetections.msg)
+  generate_messages(DEPENDENCIES std_msgs geometry_msgs)
   catkin_package(
     INCLUDE_DIRS libvisualloc/include
     LIBRARIES visualloc_core
-    CATKIN_DEPENDS ${VISUALLOC_ROS_COMPONENTS})
+    CATKIN_DEPENDS ${VISUALLOC_ROS_COMPONENTS} message_runtime)
 endif()
 
 add_subdirectory(libvisualloc)

@@ -34,6 +34,8 @@
   <depend>diagnostic_updater</depend>
   <depend>cv_bridge</depend>
   <depend>image_transport</depend>
+  <build_depend>message_generation</build_depend>
+  <exec_depend>message_runtime</exec_depend>
 
   <!-- rviz plugin: exec_depend on rviz is what makes rviz list the plugin -->
   <depend>rviz</depend>
