@@ -80,6 +80,7 @@ add_subdirectory(src/localizer)
 add_subdirectory(src/calibration)
 add_subdirectory(src/sim)
 add_subdirectory(src/eval)
+add_subdirectory(src/viz)
 add_subdirectory(tools)
 
 install(TARGETS visualloc_core visualloc
