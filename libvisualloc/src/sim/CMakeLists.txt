@@ -1,1 +1,14 @@
-# sim
+# sim: the simulated warehouse (scenarios as data), ground truth, odometry
+# with AGV errors, sightings and rendered images.
+target_sources(visualloc_core PRIVATE
+  scenario_yaml.cc scenario_parser.cc scenario_search.cc world.cc visibility.cc
+  route_trajectory.cc odometry_simulator.cc simulator.cc image_renderer.cc dataset_writer.cc)
+# Built-in scenarios: the source tree's folder, and the installed one.
+target_compile_definitions(visualloc_core PRIVATE
+  VISUALLOC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+  VISUALLOC_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_PREFIX}/share/visualloc/scenarios")
+# visualloc_add_test(sim_scenario_test scenario_test.cc)
+# visualloc_add_test(sim_visibility_test visibility_test.cc)
+# visualloc_add_test(sim_odometry_test odometry_simulator_test.cc)
+# visualloc_add_test(sim_simulator_test simulator_test.cc)
+# visualloc_add_test(sim_image_renderer_test image_renderer_test.cc)

@@ -1,0 +1,123 @@
+// Writing a simulated run as a dataset folder (design.md), images rendered
+// on several threads: each frame has its own random stream, so that the
+// output does not depend on the thread count or the scheduling.
+#include <atomic>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "sim/image_renderer.h"
+#include "sim/random.h"
+#include "visualloc/core/error.h"
+#include "visualloc/io/atomic_file.h"
+#include "visualloc/io/csv_files.h"
+#include "visualloc/io/yaml_files.h"
+#include "visualloc/sim/simulator.h"
+
+namespace visualloc {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::uint64_t kFrameStreamBase = 1000;  // deriveSeed stream of frame i: kFrameStreamBase + i
+
+void prepareFolder(const std::string& dir, bool force) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw InputError(dir, 0, "--out", "exists and is not a folder");
+    if (!fs::is_empty(dir, ec) && !force)
+      throw InputError(dir, 0, "--out", "the folder is not empty (use --force to write into it)");
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir, 0, "--out", "cannot create the folder: " + ec.message());
+}
+
+std::string simulationYaml(const SimulatedRun& run) {
+  std::ostringstream out;
+  out.precision(10);
+  out << "# How this dataset was made (visualloc simulate).\n";
+  out << "scenario: " << run.scenario.name << "\n";
+  out << "scenario_file: \"" << run.scenario.source_file << "\"\n";
+  out << "seed: " << run.seed << "\n";
+  out << "start_stamp_ns: " << kStartStampNs << "\n";
+  const double duration = run.groundtruth.empty() ? 0.0
+                              : nsToSeconds(run.groundtruth.back().stamp_ns - run.groundtruth.front().stamp_ns);
+  out << "duration_s: " << duration << "\n";
+  out << "driven_m: " << run.driven_m << "\n";
+  out << "tags: " << run.map.size() << "\n";
+  out << "sightings: " << run.sightings.size() << "\n";
+  out << "camera_frames: " << run.frames.size() << "\n";
+  if (run.kidnap_stamp_ns) out << "kidnap_stamp_ns: " << *run.kidnap_stamp_ns << "\n";
+  if (run.scenario.events.moved_tag) out << "moved_tag_id: " << run.scenario.events.moved_tag->id << "\n";
+  return out.str();
+}
+
+}  // namespace
+
+std::size_t writeSimulatedDataset(const SimulatedRun& run, const std::string& dir, const DatasetWriteOptions& opt) {
+  prepareFolder(dir, opt.force);
+  saveTagMap(run.map, dir + "/map.yaml");
+  saveRig(run.rig, dir + "/rig.yaml");
+  writePosesCsv(dir + "/odometry.csv", run.odometry);
+  writePosesCsv(dir + "/groundtruth.csv", run.groundtruth);
+  writeSightingsCsv(dir + "/sightings.csv", run.sightings);
+  if (run.initial_pose) writePosesCsv(dir + "/initial_pose.csv", {*run.initial_pose});
+  saveWorldYaml(run.world, dir + "/world.yaml");
+  writeFileAtomically(dir + "/simulation.yaml", simulationYaml(run));
+  if (!opt.images) return 0;
+
+  std::vector<FrameRecord> records;
+  std::vector<std::unique_ptr<CameraImageRenderer>> renderers;
+  for (std::size_t c = 0; c < run.rig.cameras.size(); ++c) {
+    std::error_code ec;
+    fs::create_directories(dir + "/images/" + run.rig.cameras[c].name, ec);
+    if (ec) throw InputError(dir + "/images/" + run.rig.cameras[c].name, 0, "", "cannot create: " + ec.message());
+    renderers.push_back(std::make_unique<CameraImageRenderer>(
+        run.rig.cameras[c].model, sim_internal::deriveSeed(run.seed, 100 + c)));
+  }
+  for (const SimulatedFrame& f : run.frames) {
+    const std::string& cam = run.rig.cameras[static_cast<std::size_t>(f.camera)].name;
+    records.push_back(FrameRecord{f.stamp_ns, cam, "images/" + cam + "/" + std::to_string(f.stamp_ns) + ".png"});
+  }
+  RenderOptions base = renderOptionsFromScenario(run.scenario);
+  base.world = &run.world;
+
+  int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min(threads, 64));
+  std::atomic<std::size_t> next{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  auto worker = [&]() {
+    try {
+      for (std::size_t i = next++; i < run.frames.size(); i = next++) {
+        const SimulatedFrame& f = run.frames[i];
+        RenderOptions o = base;
+        o.T_map_camera_open = f.T_map_camera_open;
+        o.T_map_camera_close = f.T_map_camera_close;
+        o.spurious = f.spurious;
+        sim_internal::Rng rng(sim_internal::deriveSeed(run.seed, kFrameStreamBase + i));
+        const cv::Mat img = renderers[static_cast<std::size_t>(f.camera)]->render(f.T_map_camera, run.world_tags, o, rng);
+        std::vector<unsigned char> png;
+        if (!cv::imencode(".png", img, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+          throw InputError(dir + "/" + records[i].path, 0, "", "PNG encoding failed");
+        writeFileAtomically(dir + "/" + records[i].path, std::string(png.begin(), png.end()));
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = run.frames.size();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  writeFramesCsv(dir + "/frames.csv", records);
+  return records.size();
+}
+
+}  // namespace visualloc
