@@ -37,6 +37,12 @@ struct DetectorOptions {
   double min_decision_margin = 0.0;  // weaker decodes are dropped
   int max_hamming = 1;               // decodes with more corrected bits are dropped (0..2)
 };
+// Valid ranges (checked by TagDetector's constructor): families non-empty,
+// known and distinct; decimate >= 1; blur_sigma finite (negative sharpens, as
+// in libapriltag); 1 <= threads <= 64; sharpening finite and >= 0;
+// min_decision_margin finite and >= 0; max_hamming in 0..2.
+// Detections are returned sorted by family (in the order of `families`), id,
+// centre y, centre x.
 
 // The families this build can detect.
 std::vector<std::string> supportedTagFamilies();
@@ -53,6 +59,18 @@ class TagDetector {
   // empty image, one smaller than 8x8 pixels (libapriltag silently returns
   // nothing there), or an unsupported channel count.
   std::vector<TagDetection> detect(const ImageView& image) const;
+
+  // Detects tags only inside the region of interest [roi_x, roi_x + roi_w) x
+  // [roi_y, roi_y + roi_h) (integer pixel indices) of `image`; corners and
+  // centres are returned in full-image pixels (our convention). The region is
+  // clipped to the image; a clipped region smaller than 8x8 pixels yields no
+  // detections (it is not an error: guided search near a border). Its origin
+  // is then moved down/left by up to 4 * decimate - 1 pixels onto
+  // libapriltag's tile grid, so that a tag well inside the region gets the
+  // same corners as in a full-image detection. Throws InputError for a bad
+  // image (as above) or roi_w / roi_h <= 0.
+  std::vector<TagDetection> detect(const ImageView& image, int roi_x, int roi_y, int roi_w,
+                                   int roi_h) const;
 
   const DetectorOptions& options() const { return options_; }
 

@@ -22,11 +22,15 @@ struct TagPoseCandidate {
 
 // Up to two candidates, best (lowest reprojection error) first; empty if the
 // corners are degenerate (collinear, not finite) or the solve fails.
+// Candidates that put a corner behind the camera are dropped. Throws
+// InputError when tag_size_m is not finite and > 0.
 std::vector<TagPoseCandidate> solveTagPoseCandidates(const CameraModel& camera,
                                                      const TagCornersPx& corners_px,
                                                      double tag_size_m);
 
-// RMS reprojection error [px] of a tag pose against observed corners.
+// RMS reprojection error [px] of a tag pose against observed corners:
+// sqrt(mean over the 4 corners of |projected - observed|^2), through the full
+// camera model; +infinity if a corner is behind the camera.
 double tagReprojectionRms(const CameraModel& camera, const Pose3& T_camera_tag,
                           const TagCornersPx& corners_px, double tag_size_m);
 
