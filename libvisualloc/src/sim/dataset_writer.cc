@@ -4,6 +4,7 @@
 #include <atomic>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -34,6 +35,21 @@ void prepareFolder(const std::string& dir, bool force) {
   }
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir, 0, "--out", "cannot create the folder: " + ec.message());
+}
+
+// Images: written to a temporary name and renamed (never half-written), but
+// without the fsync of writeFileAtomically, which costs more than the
+// rendering for thousands of small files.
+void writeImageFile(const std::string& path, const std::vector<unsigned char>& png) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+    if (!out) throw InputError(path, 0, "", "cannot write the image");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw InputError(path, 0, "", "cannot rename the image into place: " + ec.message());
 }
 
 std::string simulationYaml(const SimulatedRun& run) {
@@ -102,9 +118,9 @@ std::size_t writeSimulatedDataset(const SimulatedRun& run, const std::string& di
         sim_internal::Rng rng(sim_internal::deriveSeed(run.seed, kFrameStreamBase + i));
         const cv::Mat img = renderers[static_cast<std::size_t>(f.camera)]->render(f.T_map_camera, run.world_tags, o, rng);
         std::vector<unsigned char> png;
-        if (!cv::imencode(".png", img, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+        if (!cv::imencode(".png", img, png, {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE}))
           throw InputError(dir + "/" + records[i].path, 0, "", "PNG encoding failed");
-        writeFileAtomically(dir + "/" + records[i].path, std::string(png.begin(), png.end()));
+        writeImageFile(dir + "/" + records[i].path, png);
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(error_mutex);

@@ -179,7 +179,7 @@ CameraImageRenderer::CameraImageRenderer(const CameraModel& camera, std::uint64_
   };
   for (int v = 0; v < kBackgroundVariants; ++v) {
     cv::Mat bg(m.H, m.W, CV_32F);
-    const int horizon = static_cast<int>(m.H * uniform(rng, 0.45, 0.6));
+    const int horizon = static_cast<int>(m.H * uniform(rng, 0.8, 0.92));  // walls fill most of the view
     for (int y = 0; y < m.H; ++y) bg.row(y).setTo(y < horizon ? uniform(rng, 122, 128) : 92.0 - 10.0 * (y - horizon) / m.H);
     // Rack uprights and shelves on the walls.
     for (int x = static_cast<int>(uniform(rng, 0, 60)); x < m.W; x += static_cast<int>(uniform(rng, 50, 140))) {
