@@ -5,3 +5,9 @@ add_executable(visualloc
 target_include_directories(visualloc PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(visualloc SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(visualloc PRIVATE visualloc_core ${OpenCV_LIBS} apriltag::apriltag yaml-cpp Threads::Threads)
+
+# CLI tests run the built tool (VISUALLOC_CLI).
+visualloc_add_test(cli_detect_test cli_detect_test.cc)
+if(TARGET cli_detect_test)
+  add_dependencies(cli_detect_test visualloc)
+endif()
