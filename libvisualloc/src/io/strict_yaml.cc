@@ -1,6 +1,9 @@
 #include "io/strict_yaml.h"
 
 #include <cmath>
+#include <sstream>
+
+#include <yaml-cpp/eventhandler.h>
 
 #include "io/text_format.h"
 #include "visualloc/core/error.h"
@@ -22,23 +25,55 @@ std::string joinKeys(const std::vector<std::string>& keys) {
 
 }  // namespace
 
+namespace {
+
+// Counts the documents yaml-cpp's parser reports and where each starts.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+}  // namespace
+
 YAML::Node parseYamlDocument(const std::string& text, const std::string& source_name) {
-  std::vector<YAML::Node> docs;
+  // Not YAML::LoadAll: yaml-cpp 0.7 loops forever, allocating, on a stray
+  // ',' (its issue #1040, fixed upstream in 2024). And it ends a document
+  // silently at a stray '%', ',' or '...', dropping the rest of the file, so
+  // a second pass checks that nothing follows the first document: two calls
+  // of HandleNextDocument at most, which always terminate.
+  YAML::Node doc;
   try {
-    docs = YAML::LoadAll(text);
+    doc = YAML::Load(text);
+    std::istringstream stream(text);
+    YAML::Parser parser(stream);
+    DocumentStarts starts;
+    if (parser.HandleNextDocument(starts) && parser.HandleNextDocument(starts) &&
+        starts.starts.size() >= 2) {
+      const int line = starts.starts[1].line >= 0 ? starts.starts[1].line + 1 : 0;
+      throw InputError(source_name, line, "",
+                       "the YAML document ended at or just before this line (a '---', "
+                       "'...', '%' or stray ','?): a file holds exactly one document");
+    }
   } catch (const YAML::Exception& e) {
     // e.msg is the bare reason; e.mark.line is 0-based (-1 if unknown).
     const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
     throw InputError(source_name, line, "", "malformed YAML: " + e.msg);
   }
-  if (docs.empty() || docs[0].IsNull())
-    throw InputError(source_name, 1, "", "empty YAML document, expected a mapping");
-  if (docs.size() > 1)
-    throw InputError(source_name, lineOf(docs[1], 0), "",
-                     "several YAML documents ('---'), expected exactly one");
-  if (!docs[0].IsMap())
-    throw InputError(source_name, lineOf(docs[0], 1), "", "the document must be a mapping of keys");
-  return docs[0];
+  if (doc.IsNull()) throw InputError(source_name, 1, "", "empty YAML document, expected a mapping");
+  if (!doc.IsMap())
+    throw InputError(source_name, lineOf(doc, 1), "", "the document must be a mapping of keys");
+  return doc;
 }
 
 YamlField::YamlField(std::string source, YAML::Node node, std::string key, int line)

@@ -1,5 +1,7 @@
 #include "io/text_format.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>

@@ -292,8 +292,20 @@ TEST(MapYamlErrors, EmptyOrNotAMapping) {
   expectMapError("", 1, "", "empty");
   expectMapError("# only a comment\n", 1, "", "empty");
   expectMapError("- 1\n- 2\n", 1, "", "mapping");
-  // The second document starts on line 9 (after the '---' on line 8).
-  expectMapError(kMapHead + "---\nframe_id: map\n", 9, "", "several YAML documents");
+  // The second document starts at the '---' on line 8.
+  expectMapError(kMapHead + "---\nframe_id: map\n", 8, "", "exactly one document");
+}
+
+TEST(MapYamlErrors, StrayTokensThatEndTheDocumentEarly) {
+  // yaml-cpp 0.7 ends a document silently at these (dropping every tag
+  // after them) or, for LoadAll and a stray ',', loops forever; both must be
+  // errors here, reported at or just after the stray token (line 8).
+  expectMapError(kMapHead + "%  - id: 6\n    position: [0, 0, 0]\n    orientation: [0, 0, 0, 1]\n",
+                 9, "", "exactly one document");
+  expectMapError(kMapHead + "...\n  - id: 6\n    position: [0, 0, 0]\n    orientation: [0, 0, 0, 1]\n",
+                 9, "", "exactly one document");
+  expectMapError(",\n", 1, "", "");
+  expectMapError("- a\n, - b\n", 2, "", "exactly one document");
 }
 
 TEST(MapYamlErrors, MissingFileIsNamed) {
