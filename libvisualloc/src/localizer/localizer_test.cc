@@ -60,6 +60,43 @@ TEST(Localizer, StartsLostThenInitializesAndTracks) {
   EXPECT_NEAR((T_map_base.translation() - est->T_map_base.translation()).norm(), 0.0, 1e-9);
 }
 
+TEST(Localizer, NoPlanarFlipWithALoneFarFaceOnTag) {
+  // The case where single-tag PnP flips: one 0.20 m tag 7 m away, face on,
+  // 0.2 px corner noise, the two IPPE candidates close in error. The robot
+  // stands still, tracked; frame after frame the estimate must not jump.
+  TagMap map;
+  map.add(testing::wallTag(0, 8.0, 0.0, 0.5));
+  Rig rig;
+  rig.cameras.push_back(RigCamera{"front", testing::testCamera(), testing::forwardCamera(0.3, 0.0, 0.5, 0.0)});
+  LocalizerOptions options;
+  options.measurement.pixel_sigma_px = 0.2;
+  Localizer loc(map, rig, options);
+  const Pose2 truth{0.7, 0.0, 0.0};
+  loc.setPose(0, truth, Eigen::Vector3d(0.03 * 0.03, 0.03 * 0.03, 0.017 * 0.017).asDiagonal());
+  std::mt19937 rng(2);
+  double worst_m = 0, worst_rad = 0;
+  for (int k = 1; k <= 300; ++k) {
+    loc.addOdometry(k * 20 * kMs, Pose3::Identity());
+    if (k % 2 == 0) {
+      const auto px = testing::projectTag(rig, 0, toPose3(truth), map.tags()[0], 0.2, &rng);
+      ASSERT_TRUE(px.has_value());
+      TagDetection d;
+      d.family = "tag36h11";
+      d.id = 0;
+      d.corners_px = *px;
+      loc.addDetections(k * 20 * kMs - 5 * kMs, 0, {d});
+    }
+    const auto est = loc.estimate();
+    ASSERT_TRUE(est.has_value());
+    const Pose2 p = toPose2(est->T_map_base);
+    worst_m = std::max(worst_m, std::hypot(p.x - truth.x, p.y - truth.y));
+    worst_rad = std::max(worst_rad, std::abs(wrapAngle(p.yaw - truth.yaw)));
+  }
+  EXPECT_GT(loc.status().measurements_applied, 100);  // it did use the tag
+  EXPECT_LT(worst_m, 0.05);
+  EXPECT_LT(worst_rad, 1.0 * M_PI / 180.0);
+}
+
 TEST(Localizer, ReportsAWrongSizedImageInsteadOfFailing) {
   Localizer loc(sceneMap(), testing::testRig(), LocalizerOptions{});
   std::vector<std::uint8_t> pixels(320 * 240, 128);

@@ -38,11 +38,18 @@ struct ObservationData {
   const MapTag* tag = nullptr;
   const RigCamera* camera = nullptr;
   std::vector<Hypothesis> plausible;  // 0..2, best reprojection first
+  Eigen::Vector3d centre_base = Eigen::Vector3d::Zero();  // tag centre seen in base_link
+  Eigen::Vector3d centre_map = Eigen::Vector3d::Zero();   // tag centre in the map
+  double range = 0.0;                                     // camera to tag, m
 };
 
-bool agree(const Pose2& a, const Pose2& b, const JointPoseOptions& o) {
-  return std::hypot(a.x - b.x, a.y - b.y) <= o.cluster_radius_m &&
-         std::abs(wrapAngle(a.yaw - b.yaw)) <= o.cluster_angle_rad;
+// The planar robot pose that puts the tag centre seen in base_link onto its
+// mapped place, given the yaw.
+Pose2 poseFromCentre(const ObservationData& d, double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const Eigen::Vector2d rotated(c * d.centre_base.x() - s * d.centre_base.y(),
+                                s * d.centre_base.x() + c * d.centre_base.y());
+  return Pose2{d.centre_map.x() - rotated.x(), d.centre_map.y() - rotated.y(), yaw};
 }
 
 double priorDistance2(const Pose2& p, const std::optional<std::pair<Pose2, Cov3>>& prior) {
@@ -57,14 +64,19 @@ struct RefineResult {
   Pose2 pose;
   Cov3 cov = Cov3::Identity();
   double cost_px2 = 0.0;  // sum of squared pixel residuals
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();  // J^T J of the reprojection residuals (scaled)
   int corners = 0;
   std::vector<double> tag_rms_px;  // per member, same order as `members`
 };
 
 // Ceres: minimise the reprojection error of every corner of `members`
 // over (x, y, yaw), starting from `start`.
+// With `prior`, the prior is a residual too (the MAP estimate); the
+// covariance returned is still that of the reprojection residuals alone,
+// evaluated at the optimum.
 RefineResult refine(const std::vector<ObservationData>& data, const std::vector<TagObservation>& obs,
-                    const std::vector<int>& members, const Pose2& start, const JointPoseOptions& o) {
+                    const std::vector<int>& members, const Pose2& start, const JointPoseOptions& o,
+                    const std::pair<Pose2, Cov3>* prior = nullptr) {
   RefineResult out;
   double x[3] = {start.x, start.y, start.yaw};
   ceres::Problem::Options problem_options;
@@ -80,6 +92,11 @@ RefineResult refine(const std::vector<ObservationData>& data, const std::vector<
                                          o.pixel_sigma_px),
           nullptr, x));
     }
+  }
+  if (prior) {
+    const Eigen::Matrix3d info = prior->second.inverse();
+    const Eigen::Matrix3d L = Eigen::LLT<Eigen::Matrix3d>(info).matrixU();
+    problem.AddResidualBlock(PlanarPriorCost::Create(prior->first, L), nullptr, x);
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
@@ -115,8 +132,9 @@ RefineResult refine(const std::vector<ObservationData>& data, const std::vector<
     ssr_px2 += t;
     out.tag_rms_px[i] = std::sqrt(t / kTagCorners);
   }
+  out.information = JtJ;
   Eigen::FullPivLU<Eigen::Matrix3d> lu(JtJ);
-  if (!lu.isInvertible()) return out;
+  if (!lu.isInvertible() && !prior) return out;
   // Noise level: the configured sigma pooled with what the residuals say
   // (nu0 pseudo-observations of the configured value), never below it... and
   // the covariance scaled by the ratio, so that a worse-than-modelled fit is
@@ -125,8 +143,11 @@ RefineResult refine(const std::vector<ObservationData>& data, const std::vector<
   const double nu0 = 8.0;
   const double s2_est = (ssr_px2 + nu0 * s2) / (std::max(dof, 0) + nu0);
   const double scale = std::max(1.0, s2_est / s2);
-  out.cov = lu.inverse() * scale;
-  out.cov = 0.5 * (out.cov + out.cov.transpose());
+  out.information /= scale;
+  if (lu.isInvertible()) {
+    out.cov = lu.inverse() * scale;
+    out.cov = 0.5 * (out.cov + out.cov.transpose());
+  }
   out.pose = Pose2{x[0], x[1], wrapAngle(x[2])};
   out.cost_px2 = ssr_px2;
   out.ok = std::isfinite(out.pose.x) && std::isfinite(out.pose.y) && std::isfinite(out.pose.yaw) &&
@@ -142,7 +163,10 @@ JointPoseResult solveJointPose(const TagMap& map, const Rig& rig, const std::vec
   result.tags.resize(observations.size());
   std::vector<ObservationData> data(observations.size());
 
-  // 1. Per tag: both IPPE candidates and the robot poses they imply.
+  // 1. Per tag: both IPPE candidates. Their translations (the tag centre in
+  //    the camera) are accurate; their rotations are not (far away, a few
+  //    degrees, and the two differ by the flip), so hypotheses are built
+  //    mostly from tag centres.
   for (std::size_t i = 0; i < observations.size(); ++i) {
     const TagObservation& ob = observations[i];
     TagUse& use = result.tags[i];
@@ -170,63 +194,89 @@ JointPoseResult solveJointPose(const TagMap& map, const Rig& rig, const std::vec
       use.verdict = TagVerdict::kTooFar;
       continue;
     }
+    d.centre_base = d.camera->T_base_camera * candidates.front().T_camera_tag.translation();
+    d.centre_map = d.tag->T_map_tag.translation();
+    d.range = use.distance_m;
+    // The floor constrains the height: a tag seen far off its mapped height is
+    // a bad decode or a wrong map entry.
+    if (std::abs(d.centre_base.z() - d.centre_map.z()) > o.max_height_error_m + 0.05 * d.range) {
+      use.verdict = TagVerdict::kImplausible;
+      continue;
+    }
     for (const auto& c : candidates) {
-      const Pose3 T_map_base = d.tag->T_map_tag * c.T_camera_tag.inverse() * d.camera->T_base_camera.inverse();
-      const double tilt = std::acos(std::clamp(T_map_base.linear()(2, 2), -1.0, 1.0));
-      if (std::abs(T_map_base.translation().z()) > o.max_height_error_m || tilt > o.max_tilt_rad) continue;
-      d.plausible.push_back(Hypothesis{static_cast<int>(i), toPose2(T_map_base), c.reprojection_rms_px, c.T_camera_tag});
+      // Yaw from the tag's normal: map normal vs normal seen in base_link.
+      const Eigen::Vector3d n_map = d.tag->T_map_tag.linear().col(2);
+      const Eigen::Vector3d n_base = d.camera->T_base_camera.linear() * c.T_camera_tag.linear().col(2);
+      if (std::hypot(n_map.x(), n_map.y()) < 0.3 || std::hypot(n_base.x(), n_base.y()) < 0.3) continue;
+      const double yaw = wrapAngle(std::atan2(n_map.y(), n_map.x()) - std::atan2(n_base.y(), n_base.x()));
+      d.plausible.push_back(Hypothesis{static_cast<int>(i), poseFromCentre(d, yaw), c.reprojection_rms_px,
+                                       c.T_camera_tag});
     }
     if (d.plausible.empty()) use.verdict = TagVerdict::kImplausible;
   }
 
-  // 2. Cluster: the hypothesis that the most tags agree with wins.
-  struct Cluster {
-    std::vector<int> members;        // observation indices
-    std::vector<int> choice;         // which hypothesis of each member
-    double score_rms = 0.0;
-    double prior_d2 = 0.0;
-    Pose2 seed;
-  };
-  std::optional<Cluster> best;
-  for (std::size_t i = 0; i < data.size(); ++i) {
+  // 2. Consensus. Hypotheses: from every pair of tags far enough apart (yaw
+  //    from the line between their centres), and from each tag's candidates.
+  //    A tag agrees with a hypothesis when its mapped centre lands within a
+  //    tolerance that grows with range. Most agreeing tags wins; ties: the
+  //    prior, else the smaller disagreement.
+  std::vector<Pose2> hypotheses;
+  std::vector<double> hypothesis_slack;  // extra tolerance per metre of separation (single-tag yaw is rough)
+  std::vector<int> usable;
+  for (std::size_t i = 0; i < data.size(); ++i)
+    if (!data[i].plausible.empty()) usable.push_back(static_cast<int>(i));
+  for (std::size_t a = 0; a < usable.size(); ++a)
+    for (std::size_t b = a + 1; b < usable.size(); ++b) {
+      const ObservationData& A = data[usable[a]];
+      const ObservationData& B = data[usable[b]];
+      const Eigen::Vector2d v_map = (B.centre_map - A.centre_map).head<2>();
+      const Eigen::Vector2d v_base = (B.centre_base - A.centre_base).head<2>();
+      if (v_map.norm() < 0.5 || v_base.norm() < 0.5) continue;
+      const double yaw = wrapAngle(std::atan2(v_map.y(), v_map.x()) - std::atan2(v_base.y(), v_base.x()));
+      hypotheses.push_back(poseFromCentre(A, yaw));
+      hypothesis_slack.push_back(0.0);
+    }
+  for (int i : usable)
     for (const Hypothesis& h : data[i].plausible) {
-      Cluster c;
-      c.seed = h.pose;
-      for (std::size_t j = 0; j < data.size(); ++j) {
-        int pick = -1;
-        double pick_d = std::numeric_limits<double>::infinity();
-        for (std::size_t k = 0; k < data[j].plausible.size(); ++k) {
-          const Pose2& q = data[j].plausible[k].pose;
-          if (!agree(h.pose, q, o)) continue;
-          const double dd = std::hypot(q.x - h.pose.x, q.y - h.pose.y);
-          if (dd < pick_d) pick_d = dd, pick = static_cast<int>(k);
-        }
-        if (pick < 0) continue;
-        c.members.push_back(static_cast<int>(j));
-        c.choice.push_back(pick);
-        c.score_rms += data[j].plausible[pick].rms_px;
+      hypotheses.push_back(h.pose);
+      hypothesis_slack.push_back(0.1);
+    }
+  if (hypotheses.empty()) return result;
+  std::vector<int> best_members;
+  std::size_t best_h = 0;
+  double best_tiebreak = std::numeric_limits<double>::infinity();
+  for (std::size_t h = 0; h < hypotheses.size(); ++h) {
+    const Pose3 T = toPose3(hypotheses[h]);
+    std::vector<int> members;
+    double disagreement = 0.0;
+    for (int i : usable) {
+      const ObservationData& d = data[i];
+      const Eigen::Vector3d predicted = T * d.centre_base;
+      const double err = (predicted - d.centre_map).head<2>().norm();
+      const double sep = (d.centre_map - hypotheses[h].x * Eigen::Vector3d::UnitX() -
+                          hypotheses[h].y * Eigen::Vector3d::UnitY()).head<2>().norm();
+      const double tol = o.consensus_tol_m + o.consensus_tol_per_m * d.range + hypothesis_slack[h] * sep;
+      if (err <= tol) {
+        members.push_back(i);
+        disagreement += err / tol;
       }
-      c.score_rms /= std::max<std::size_t>(1, c.members.size());
-      c.prior_d2 = priorDistance2(h.pose, prior);
-      const bool better =
-          !best || c.members.size() > best->members.size() ||
-          (c.members.size() == best->members.size() &&
-           (prior ? c.prior_d2 < best->prior_d2 : c.score_rms < best->score_rms));
-      if (better) best = c;
+    }
+    const double tiebreak = prior ? priorDistance2(hypotheses[h], prior) : disagreement;
+    if (members.size() > best_members.size() ||
+        (members.size() == best_members.size() && tiebreak < best_tiebreak)) {
+      best_members = members;
+      best_h = h;
+      best_tiebreak = tiebreak;
     }
   }
-  if (!best) return result;
-  for (std::size_t j = 0; j < data.size(); ++j) {
-    if (data[j].plausible.empty()) continue;
-    if (std::find(best->members.begin(), best->members.end(), static_cast<int>(j)) == best->members.end())
-      result.tags[j].verdict = TagVerdict::kOutlierCluster;
-  }
-
+  for (int i : usable)
+    if (std::find(best_members.begin(), best_members.end(), i) == best_members.end())
+      result.tags[i].verdict = TagVerdict::kOutlierCluster;
   // 3. Joint refinement; drop the worst tag while one disagrees with the rest.
-  std::vector<int> members = best->members;
+  std::vector<int> members = best_members;
   RefineResult fit;
   for (;;) {
-    fit = refine(data, observations, members, best->seed, o);
+    fit = refine(data, observations, members, hypotheses[best_h], o);
     if (!fit.ok) return result;
     const auto worst = std::max_element(fit.tag_rms_px.begin(), fit.tag_rms_px.end());
     const double limit = std::max(o.max_tag_rms_px, 4.0 * o.pixel_sigma_px);
@@ -238,28 +288,72 @@ JointPoseResult solveJointPose(const TagMap& map, const Rig& rig, const std::vec
     members.erase(members.begin() + idx);
   }
 
-  // 4. A lone tag: refine from its other candidate too; if both fit about as
-  //    well and land apart, the prior chooses and the covariance covers both.
-  if (members.size() == 1 && data[members[0]].plausible.size() == 2) {
+  // 4. A lone tag constrains yaw and the position across the line of sight
+  //    only weakly, and its two candidates may both fit. Refine from the other
+  //    candidate and from the prior too; every fit within ambiguity_chi2 of
+  //    the best is acceptable; the prior chooses among them (else the best
+  //    fit), and if the acceptable fits land apart the measurement is
+  //    ambiguous and its covariance is widened to cover them.
+  if (members.size() == 1) {
     const ObservationData& d = data[members[0]];
-    const int used = best->choice[0];
-    const RefineResult alt = refine(data, observations, members, d.plausible[1 - used].pose, o);
-    if (alt.ok) {
-      const bool distinct = std::hypot(alt.pose.x - fit.pose.x, alt.pose.y - fit.pose.y) > 0.01 ||
-                            std::abs(wrapAngle(alt.pose.yaw - fit.pose.yaw)) > 0.002;
-      const double ratio = (alt.cost_px2 + 1e-9) / (fit.cost_px2 + 1e-9);
-      if (distinct && ratio < o.ambiguity_ratio && ratio > 1.0 / o.ambiguity_ratio) {
-        result.ambiguous = true;
-        RefineResult chosen = fit, other = alt;
-        if (prior ? priorDistance2(alt.pose, prior) < priorDistance2(fit.pose, prior) : ratio < 1.0)
-          std::swap(chosen, other);
-        const Eigen::Vector3d diff(other.pose.x - chosen.pose.x, other.pose.y - chosen.pose.y,
-                                   wrapAngle(other.pose.yaw - chosen.pose.yaw));
-        chosen.cov += diff * diff.transpose();
-        fit = chosen;
-      } else if (alt.cost_px2 < fit.cost_px2 && distinct) {
-        fit = alt;
-      }
+    std::vector<RefineResult> fits{fit};
+    for (const Hypothesis& h : d.plausible) {
+      const RefineResult r = refine(data, observations, members, h.pose, o);
+      if (r.ok) fits.push_back(r);
+    }
+    if (prior) {
+      const RefineResult r = refine(data, observations, members, prior->first, o);
+      if (r.ok) fits.push_back(r);
+    }
+    const double s2 = o.pixel_sigma_px * o.pixel_sigma_px;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (const auto& f : fits) best_cost = std::min(best_cost, f.cost_px2);
+    std::vector<const RefineResult*> acceptable;
+    for (const auto& f : fits)
+      if ((f.cost_px2 - best_cost) / s2 <= o.ambiguity_chi2) acceptable.push_back(&f);
+    const RefineResult* chosen = acceptable.front();
+    for (const RefineResult* f : acceptable) {
+      const bool better = prior ? priorDistance2(f->pose, prior) < priorDistance2(chosen->pose, prior)
+                                : f->cost_px2 < chosen->cost_px2;
+      if (better) chosen = f;
+    }
+    RefineResult widened = *chosen;
+    for (const RefineResult* f : acceptable) {
+      const Eigen::Vector3d diff(f->pose.x - chosen->pose.x, f->pose.y - chosen->pose.y,
+                                 wrapAngle(f->pose.yaw - chosen->pose.yaw));
+      if (diff.head<2>().norm() < 0.01 && std::abs(diff.z()) < 0.002) continue;
+      result.ambiguous = true;
+      // Cover the alternative unless the covariance already does (Mahalanobis < 1).
+      if (diff.dot(widened.cov.ldlt().solve(diff)) > 1.0) widened.cov += diff * diff.transpose();
+    }
+    fit = widened;
+  }
+
+  Pose2 display_pose = fit.pose;  // the pose the tags are drawn from
+  // 5. With a prior: relinearize where the prior and the tags agree (the MAP
+  //    point) and report the equivalent measurement there, z = x_map +
+  //    Lm^-1 Lp (x_map - x_prior), R = Lm^-1 (Lm, Lp: information of the
+  //    tags and of the prior) -- an iterated-EKF update, so that a weakly
+  //    constrained view (a lone far tag) is not linearized at a point far
+  //    from the truth. Skipped when the prior disagrees with the tags (the
+  //    filter must see that disagreement, to gate it or relocalize).
+  if (prior && !prior->second.hasNaN()) {
+    const RefineResult map_fit = refine(data, observations, members, prior->first, o, &*prior);
+    const double s2 = o.pixel_sigma_px * o.pixel_sigma_px;
+    if (map_fit.ok && (map_fit.cost_px2 - fit.cost_px2) / s2 <= o.ambiguity_chi2 + 3.0) {
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (map_fit.information + map_fit.information.transpose()));
+      Eigen::Vector3d d = eig.eigenvalues();
+      for (int i = 0; i < 3; ++i) d(i) = std::max(d(i), 1e-6);  // unobserved directions: variance <= 1e6
+      const Eigen::Matrix3d R = eig.eigenvectors() * d.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+      const Eigen::Vector3d dx(map_fit.pose.x - prior->first.x, map_fit.pose.y - prior->first.y,
+                               wrapAngle(map_fit.pose.yaw - prior->first.yaw));
+      const Eigen::Vector3d z = Eigen::Vector3d(map_fit.pose.x, map_fit.pose.y, map_fit.pose.yaw) +
+                                R * prior->second.ldlt().solve(dx);
+      fit.pose = Pose2{z.x(), z.y(), wrapAngle(z.z())};
+      fit.cov = 0.5 * (R + R.transpose());
+      fit.tag_rms_px = map_fit.tag_rms_px;
+      fit.cost_px2 = map_fit.cost_px2;
+      display_pose = map_fit.pose;
     }
   }
 
@@ -267,14 +361,14 @@ JointPoseResult solveJointPose(const TagMap& map, const Rig& rig, const std::vec
   result.T_map_base = fit.pose;
   result.covariance = fit.cov;
   result.tags_used = static_cast<int>(members.size());
-  result.rms_px = std::sqrt(fit.cost_px2 / std::max(1, fit.corners) / 2.0 * 2.0);
+  result.rms_px = std::sqrt(fit.cost_px2 / std::max(1, fit.corners));
   for (std::size_t i = 0; i < members.size(); ++i) {
     TagUse& use = result.tags[members[i]];
     use.verdict = TagVerdict::kUsed;
     use.residual_rms_px = fit.tag_rms_px.size() == members.size() ? fit.tag_rms_px[i] : use.residual_rms_px;
     // The tag pose in the camera implied by the solution, for display.
     const ObservationData& d = data[members[i]];
-    use.T_camera_tag = d.camera->T_base_camera.inverse() * toPose3(fit.pose).inverse() * d.tag->T_map_tag;
+    use.T_camera_tag = d.camera->T_base_camera.inverse() * toPose3(display_pose).inverse() * d.tag->T_map_tag;
   }
   return result;
 }

@@ -65,4 +65,31 @@ class PlanarReprojectionCost {
   const double inv_sigma_;
 };
 
+// The prior on the planar pose, weighted by its square-root information L
+// (L^T L = P^-1): r = L (x - x_prior), the yaw difference wrapped.
+class PlanarPriorCost {
+ public:
+  PlanarPriorCost(const Pose2& prior, const Eigen::Matrix3d& sqrt_information)
+      : prior_(prior), L_(sqrt_information) {}
+
+  template <typename T>
+  bool operator()(const T* pose, T* residual) const {
+    using std::atan2;
+    using std::cos;
+    using std::sin;
+    const T dyaw = pose[2] - T(prior_.yaw);
+    const T d[3] = {pose[0] - T(prior_.x), pose[1] - T(prior_.y), atan2(sin(dyaw), cos(dyaw))};
+    for (int i = 0; i < 3; ++i) residual[i] = T(L_(i, 0)) * d[0] + T(L_(i, 1)) * d[1] + T(L_(i, 2)) * d[2];
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Pose2& prior, const Eigen::Matrix3d& sqrt_information) {
+    return new ceres::AutoDiffCostFunction<PlanarPriorCost, 3, 3>(new PlanarPriorCost(prior, sqrt_information));
+  }
+
+ private:
+  const Pose2 prior_;
+  const Eigen::Matrix3d L_;
+};
+
 }  // namespace visualloc

@@ -9,14 +9,18 @@
 // (J^T J / sigma_px^2)^-1, scaled up by the residual's chi^2 per degree of
 // freedom when the fit is worse than the noise model says.
 //
-// Initialisation and the planar ambiguity. Each tag gives two IPPE candidates
-// (pose/tag_pose.h); each candidate implies a robot pose. Candidates whose
-// implied base_link is off the floor (|z| > max_height_error_m) or tilted
-// (roll/pitch > max_tilt_rad) are implausible. The hypotheses of all tags are
-// clustered; the cluster with most tags (ties: best reprojection, then nearest
-// the prior) wins; tags outside it are rejected (false decodes, moved tags).
-// A lone tag whose two candidates are both plausible and close in error is
-// ambiguous: the prior decides, and the covariance is inflated to cover both.
+// Initialisation and outliers. Each tag gives two IPPE candidates
+// (pose/tag_pose.h). Their tag centres are accurate, their rotations are not
+// (a few degrees far away, and the two differ by the planar flip). A tag whose
+// centre is far off its mapped height is implausible. Robot-pose hypotheses
+// come from every pair of tags (yaw from the line between their centres) and
+// from each candidate's normal; the hypothesis that puts the most mapped tag
+// centres within a range-dependent tolerance wins (ties: nearest the prior);
+// tags outside it are rejected (false decodes, moved tags), and after the
+// joint solve a tag whose own residual stays high is rejected and the rest
+// re-solved.
+// A lone tag is solved from both candidates; if both fit about as well and
+// land apart, the prior decides and the covariance is inflated to cover both.
 #pragma once
 
 #include <optional>
@@ -41,12 +45,11 @@ struct TagObservation {
 
 struct JointPoseOptions {
   double pixel_sigma_px = 0.5;        // corner noise, 1 sigma
-  double max_height_error_m = 0.25;   // implied base height vs floor, plausibility
-  double max_tilt_rad = 0.25;         // implied base roll/pitch, plausibility
-  double cluster_radius_m = 0.30;     // hypotheses of one cluster agree within this...
-  double cluster_angle_rad = 0.15;    // ...and this
+  double max_height_error_m = 0.25;   // tag centre height vs map (+5 % of range), plausibility
+  double consensus_tol_m = 0.2;       // a tag agrees with a hypothesis within this...
+  double consensus_tol_per_m = 0.05;  // ...plus this per metre of range
   double max_tag_rms_px = 3.0;        // a tag whose residual RMS exceeds this (and 4 sigma) is rejected
-  double ambiguity_ratio = 3.0;       // lone tag: candidate errors within this ratio = ambiguous
+  double ambiguity_chi2 = 9.0;        // lone tag: fits within this chi^2 of the best are indistinguishable
   double max_range_m = 15.0;          // tags farther than this from the camera are not used
 };
 
