@@ -118,4 +118,4 @@ rendering:                # --images
   exposure_ms: 8          # motion blur: the image moves during the exposure
   lighting_variation: 0.25
   occlusion_probability: 0.03   # per drawn tag: a bar covers part of it
-  supersampling: 4        # n x n samples in edge pixels
+  supersampling: 8        # n x n samples in edge pixels (edge position error <= 1/16 px)

@@ -11,4 +11,4 @@ target_compile_definitions(visualloc_core PRIVATE
 # visualloc_add_test(sim_visibility_test visibility_test.cc)
 # visualloc_add_test(sim_odometry_test odometry_simulator_test.cc)
 # visualloc_add_test(sim_simulator_test simulator_test.cc)
-# visualloc_add_test(sim_image_renderer_test image_renderer_test.cc)
+visualloc_add_test(sim_image_renderer_test image_renderer_test.cc)

@@ -37,7 +37,7 @@ struct RenderOptions {
   double sensor_noise_grey = 2.5;
   double lighting_variation = 0.25;
   double occlusion_probability = 0.0;  // per drawn tag: a bar covers part of it
-  int supersampling = 4;
+  int supersampling = 8;  // n x n samples in pixels on an edge: coverage error <= 1/(2n) px
   // Motion blur: the camera's pose when the shutter opens and closes.
   std::optional<Pose3> T_map_camera_open, T_map_camera_close;
   // Flat tag patterns pasted at these corners (false-positive decodes).

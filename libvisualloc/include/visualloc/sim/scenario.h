@@ -195,7 +195,7 @@ struct RenderingSpec {
   double exposure_ms = 8.0;             // motion blur: the image moves during it
   double lighting_variation = 0.25;     // relative brightness change across the image / frames
   double occlusion_probability = 0.03;  // per visible tag and frame: partly covered
-  int supersampling = 4;                // n x n samples per pixel near edges
+  int supersampling = 8;                // n x n samples per pixel near edges
 };
 
 struct Scenario {
