@@ -19,7 +19,7 @@ find_package(catkin QUIET COMPONENTS ${VISUALLOC_ROS_COMPONENTS} message_generat
 
 if(catkin_FOUND)
   # The node's messages (msg/): per-image detections for rviz and for logging.
-  add_message_files(DIRECTORY msg FILES TagDetection.msg ImageDetections.msg)
+  add_message_files(DIRECTORY msg FILES DetectedTag.msg ImageDetections.msg)
   generate_messages(DEPENDENCIES std_msgs geometry_msgs)
   catkin_package(
     INCLUDE_DIRS libvisualloc/include

@@ -1,4 +1,6 @@
 # One tag seen in one image, and what the localizer made of it.
+# (Not "TagDetection": the C++ namespace of this package's messages is `visualloc`,
+# where the core already has a struct visualloc::TagDetection.)
 # Corners in raw (distorted) pixels of the camera, OpenCV / CameraInfo convention
 # (the centre of pixel (0,0) is at (0,0)), in libapriltag's order (design.md):
 # k = 0..3 are the tag-frame points (-s/2,-s/2), (+s/2,-s/2), (+s/2,+s/2), (-s/2,+s/2).

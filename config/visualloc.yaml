@@ -1,0 +1,152 @@
+# visualloc_node parameters (private: ~name). Every key the node reads is
+# here with its default; an unknown or misspelled key, a wrong type or a value
+# out of range stops the node at start-up with a message naming the key.
+# Loaded by launch/visualloc.launch (used by robot.launch and demo.launch);
+# map_file and rig_file come from the launch arguments.
+
+# --- files -------------------------------------------------------------------
+# map_file: map.yaml (design.md): where the tags hang. Required.
+# rig_file: rig.yaml: the cameras, intrinsics and T_base_camera. Required.
+# cameras: the rig cameras to use, by name; [] = all of them. Each camera
+#   <name> is read from <name>/image_raw (image_transport; remap as needed).
+cameras: []
+# use_camera_info: take each camera's intrinsics from <name>/camera_info
+#   (sensor_msgs/CameraInfo, plumb_bob or equidistant) instead of the rig file;
+#   the localizer starts when every camera has sent one. Extrinsics always come
+#   from the rig file.
+use_camera_info: false
+# wait_for_files_s: wait up to this long [s] for map_file and rig_file to
+#   appear (demo.launch: the simulator writes them at start-up); 0 = a missing
+#   file stops the node at once.
+wait_for_files_s: 0.0
+
+# --- frames (REP-105) ----------------------------------------------------------
+map_frame: map
+odom_frame: odom
+# base_frame: the robot frame; "" = the rig file's base_frame.
+base_frame: ""
+# publish_tf: publish map -> odom (the localization). Off when another node
+#   (e.g. robot_localization fusing ~pose) owns map -> odom.
+publish_tf: true
+# publish_camera_tf: publish static base_frame -> <camera>_optical_frame from
+#   the rig. Off when the robot's URDF (robot_state_publisher) already does.
+publish_camera_tf: true
+
+# --- odometry ------------------------------------------------------------------
+# odom_source: "topic" (nav_msgs/Odometry on `odom`, its pose = T_odom_base)
+#   or "tf" (odom_frame -> base_frame polled from tf).
+odom_source: topic
+# odom_tf_poll_hz: odom_source tf: how often tf is polled [Hz].
+odom_tf_poll_hz: 50.0
+# odom_timeout_s: no odometry for longer than this [s, ROS time] is an ERROR
+#   in diagnostics (stale odometry).
+odom_timeout_s: 0.5
+# odom_wait_s: an image stamped after the newest odometry waits up to this
+#   long [s, wall] for odometry to catch up before it is fused.
+odom_wait_s: 0.1
+# time_jump_reset_s: ROS time or odometry stamps going back by more than this
+#   [s] (a bag loop, a simulator restart) reset the localizer, which then
+#   re-initializes from the tags. Smaller steps back: the sample is dropped.
+time_jump_reset_s: 1.0
+odom_queue_size: 50
+
+# --- outputs -------------------------------------------------------------------
+# tf_rate_hz: map -> odom is republished at this rate [Hz] ...
+tf_rate_hz: 30.0
+# transform_tolerance_s: ... stamped this far in the future [s] (as amcl's
+#   transform_tolerance), so that map -> base_link can be looked up at the
+#   newest odometry stamp.
+transform_tolerance_s: 0.1
+# max_position_sigma_m: a 1-sigma position uncertainty above this [m] is a
+#   WARN in diagnostics.
+max_position_sigma_m: 0.5
+# nominal_sigma_m, nominal_sigma_rad: fusion seed and odometry estimate no
+#   covariance; ~pose and ~odometry then carry this nominal 1-sigma one
+#   (never a zero covariance) [m, rad].
+nominal_sigma_m: 0.1
+nominal_sigma_rad: 0.05
+debug_image:
+  # axis_fraction: length of the tag axes drawn in ~debug_image/<camera>, as a
+  #   fraction of the tag size.
+  axis_fraction: 0.5
+
+# --- cameras -------------------------------------------------------------------
+# camera_timeout_s: a camera silent for longer than this [s] is a WARN
+#   ("camera stopped") in diagnostics; the others go on.
+camera_timeout_s: 1.0
+# image_queue_size: ROS subscriber queue per camera. Each camera's worker
+#   keeps only the newest image besides the one it processes; older images are
+#   dropped and counted (diagnostics: images_dropped), never queued.
+image_queue_size: 1
+
+# --- sightings log (service ~log_sightings, std_srvs/SetBool) -------------------
+# sightings_file: where to log every tag seen, in the sightings.csv format that
+#   `visualloc calibrate` reads; relative paths are relative to the node's
+#   working directory (ROS_HOME, ~/.ros). An existing file is never
+#   overwritten: the log goes to <stem>_<n>.csv instead (the service says which).
+sightings_file: sightings.csv
+# log_sightings: start logging at start-up.
+log_sightings: false
+# sightings_flush_s: how often the log is written out [s].
+sightings_flush_s: 1.0
+
+# --- fusion ----------------------------------------------------------------------
+# fusion: "ekf" (default: EKF on (x, y, yaw) driven by odometry, Mahalanobis
+#   gate, delayed measurements, relocalization), "seed" (the 2015 thesis
+#   algorithm, for comparison), "odometry" (dead reckoning from the first fix).
+fusion: ekf
+
+detector:
+  # families: AprilTag families to detect (tag36h11 tag25h9 tag16h5 tagStandard41h12).
+  families: [tag36h11]
+  # decimate: libapriltag quad_decimate (>= 1). 2 halves the resolution of the
+  #   quad search (about 3x faster); corners are still refined at full resolution.
+  decimate: 1.0
+  # blur_sigma: quad_sigma [px]; negative sharpens.
+  blur_sigma: 0.0
+  # threads: libapriltag worker threads per camera (1..64).
+  threads: 1
+  refine_edges: true
+  # sharpening: decode_sharpening (>= 0).
+  sharpening: 0.25
+  # min_decision_margin: weaker decodes are dropped (>= 0).
+  min_decision_margin: 0.0
+  # max_hamming: decodes with more corrected bits are dropped (0..2).
+  max_hamming: 1
+
+measurement:  # the joint robot pose from all tags of one image (pose/joint_pose.h)
+  pixel_sigma_px: 0.5        # corner noise, 1 sigma [px]
+  max_height_error_m: 0.25   # tag centre height vs the map (+5 % of range): implausible above [m]
+  consensus_tol_m: 0.2       # a tag agrees with a robot-pose hypothesis within this [m] ...
+  consensus_tol_per_m: 0.05  # ... plus this per metre of range
+  max_tag_rms_px: 3.0        # a tag whose reprojection RMS exceeds this is rejected [px]
+  ambiguity_chi2: 9.0        # lone tag: IPPE fits within this chi^2 of the best are indistinguishable
+  max_range_m: 15.0          # tags farther from the camera are not used [m]
+
+ekf:  # fusion: ekf (fusion/ekf_filter.h)
+  a_tt: 0.02                 # odometry noise: m of translation per m travelled (1 sigma)
+  a_tr: 0.01                 # m of translation per rad turned
+  a_rr: 0.02                 # rad of rotation per rad turned
+  a_rt: 0.005                # rad of rotation per m travelled
+  floor_trans_m_per_sqrt_s: 0.002   # process noise while standing still
+  floor_rot_rad_per_sqrt_s: 0.0005
+  gate_chi2: 16.27           # Mahalanobis gate, 3 dof (99.9 %)
+  reloc_count: 3             # consecutive agreeing gated-out multi-tag measurements that relocalize
+  reloc_radius_m: 0.3
+  reloc_angle_rad: 0.1
+  history_s: 3.0             # how late an image may arrive and still be fused [s]
+  init_sigma_m: 1.0          # covariance of an initialpose that carries none (m, rad)
+  init_sigma_rad: 0.35
+
+seed:  # fusion: seed (fusion/seed_fusion.h; the thesis's tuning)
+  range_near_m: 1.0          # camera-to-tag distance ranges [0, near), [near, mid), >= mid
+  range_mid_m: 2.0
+  w_near: 3.0                # their weights
+  w_mid: 2.0
+  w_far: 1.0
+  disk_radius_m: 3.0         # per-tag estimates farther than this from the previous one are dropped
+  disk_angle_rad: 0.5235987755982988   # ... or turned more than this (30 deg)
+  odom_weight: 1.5           # weight of the odometry prediction (0 after a near tag)
+
+# diagnostic_period: diagnostic_updater's publication period [s] (its own key).
+diagnostic_period: 1.0

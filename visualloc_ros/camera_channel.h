@@ -1,0 +1,98 @@
+// One camera of the rig in the node: its image (and optional CameraInfo)
+// subscription, a worker thread that keeps only the newest image, the
+// camera's own tag detector, and what is published per image (~detections,
+// ~debug_image/<camera>, sightings). The node's fusion is reached through a
+// callback, so that detection (the expensive part) runs outside the
+// localizer's lock and the cameras are detected in parallel.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <image_transport/image_transport.h>
+#include <opencv2/core.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+
+#include "latest_worker.h"
+#include "node_diagnostics.h"
+#include "sightings_log.h"
+#include "visualloc/camera/camera_model.h"
+#include "visualloc/detection/tag_detector.h"
+#include "visualloc/localizer.h"
+#include "visualloc/map/tag_map.h"
+
+namespace visualloc_ros {
+
+struct CameraChannelConfig {
+  std::string name;             // the rig camera's name: topics <name>/image_raw, <name>/camera_info
+  int index = 0;                // into the localizer's rig
+  std::string frame_id;         // <name>_optical_frame
+  visualloc::CameraModel model; // from the rig (replaced by CameraInfo when use_camera_info)
+  visualloc::DetectorOptions detector;
+  double axis_fraction = 0.5;   // debug image axes
+  int queue_size = 1;
+  bool use_camera_info = false;
+};
+
+class CameraChannel {
+ public:
+  // Fuses the detections of one image (worker thread). `generation` is the
+  // node's reset count when the image arrived: the node refuses images from
+  // before a reset. Returns nullopt when the node cannot fuse (no localizer yet,
+  // stale generation); the reason goes to *why.
+  using Fuse = std::function<std::optional<visualloc::ImageReport>(
+      long generation, visualloc::TimeNs stamp_ns, int camera_index,
+      const std::vector<visualloc::TagDetection>& detections, std::string* why)>;
+  using Generation = std::function<long()>;
+  // Called once per CameraInfo that changes the intrinsics (ROS callback thread).
+  using OnIntrinsics = std::function<void(int camera_index, const visualloc::CameraIntrinsics&)>;
+
+  // Throws visualloc::InputError when the detector options are invalid.
+  CameraChannel(const CameraChannelConfig& config, ros::NodeHandle& nh, ros::NodeHandle& pnh,
+                image_transport::ImageTransport& it, image_transport::ImageTransport& private_it,
+                const visualloc::TagMap& map, ros::Publisher* detections_pub, SightingsLog* sightings,
+                Fuse fuse, Generation generation, OnIntrinsics on_intrinsics, double camera_timeout_s);
+  ~CameraChannel();
+
+  // Stops the worker (finishes the image in progress).
+  void shutdown();
+  void setModel(const visualloc::CameraModel& model);
+  CameraHealth& health() { return health_; }
+  const std::string& name() const { return config_.name; }
+
+ private:
+  struct Item {
+    sensor_msgs::ImageConstPtr image;
+    long generation = 0;
+  };
+  void onImage(const sensor_msgs::ImageConstPtr& msg);
+  void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& msg);
+  void process(const Item& item);
+  void publishDebug(const sensor_msgs::Image& msg, const cv::Mat& grey, const visualloc::ImageReport& report);
+
+  CameraChannelConfig config_;
+  const visualloc::TagMap& map_;
+  ros::Publisher* detections_pub_;
+  SightingsLog* sightings_;
+  Fuse fuse_;
+  Generation generation_;
+  OnIntrinsics on_intrinsics_;
+  CameraHealth health_;
+  visualloc::TagDetector detector_;   // used by the worker thread only
+  std::mutex model_mutex_;
+  visualloc::CameraModel model_;
+  std::optional<visualloc::CameraIntrinsics> last_info_;
+  image_transport::Publisher debug_pub_;
+  image_transport::Subscriber image_sub_;
+  ros::Subscriber info_sub_;
+  std::unique_ptr<LatestWorker<Item>> worker_;  // last: stopped first
+};
+
+}  // namespace visualloc_ros

@@ -1,0 +1,163 @@
+#include "node_options.h"
+
+#include <cmath>
+
+#include "strict_params.h"
+
+namespace visualloc_ros {
+namespace {
+
+void loadDetector(StrictParams& p, visualloc::DetectorOptions* d) {
+  p.get("detector/families", &d->families);
+  p.get("detector/decimate", &d->decimate);
+  p.get("detector/blur_sigma", &d->blur_sigma);
+  p.get("detector/threads", &d->threads);
+  p.get("detector/refine_edges", &d->refine_edges);
+  p.get("detector/sharpening", &d->sharpening);
+  p.get("detector/min_decision_margin", &d->min_decision_margin);
+  p.get("detector/max_hamming", &d->max_hamming);
+  // The ranges are checked by the core's TagDetector when the node builds it.
+}
+
+void loadMeasurement(StrictParams& p, visualloc::JointPoseOptions* m) {
+  p.get("measurement/pixel_sigma_px", &m->pixel_sigma_px);
+  p.get("measurement/max_height_error_m", &m->max_height_error_m);
+  p.get("measurement/consensus_tol_m", &m->consensus_tol_m);
+  p.get("measurement/consensus_tol_per_m", &m->consensus_tol_per_m);
+  p.get("measurement/max_tag_rms_px", &m->max_tag_rms_px);
+  p.get("measurement/ambiguity_chi2", &m->ambiguity_chi2);
+  p.get("measurement/max_range_m", &m->max_range_m);
+  p.positive("measurement/pixel_sigma_px", m->pixel_sigma_px);
+  p.positive("measurement/max_height_error_m", m->max_height_error_m);
+  p.positive("measurement/consensus_tol_m", m->consensus_tol_m);
+  p.nonNegative("measurement/consensus_tol_per_m", m->consensus_tol_per_m);
+  p.positive("measurement/max_tag_rms_px", m->max_tag_rms_px);
+  p.nonNegative("measurement/ambiguity_chi2", m->ambiguity_chi2);
+  p.positive("measurement/max_range_m", m->max_range_m);
+}
+
+void loadEkf(StrictParams& p, visualloc::EkfOptions* e) {
+  p.get("ekf/a_tt", &e->a_tt);
+  p.get("ekf/a_tr", &e->a_tr);
+  p.get("ekf/a_rr", &e->a_rr);
+  p.get("ekf/a_rt", &e->a_rt);
+  p.get("ekf/floor_trans_m_per_sqrt_s", &e->floor_trans_m_per_sqrt_s);
+  p.get("ekf/floor_rot_rad_per_sqrt_s", &e->floor_rot_rad_per_sqrt_s);
+  p.get("ekf/gate_chi2", &e->gate_chi2);
+  p.get("ekf/reloc_count", &e->reloc_count);
+  p.get("ekf/reloc_radius_m", &e->reloc_radius_m);
+  p.get("ekf/reloc_angle_rad", &e->reloc_angle_rad);
+  p.get("ekf/history_s", &e->history_s);
+  p.get("ekf/init_sigma_m", &e->init_sigma_m);
+  p.get("ekf/init_sigma_rad", &e->init_sigma_rad);
+  p.nonNegative("ekf/a_tt", e->a_tt);
+  p.nonNegative("ekf/a_tr", e->a_tr);
+  p.nonNegative("ekf/a_rr", e->a_rr);
+  p.nonNegative("ekf/a_rt", e->a_rt);
+  p.nonNegative("ekf/floor_trans_m_per_sqrt_s", e->floor_trans_m_per_sqrt_s);
+  p.nonNegative("ekf/floor_rot_rad_per_sqrt_s", e->floor_rot_rad_per_sqrt_s);
+  p.positive("ekf/gate_chi2", e->gate_chi2);
+  p.check(e->reloc_count >= 1, "ekf/reloc_count", "must be >= 1");
+  p.positive("ekf/reloc_radius_m", e->reloc_radius_m);
+  p.positive("ekf/reloc_angle_rad", e->reloc_angle_rad);
+  p.positive("ekf/history_s", e->history_s);
+  p.positive("ekf/init_sigma_m", e->init_sigma_m);
+  p.positive("ekf/init_sigma_rad", e->init_sigma_rad);
+}
+
+void loadSeed(StrictParams& p, visualloc::SeedOptions* s) {
+  p.get("seed/range_near_m", &s->range_near_m);
+  p.get("seed/range_mid_m", &s->range_mid_m);
+  p.get("seed/w_near", &s->w_near);
+  p.get("seed/w_mid", &s->w_mid);
+  p.get("seed/w_far", &s->w_far);
+  p.get("seed/disk_radius_m", &s->disk_radius_m);
+  p.get("seed/disk_angle_rad", &s->disk_angle_rad);
+  p.get("seed/odom_weight", &s->odom_weight);
+  p.positive("seed/range_near_m", s->range_near_m);
+  p.check(s->range_mid_m > s->range_near_m, "seed/range_mid_m", "must be > seed/range_near_m");
+  p.positive("seed/w_near", s->w_near);
+  p.positive("seed/w_mid", s->w_mid);
+  p.positive("seed/w_far", s->w_far);
+  p.positive("seed/disk_radius_m", s->disk_radius_m);
+  p.positive("seed/disk_angle_rad", s->disk_angle_rad);
+  p.nonNegative("seed/odom_weight", s->odom_weight);
+}
+
+}  // namespace
+
+NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
+  NodeOptions o;
+  StrictParams p(pnh);
+  p.require("map_file", &o.map_file);
+  p.require("rig_file", &o.rig_file);
+  p.get("cameras", &o.cameras);
+  p.get("use_camera_info", &o.use_camera_info);
+  p.get("wait_for_files_s", &o.wait_for_files_s);
+  p.nonNegative("wait_for_files_s", o.wait_for_files_s);
+
+  p.get("map_frame", &o.map_frame);
+  p.get("odom_frame", &o.odom_frame);
+  p.get("base_frame", &o.base_frame);
+  p.get("publish_tf", &o.publish_tf);
+  p.get("publish_camera_tf", &o.publish_camera_tf);
+  p.check(!o.map_frame.empty(), "map_frame", "must not be empty");
+  p.check(!o.odom_frame.empty(), "odom_frame", "must not be empty");
+  p.check(o.map_frame != o.odom_frame, "odom_frame", "must differ from map_frame");
+
+  p.get("odom_source", &o.odom_source);
+  p.check(o.odom_source == "topic" || o.odom_source == "tf", "odom_source",
+          "must be 'topic' or 'tf', got '" + o.odom_source + "'");
+  p.get("odom_tf_poll_hz", &o.odom_tf_poll_hz);
+  p.positive("odom_tf_poll_hz", o.odom_tf_poll_hz);
+  p.get("odom_timeout_s", &o.odom_timeout_s);
+  p.positive("odom_timeout_s", o.odom_timeout_s);
+  p.get("odom_wait_s", &o.odom_wait_s);
+  p.nonNegative("odom_wait_s", o.odom_wait_s);
+  p.get("time_jump_reset_s", &o.time_jump_reset_s);
+  p.nonNegative("time_jump_reset_s", o.time_jump_reset_s);
+
+  p.get("tf_rate_hz", &o.tf_rate_hz);
+  p.check(o.tf_rate_hz > 0.0 && o.tf_rate_hz <= 1000.0, "tf_rate_hz", "must be in (0, 1000]");
+  p.get("transform_tolerance_s", &o.transform_tolerance_s);
+  p.check(o.transform_tolerance_s >= 0.0 && o.transform_tolerance_s <= 10.0, "transform_tolerance_s",
+          "must be in [0, 10]");
+
+  p.get("camera_timeout_s", &o.camera_timeout_s);
+  p.positive("camera_timeout_s", o.camera_timeout_s);
+  p.get("image_queue_size", &o.image_queue_size);
+  p.check(o.image_queue_size >= 1 && o.image_queue_size <= 10, "image_queue_size", "must be in 1..10");
+  p.get("odom_queue_size", &o.odom_queue_size);
+  p.check(o.odom_queue_size >= 1, "odom_queue_size", "must be >= 1");
+
+  p.get("max_position_sigma_m", &o.max_position_sigma_m);
+  p.positive("max_position_sigma_m", o.max_position_sigma_m);
+  p.get("nominal_sigma_m", &o.nominal_sigma_m);
+  p.positive("nominal_sigma_m", o.nominal_sigma_m);
+  p.get("nominal_sigma_rad", &o.nominal_sigma_rad);
+  p.positive("nominal_sigma_rad", o.nominal_sigma_rad);
+
+  p.get("sightings_file", &o.sightings_file);
+  p.check(!o.sightings_file.empty(), "sightings_file", "must not be empty");
+  p.get("log_sightings", &o.log_sightings);
+  p.get("sightings_flush_s", &o.sightings_flush_s);
+  p.positive("sightings_flush_s", o.sightings_flush_s);
+
+  p.get("debug_image/axis_fraction", &o.debug_axis_fraction);
+  p.positive("debug_image/axis_fraction", o.debug_axis_fraction);
+
+  std::string fusion = visualloc::fusionModeName(o.localizer.mode);
+  p.get("fusion", &fusion);
+  p.check(visualloc::parseFusionMode(fusion, &o.localizer.mode), "fusion",
+          "must be 'ekf', 'seed' or 'odometry', got '" + fusion + "'");
+  loadDetector(p, &o.localizer.detector);
+  loadMeasurement(p, &o.localizer.measurement);
+  loadEkf(p, &o.localizer.ekf);
+  loadSeed(p, &o.localizer.seed);
+
+  p.allow("diagnostic_period");  // read by diagnostic_updater itself
+  p.finish();
+  return o;
+}
+
+}  // namespace visualloc_ros

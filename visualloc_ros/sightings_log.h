@@ -1,0 +1,58 @@
+// The sightings log the node writes on request (service ~log_sightings): one
+// row per tag detected, in the sightings.csv format `visualloc calibrate`
+// reads (design.md):
+//   stamp_ns,camera,family,tag_id,c0x,c0y,c1x,c1y,c2x,c2y,c3x,c3y
+// Raw (distorted) pixels, OpenCV convention, libapriltag corner order.
+//
+// The file must be sorted by stamp, but the cameras' workers finish images in
+// any order; rows are therefore held for `hold_ns` (longer than any image's
+// processing lag) and written sorted. A row that arrives after newer rows were
+// written (an image that lagged by more than hold_ns) is dropped and counted.
+// Thread-safe.
+#pragma once
+
+#include <cstdio>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "visualloc/io/csv_files.h"
+
+namespace visualloc_ros {
+
+class SightingsLog {
+ public:
+  explicit SightingsLog(visualloc::TimeNs hold_ns = 1000000000LL) : hold_ns_(hold_ns) {}
+  ~SightingsLog() { stop(); }
+
+  // Opens a new file: `path` itself if it does not exist, else the first free
+  // "<stem>_<n><ext>" (an existing log is never overwritten). Returns the path
+  // opened, or throws std::runtime_error naming the path and the reason.
+  std::string start(const std::string& path);
+  // Writes every held row and closes the file (no-op when not logging).
+  void stop();
+  bool active() const;
+  std::string path() const;
+
+  void add(const std::vector<visualloc::Sighting>& rows);
+  // Writes the rows older than the newest stamp minus hold_ns and flushes the file.
+  void flush();
+
+  long rowsWritten() const;
+  long rowsDropped() const;
+
+ private:
+  void writeLocked(bool all);
+
+  const visualloc::TimeNs hold_ns_;
+  mutable std::mutex mutex_;
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::vector<visualloc::Sighting> held_;
+  visualloc::TimeNs newest_ns_ = 0;
+  visualloc::TimeNs last_written_ns_ = 0;
+  long written_ = 0;
+  long dropped_ = 0;
+};
+
+}  // namespace visualloc_ros

@@ -1,0 +1,90 @@
+// visualloc_sim_node: a simulated robot. It plays a dataset folder
+// (design.md) into ROS, or first simulates a scenario into a temporary folder
+// with the `visualloc simulate` tool, so that the localizer runs with no
+// robot and no bag:
+//   <camera>/image_raw + <camera>/camera_info   each camera at its own stamps
+//   odom (nav_msgs/Odometry) + tf odom -> base_link
+//   ground_truth (geometry_msgs/PoseStamped, map) + tf map -> base_link_truth
+//   /clock when use_sim_time is set (then ~rate may differ from 1)
+// Stamps are dataset stamps shifted by a constant: with sim time so that the
+// first is at >= 1 s, in wall time so that the first is "now". With ~loop the
+// dataset restarts at its end: with sim time /clock jumps back (a bag loop).
+// A simulated dataset appears in ~output_dir only when complete (written
+// beside it, then renamed), so a localizer waiting for its map.yaml and
+// rig.yaml (~wait_for_files_s) never reads a half-written one.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <image_transport/image_transport.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include "sim_player.h"
+#include "visualloc/io/dataset.h"
+
+namespace visualloc_ros {
+
+struct SimOptions {
+  std::string dataset_dir;          // play this folder; empty: simulate ~scenario
+  std::string scenario = "warehouse_loop";
+  int seed = 0;
+  std::string visualloc_cli;        // path of the `visualloc` tool; empty: found next to this node, then PATH
+  std::string output_dir;           // simulate into this folder (must not exist); empty: a new one in /tmp
+  bool keep_dataset = false;        // keep the simulated folder after exit
+  std::vector<std::string> cameras; // cameras to publish; empty: all
+  double rate = 1.0;                // playback speed factor (!= 1 needs use_sim_time)
+  double duration_s = 0.0;          // play only the first duration_s of robot time (0: all)
+  bool loop = false;
+  double start_delay_s = 1.0;       // wall time before the first message (subscribers connect)
+  double clock_rate_hz = 100.0;     // /clock publication rate between events
+  bool exit_when_done = false;
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";
+  std::string base_frame;           // empty: the rig's base_frame
+  std::string truth_frame = "base_link_truth";
+  bool publish_odom_tf = true;
+  std::string image_encoding = "mono8";  // mono8 | bgr8 | rgb8 | mono16
+  double odom_sigma_m = 0.01;       // the covariance put into the odometry messages
+  double odom_sigma_rad = 0.01;
+};
+
+class SimNode {
+ public:
+  // Reads the parameters, loads or simulates the dataset. Throws
+  // std::runtime_error / visualloc::InputError with a clear message.
+  SimNode(ros::NodeHandle nh, ros::NodeHandle pnh);
+  ~SimNode();
+  // Plays until done (or forever with ~loop) or shutdown.
+  void run();
+
+ private:
+  std::string simulate();  // returns the dataset folder
+  void playOnce(visualloc::TimeNs offset_ns, double wall0_s);
+  void publishEvent(const PlaybackEvent& e, visualloc::TimeNs offset_ns, const sensor_msgs::ImagePtr& image);
+  sensor_msgs::ImagePtr loadImage(const PlaybackEvent& e, visualloc::TimeNs offset_ns) const;
+  void publishClock(visualloc::TimeNs stamp_ns);
+  bool waitUntil(double wall_s, visualloc::TimeNs from_ns, visualloc::TimeNs to_ns, visualloc::TimeNs offset_ns);
+
+  SimOptions o_;
+  ros::NodeHandle nh_, pnh_;
+  bool sim_time_ = false;
+  std::string temp_dir_;
+  visualloc::Dataset data_;
+  std::vector<PlaybackEvent> timeline_;
+  std::vector<int> camera_slot_;    // rig camera index -> publisher slot (-1: not published)
+  PlaybackClock clock_;
+  double last_clock_wall_s_ = -1.0;
+
+  image_transport::ImageTransport it_;
+  std::vector<image_transport::CameraPublisher> camera_pubs_;
+  std::vector<sensor_msgs::CameraInfo> camera_infos_;
+  std::vector<std::string> camera_frames_;
+  ros::Publisher odom_pub_, truth_pub_, clock_pub_;
+  tf2_ros::TransformBroadcaster tf_;
+};
+
+}  // namespace visualloc_ros
