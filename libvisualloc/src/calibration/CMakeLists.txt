@@ -1,1 +1,9 @@
-# calibration
+# calibration: extrinsics T_base_camera from logged tag sightings (Ceres).
+target_sources(visualloc_core PRIVATE
+  extrinsic_calibration.cc
+  frame_initialization.cc
+  frame_selection.cc
+  calibration_problem.cc
+  calibration_covariance.cc
+  calibration_report.cc)
+visualloc_add_test(extrinsic_calibration_test extrinsic_calibration_test.cc)

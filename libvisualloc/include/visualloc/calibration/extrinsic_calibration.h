@@ -1,0 +1,208 @@
+// Extrinsic calibration of the rig from logged tag sightings (Ceres).
+//
+// The maths. Unknowns: T_base_camera of every camera that is not held fixed,
+// one robot pose T_map_base per frame, and with refine_map the tag poses
+// T_map_tag (one tag held fixed for the gauge). A frame is the set of
+// sightings with the same stamp (cameras that are not synchronised give one
+// frame per stamp). For corner k of a tag seen by camera c in frame f:
+//   p_camera = inv(T_base_camera_c) * inv(T_map_base_f) * T_map_tag * corner_k
+//   r = project_c(p_camera) - observed_px            (RAW pixels, 2 values)
+// through the camera's own distortion model, under a robust loss (Huber or
+// Cauchy, scale in px) on each sighting's four corners together. With
+// refine_map the tag poses are unknowns too, each with a prior around its
+// surveyed pose. With odometry (T_odom_base), frames i -> j are tied by
+// the odometry increment D = inv(T_odom_base(t_i)) * T_odom_base(t_j)
+// (interpolated at the stamps):
+//   r = Log(inv(D) * inv(T_map_base_i) * T_map_base_j) / sigma
+// sigma_t = min_sigma_m + sigma_per_m * |D.t|, sigma_r = min_sigma_rad +
+// sigma_rad_per_rad * |D.angle| + sigma_rad_per_m * |D.t|, D corrected for
+// the odometry's systematic errors (scale, yaw drift, yaw scale) estimated
+// with the rest. A planar prior
+// (base_link on the floor) adds per frame r = (z - z0, R02, R12) / sigma,
+// which is what makes the height, roll and pitch of the cameras observable
+// for a robot that only drives on the floor.
+//
+// Gauge: the map fixes the world frame (with refine_map, the priors on the
+// surveyed tag poses do, or one tag held fixed). The base frame is fixed by a camera held fixed, or by odometry /
+// the planar prior; without any of these the problem has no unique answer
+// and calibrateExtrinsics throws InputError.
+//
+// Frames: pixels with the centre of pixel (0,0) at (0,0); transforms T_a_b
+// map b into a; covariances ordered (x, y, z, rot_x, rot_y, rot_z) with the
+// rotation a small rotation about the BASE frame's axes (core/covariance.h).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "visualloc/camera/rig.h"
+#include "visualloc/core/time.h"
+#include "visualloc/core/transform.h"
+#include "visualloc/io/csv_files.h"
+#include "visualloc/map/tag_map.h"
+
+namespace visualloc {
+
+enum class RobustLoss { kHuber, kCauchy, kNone };
+// "huber" / "cauchy" / "none"; false on an unknown name.
+bool parseRobustLoss(const std::string& name, RobustLoss* loss);
+
+// When to add the planar prior: kAuto = when odometry is given.
+enum class PlanarPrior { kAuto, kOn, kOff };
+
+// One line of progress while solving (for a CLI to print).
+struct CalibrationProgress {
+  std::string stage;      // "initial rig", "solve", "re-solve", "covariance"
+  int iteration = 0;      // Ceres iteration within the stage
+  double cost = 0.0;      // Ceres cost (robustified, 0.5 * sum r^2)
+  double elapsed_s = 0.0;
+  std::string message;    // free text for non-iteration events
+};
+
+struct CalibrationOptions {
+  std::vector<std::string> fixed_cameras;  // held at their rig values (names must exist)
+  bool refine_map = false;                 // also refine the tag poses (a survey)
+  // refine_map: the surveyed map is a measurement, each tag pose with these
+  // standard deviations (the priors also fix the world gauge). With either
+  // <= 0 there is no prior and the most-seen tag is held fixed instead.
+  double map_prior_sigma_m = 0.05;
+  double map_prior_sigma_rad = 0.05;
+  RobustLoss loss = RobustLoss::kHuber;
+  // Robust loss scale [px], on each sighting's RMS corner error (a sighting's
+  // 8 residuals form one robustified block).
+  double loss_scale_px = 1.0;
+
+  // Frames: sightings whose stamps lie within this of a frame's first stamp
+  // join it (0 = equal stamps only).
+  TimeNs frame_tolerance_ns = 0;
+  // A frame is initialised from its best per-tag pose (IPPE); it is dropped
+  // when even that reprojects worse than this (RMS over the frame, px).
+  double max_initial_rms_px = 20.0;
+  // Fewer usable frames than this is an error (too few to calibrate).
+  int min_frames = 3;
+
+  // Outliers: after a solve, sightings whose RMS corner residual exceeds
+  // max(outlier_min_px, outlier_k * median inlier RMS) are set aside (worst
+  // first: in each frame those at least half as bad as its worst), earlier
+  // outliers that fit again are readmitted, and the problem is solved again;
+  // up to outlier_rounds times while the set changes.
+  double outlier_min_px = 3.0;
+  double outlier_k = 5.0;
+  int outlier_rounds = 4;
+
+  // Odometry noise (used when odometry is given). Odometry is interpolated at
+  // the frame stamps; an increment across a gap between odometry samples
+  // longer than max_odometry_gap_s (or outside the log) is not used.
+  double odom_sigma_per_m = 0.02;        // m of error per m travelled
+  double odom_min_sigma_m = 0.002;
+  double odom_sigma_rad_per_rad = 0.02;  // rad per rad turned
+  double odom_sigma_rad_per_m = 0.005;   // rad per m travelled
+  double odom_min_sigma_rad = 0.002;
+  double max_odometry_gap_s = 0.5;
+  // Estimate the systematic odometry errors with the extrinsics: translation
+  // scale s, yaw drift b [rad/m], yaw scale k (t_C = s t_D, yaw_C = yaw_D +
+  // b |t_D| + (k - 1) yaw_D), with weak priors around [1, 0, 1]. Without it a
+  // 0.5 % wheel scale error biases the lateral extrinsics by millimetres.
+  bool estimate_odometry_bias = true;
+
+  PlanarPrior planar_prior = PlanarPrior::kAuto;
+  double planar_z_m = 0.0;        // height of base_link above the map's z = 0 floor
+  double planar_sigma_z_m = 0.01;
+  double planar_sigma_tilt_rad = 0.01;
+
+  // A camera DOF whose standard deviation exceeds these is reported as not
+  // observable from the data.
+  double unobservable_stddev_m = 0.02;
+  double unobservable_stddev_rad = 0.0175;  // 1 deg
+
+  int max_iterations = 100;
+  int num_threads = 2;
+  bool compute_covariance = true;
+  std::function<void(const CalibrationProgress&)> progress;  // may be empty
+  int progress_every_n_iterations = 5;
+};
+
+// A sighting the calibration did not use, and why.
+struct RejectedSighting {
+  std::size_t index = 0;  // into the sightings given
+  TimeNs stamp_ns = 0;
+  std::string camera;
+  std::string family;
+  int tag_id = 0;
+  std::string reason;     // e.g. "tag not in the map", "outlier: RMS 7.2 px > 3.0 px"
+  double rms_px = 0.0;    // residual RMS when the reason is an outlier, else 0
+};
+
+struct CameraCalibration {
+  std::string name;
+  bool fixed = false;
+  bool observable = true;           // false: held at its initial value (see warnings)
+  Pose3 T_base_camera_initial = Pose3::Identity();
+  Pose3 T_base_camera = Pose3::Identity();
+  double dpos_m = 0.0;              // |t_refined - t_initial|
+  double drot_rad = 0.0;            // angle of R_initial^T R_refined
+  // Standard deviations (x, y, z [m], rot_x, rot_y, rot_z [rad], base frame),
+  // scaled by the pixel noise estimated from the residuals. Valid when
+  // has_stddev (the covariance could be computed).
+  bool has_stddev = false;
+  Eigen::Matrix<double, 6, 1> stddev = Eigen::Matrix<double, 6, 1>::Zero();
+  int sightings_used = 0;
+  int sightings_rejected = 0;
+  // RMS corner residual [px] over the used sightings: before = the initial
+  // rig (and map) through the calibrated frame poses, i.e. how far the
+  // initial extrinsics are from explaining the calibrated trajectory (a
+  // sighting behind the camera counts as 1000 px); after = the solution.
+  double rms_before_px = 0.0;
+  double rms_after_px = 0.0;
+};
+
+struct CalibrationResult {
+  Rig rig;                // the refined rig (intrinsics unchanged)
+  TagMap map;             // the refined map when refine_map, else the input map
+  std::vector<CameraCalibration> cameras;  // in rig order
+  std::vector<RejectedSighting> rejected;
+  std::vector<StampedPose> frame_poses;    // T_map_base of every used frame
+  std::vector<std::string> warnings;       // observability, dropped cameras, ...
+
+  int frames_total = 0;          // distinct frames in the log
+  int frames_used = 0;
+  int frames_dropped = 0;        // no usable sighting / no pose could be found
+  int frames_uninformative = 0;  // constrain no unknown (e.g. one fixed camera, map fixed)
+  int sightings_total = 0;
+  int sightings_used = 0;
+  int sightings_rejected = 0;
+  int sightings_unused = 0;      // valid, but in frames that constrain nothing
+  int odometry_links = 0;        // odometry increments used
+  // Estimated odometry errors (estimate_odometry_bias): scale, rad/m, yaw scale.
+  double odometry_scale = 1.0;
+  double odometry_yaw_drift_rad_per_m = 0.0;
+  double odometry_yaw_scale = 1.0;
+  bool planar_prior = false;
+  std::string map_anchor;        // refine_map without priors: the tag held fixed ("tag36h11:5")
+
+  double rms_before_px = 0.0;    // over all used sightings, as per camera
+  double rms_after_px = 0.0;
+  double pixel_sigma_px = 0.0;   // noise estimated from the final residuals
+  int iterations = 0;            // Ceres iterations, all stages
+  bool converged = false;        // last solve reported convergence
+  double solve_time_s = 0.0;     // wall time of the whole calibration
+};
+
+// Runs the calibration. Sightings of cameras not in the rig, of tags not in
+// the map, with non-finite or degenerate corners, duplicates, and outliers
+// are rejected and listed, never fatal. Throws InputError when the problem
+// cannot be posed: a fixed camera not in the rig, no gauge (no camera fixed,
+// no odometry, no planar prior), fewer than min_frames usable frames.
+CalibrationResult calibrateExtrinsics(const TagMap& map, const Rig& rig,
+                                      const std::vector<Sighting>& sightings,
+                                      const std::vector<StampedPose>& odometry,
+                                      const CalibrationOptions& options);
+
+// A markdown report of a result (residuals, changes, standard deviations,
+// frames and sightings, rejections, warnings). `title` heads it.
+std::string calibrationReportMarkdown(const CalibrationResult& result, const std::string& title);
+
+}  // namespace visualloc

@@ -1,0 +1,200 @@
+#include "calibration/calibration_problem.h"
+
+#include "calibration/cost_functions.h"
+#include "core/ceres_compat.h"
+
+namespace visualloc::calib {
+
+namespace {
+
+ceres::LossFunction* makeLoss(RobustLoss loss, double scale_px) {
+  // The loss acts on a sighting's 8 residuals: |r| = 2 * (its RMS corner
+  // error), so Ceres' scale a = 2 * scale_px puts the knee (Huber) or the
+  // peak of influence (Cauchy) at an RMS corner error of scale_px.
+  switch (loss) {
+    case RobustLoss::kHuber: return new ceres::HuberLoss(2.0 * scale_px);
+    case RobustLoss::kCauchy: return new ceres::CauchyLoss(2.0 * scale_px);
+    case RobustLoss::kNone: return nullptr;
+  }
+  return nullptr;
+}
+
+class ProgressCallback : public ceres::IterationCallback {
+ public:
+  explicit ProgressCallback(const ProblemConfig& config) : config_(config) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (config_.progress && (s.iteration % std::max(config_.progress_every_n, 1) == 0)) {
+      CalibrationProgress p;
+      p.stage = config_.stage;
+      p.iteration = s.iteration;
+      p.cost = s.cost;
+      p.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - config_.start).count();
+      config_.progress(p);
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const ProblemConfig& config_;
+};
+
+}  // namespace
+
+CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::vector<Observation>& observations,
+                                       const std::vector<int>& active, State* state)
+    : config_(config), state_(state), problem_(std::make_unique<ceres::Problem>()) {
+  const Rig& rig = *config_.rig;
+  const TagMap& map = *config_.map;
+  frame_in_problem_.assign(state_->frames.size(), false);
+  camera_in_problem_.assign(state_->cameras.size(), false);
+  tag_in_problem_.assign(state_->tags.size(), false);
+  ceres::LossFunction* loss = makeLoss(config_.loss, config_.loss_scale_px);  // shared, owned by the problem
+
+  for (int oi : active) {
+    const Observation& o = observations[oi];
+    QuatPose& cam = state_->cameras[o.camera];
+    double* frame = state_->frames[o.frame].pose.x;
+    frame_in_problem_[o.frame] = true;
+    camera_in_problem_[o.camera] = true;
+    const double size_m = map.tags()[o.tag].size_m;
+    if (config_.refine_map) {
+      QuatPose& tag = state_->tags[o.tag];
+      tag_in_problem_[o.tag] = true;
+      problem_->AddResidualBlock(RefinedTagCost::Create(&rig.cameras[o.camera].model, size_m, o.corners_px), loss,
+                                 cam.q, cam.t, frame, tag.q, tag.t);
+    } else {
+      const Pose3 T_map_tag = fromQuatPose(state_->tags[o.tag]);
+      std::array<Eigen::Vector3d, 4> corners_map;
+      const auto corners_tag = tagCornersInTag(size_m);
+      for (int k = 0; k < 4; ++k) corners_map[k] = T_map_tag * corners_tag[k];
+      problem_->AddResidualBlock(FixedTagCost::Create(&rig.cameras[o.camera].model, corners_map, o.corners_px), loss,
+                                 cam.q, cam.t, frame);
+    }
+  }
+
+  for (const OdometryLink& l : config_.links) {
+    if (!frame_in_problem_[l.frame_i] || !frame_in_problem_[l.frame_j]) continue;
+    problem_->AddResidualBlock(OdometryCost::Create(l.increment, l.sigma_m, l.sigma_rad), nullptr,
+                               state_->frames[l.frame_i].pose.x, state_->frames[l.frame_j].pose.x,
+                               state_->odometry_bias);
+    has_odometry_ = true;
+  }
+  if (has_odometry_) {
+    if (config_.estimate_odometry_bias) {
+      problem_->AddResidualBlock(
+          OdometryBiasPriorCost::Create(config_.odometry_bias_prior_scale, config_.odometry_bias_prior_rad_per_m),
+          nullptr, state_->odometry_bias);
+      bias_estimated_ = true;
+    } else {
+      problem_->SetParameterBlockConstant(state_->odometry_bias);
+    }
+  }
+  if (config_.planar_prior) {
+    for (std::size_t f = 0; f < state_->frames.size(); ++f)
+      if (frame_in_problem_[f])
+        problem_->AddResidualBlock(
+            PlanarPriorCost::Create(config_.planar_z_m, config_.planar_sigma_z_m, config_.planar_sigma_tilt_rad),
+            nullptr, state_->frames[f].pose.x);
+  }
+
+  for (std::size_t c = 0; c < state_->cameras.size(); ++c) {
+    if (!camera_in_problem_[c]) continue;
+    ceres_compat::setEigenQuaternion(problem_.get(), state_->cameras[c].q);
+    if (!config_.camera_variable[c]) {
+      problem_->SetParameterBlockConstant(state_->cameras[c].q);
+      problem_->SetParameterBlockConstant(state_->cameras[c].t);
+    }
+  }
+  for (std::size_t t = 0; t < state_->tags.size(); ++t) {
+    if (!tag_in_problem_[t]) continue;
+    ceres_compat::setEigenQuaternion(problem_.get(), state_->tags[t].q);
+    if (config_.map_prior_sigma_m > 0.0 && config_.map_prior_sigma_rad > 0.0) {
+      const Pose3& T_surveyed = map.tags()[t].T_map_tag;
+      problem_->AddResidualBlock(PosePriorCost::Create(Eigen::Quaterniond(T_surveyed.linear()), T_surveyed.translation(),
+                                                       config_.map_prior_sigma_m, config_.map_prior_sigma_rad),
+                                 nullptr, state_->tags[t].q, state_->tags[t].t);
+    }
+    if (static_cast<int>(t) == config_.anchor_tag) {
+      problem_->SetParameterBlockConstant(state_->tags[t].q);
+      problem_->SetParameterBlockConstant(state_->tags[t].t);
+    }
+  }
+}
+
+bool CalibrationProblem::cameraEstimated(int c) const {
+  return camera_in_problem_[c] && config_.camera_variable[c];
+}
+
+int CalibrationProblem::tangentParameterCount() const {
+  int n = 0;
+  for (std::size_t f = 0; f < frame_in_problem_.size(); ++f) n += frame_in_problem_[f] ? 6 : 0;
+  for (std::size_t c = 0; c < camera_in_problem_.size(); ++c) n += cameraEstimated(static_cast<int>(c)) ? 6 : 0;
+  for (std::size_t t = 0; t < tag_in_problem_.size(); ++t)
+    n += (tag_in_problem_[t] && static_cast<int>(t) != config_.anchor_tag) ? 6 : 0;
+  return n + (bias_estimated_ ? 3 : 0);
+}
+
+SolveReport CalibrationProblem::solve() {
+  SolveReport report;
+  ceres::Solver::Options options;
+  options.max_num_iterations = config_.max_iterations;
+  options.num_threads = config_.num_threads;
+  options.function_tolerance = config_.function_tolerance;
+  options.parameter_tolerance = 1e-10;
+  options.gradient_tolerance = 1e-12;
+  options.minimizer_progress_to_stdout = false;
+  options.logging_type = ceres::SILENT;
+
+  // Frame poses are eliminated by the Schur complement when they do not touch
+  // each other (no odometry); the reduced system then holds only the
+  // extrinsics (and tags), small and dense. Odometry chains the frames: then
+  // a sparse Cholesky of the whole (banded) system.
+  int reduced_size = 0;
+  for (std::size_t c = 0; c < camera_in_problem_.size(); ++c) reduced_size += cameraEstimated(static_cast<int>(c)) ? 6 : 0;
+  for (std::size_t t = 0; t < tag_in_problem_.size(); ++t)
+    reduced_size += (tag_in_problem_[t] && static_cast<int>(t) != config_.anchor_tag) ? 6 : 0;
+  if (!has_odometry_ && reduced_size > 0) {
+    auto* ordering = new ceres::ParameterBlockOrdering;
+    for (std::size_t f = 0; f < frame_in_problem_.size(); ++f)
+      if (frame_in_problem_[f]) ordering->AddElementToGroup(state_->frames[f].pose.x, 0);
+    for (std::size_t c = 0; c < camera_in_problem_.size(); ++c) {
+      if (!camera_in_problem_[c]) continue;
+      ordering->AddElementToGroup(state_->cameras[c].q, 1);
+      ordering->AddElementToGroup(state_->cameras[c].t, 1);
+    }
+    for (std::size_t t = 0; t < tag_in_problem_.size(); ++t) {
+      if (!tag_in_problem_[t]) continue;
+      ordering->AddElementToGroup(state_->tags[t].q, 1);
+      ordering->AddElementToGroup(state_->tags[t].t, 1);
+    }
+    options.linear_solver_ordering.reset(ordering);  // a shared_ptr in Ceres 1.14 and 2.x
+    options.linear_solver_type = reduced_size <= 600 ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+  } else {
+    options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  }
+  report.linear_solver = ceres::LinearSolverTypeToString(options.linear_solver_type);
+
+  ProgressCallback callback(config_);
+  options.callbacks.push_back(&callback);
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, problem_.get(), &summary);
+  report.iterations = static_cast<int>(summary.iterations.size());
+  report.converged = summary.termination_type == ceres::CONVERGENCE;
+  report.usable = summary.IsSolutionUsable();
+  report.initial_cost = summary.initial_cost;
+  report.final_cost = summary.final_cost;
+  report.message = summary.message;
+  if (config_.progress) {
+    CalibrationProgress p;
+    p.stage = config_.stage;
+    p.iteration = report.iterations;
+    p.cost = summary.final_cost;
+    p.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - config_.start).count();
+    p.message = std::string(report.converged ? "converged" : "stopped") + " (" + report.linear_solver + "): " +
+                summary.message;
+    config_.progress(p);
+  }
+  return report;
+}
+
+}  // namespace visualloc::calib

@@ -1,0 +1,80 @@
+// Internal: builds and solves the Ceres problem of the extrinsic calibration
+// over a State (calibration_state.h) and a list of active observations.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ceres/ceres.h>
+
+#include "calibration/calibration_state.h"
+#include "visualloc/calibration/extrinsic_calibration.h"
+
+namespace visualloc::calib {
+
+struct ProblemConfig {
+  const Rig* rig = nullptr;
+  const TagMap* map = nullptr;
+  std::vector<bool> camera_variable;  // per rig camera: estimated (else held)
+  bool refine_map = false;            // tag poses are parameters
+  int anchor_tag = -1;                // refine_map: this map tag is held (gauge), or -1
+  // refine_map: prior on every tag around its surveyed pose (0: none).
+  double map_prior_sigma_m = 0.0, map_prior_sigma_rad = 0.0;
+  std::vector<OdometryLink> links;    // between frames of the state
+  bool estimate_odometry_bias = false;  // else held at State::odometry_bias
+  double odometry_bias_prior_scale = 0.05;        // sigma of s and k
+  double odometry_bias_prior_rad_per_m = 0.05;    // sigma of b
+  bool planar_prior = false;
+  double planar_z_m = 0.0, planar_sigma_z_m = 0.01, planar_sigma_tilt_rad = 0.01;
+  RobustLoss loss = RobustLoss::kHuber;
+  double loss_scale_px = 1.0;
+  int num_threads = 2;
+  int max_iterations = 100;
+  double function_tolerance = 1e-8;  // relative cost change that ends the solve
+  std::string stage;  // progress label
+  std::function<void(const CalibrationProgress&)> progress;
+  int progress_every_n = 5;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+};
+
+struct SolveReport {
+  int iterations = 0;
+  bool converged = false;
+  bool usable = false;  // Ceres returned a usable solution
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  std::string linear_solver;
+  std::string message;
+};
+
+// Owns the Ceres problem. The State must outlive it: its arrays are the
+// parameter blocks. Frames with no active observation are not in the problem.
+class CalibrationProblem {
+ public:
+  CalibrationProblem(const ProblemConfig& config, const std::vector<Observation>& observations,
+                     const std::vector<int>& active, State* state);
+
+  SolveReport solve();
+
+  ceres::Problem& problem() { return *problem_; }
+  // Whether camera c's blocks are parameters of the problem and not constant.
+  bool cameraEstimated(int c) const;
+  // Number of estimated (tangent) parameters and of residuals.
+  int tangentParameterCount() const;
+  int residualCount() const { return problem_->NumResiduals(); }
+
+ private:
+  ProblemConfig config_;
+  State* state_;
+  std::unique_ptr<ceres::Problem> problem_;
+  std::vector<bool> frame_in_problem_;
+  std::vector<bool> camera_in_problem_;
+  std::vector<bool> tag_in_problem_;
+  bool has_odometry_ = false;
+  bool bias_estimated_ = false;
+};
+
+}  // namespace visualloc::calib

@@ -1,0 +1,106 @@
+// The markdown report of an extrinsic calibration.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "visualloc/calibration/extrinsic_calibration.h"
+
+namespace visualloc {
+
+namespace {
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), f, v);
+  return buf;
+}
+
+constexpr double kDeg = 180.0 / M_PI;
+
+std::string poseCell(const Pose3& T) {
+  const Eigen::Vector3d t = T.translation();
+  const Eigen::Quaterniond q(T.linear());
+  std::ostringstream s;
+  s << "[" << fmt("%.5f", t.x()) << ", " << fmt("%.5f", t.y()) << ", " << fmt("%.5f", t.z()) << "] / ["
+    << fmt("%.6f", q.x()) << ", " << fmt("%.6f", q.y()) << ", " << fmt("%.6f", q.z()) << ", " << fmt("%.6f", q.w())
+    << "]";
+  return s.str();
+}
+
+}  // namespace
+
+std::string calibrationReportMarkdown(const CalibrationResult& r, const std::string& title) {
+  std::ostringstream md;
+  md << "# " << title << "\n\n";
+  md << "Residual RMS over the used sightings: **" << fmt("%.3f", r.rms_before_px) << " px** with the initial rig "
+     << "(frame poses optimised for it), **" << fmt("%.3f", r.rms_after_px) << " px** after calibration. "
+     << "Pixel noise estimated from the residuals: " << fmt("%.3f", r.pixel_sigma_px) << " px.\n\n";
+
+  md << "## Cameras\n\n";
+  md << "| camera | status | RMS before [px] | RMS after [px] | change [mm] | change [deg] | sightings used | "
+        "rejected |\n|---|---|---|---|---|---|---|---|\n";
+  for (const CameraCalibration& c : r.cameras) {
+    const char* status = c.fixed ? "fixed" : (c.observable ? "estimated" : "estimated, NOT fully observable");
+    md << "| " << c.name << " | " << status << " | " << fmt("%.3f", c.rms_before_px) << " | "
+       << fmt("%.3f", c.rms_after_px) << " | " << fmt("%.2f", c.dpos_m * 1000.0) << " | "
+       << fmt("%.3f", c.drot_rad * kDeg) << " | " << c.sightings_used << " | " << c.sightings_rejected << " |\n";
+  }
+  md << "\nStandard deviations from the solver's covariance (ceres::Covariance at the optimum, scaled by the "
+        "estimated pixel noise), translation in mm and rotation in deg about the base frame's axes:\n\n";
+  md << "| camera | x | y | z | rot x | rot y | rot z |\n|---|---|---|---|---|---|---|\n";
+  for (const CameraCalibration& c : r.cameras) {
+    md << "| " << c.name << " |";
+    if (c.fixed) {
+      md << " fixed | | | | | |\n";
+    } else if (!c.has_stddev) {
+      md << " n/a | | | | | |\n";
+    } else {
+      for (int i = 0; i < 3; ++i) md << " " << fmt("%.3f", c.stddev[i] * 1000.0) << " |";
+      for (int i = 3; i < 6; ++i) md << " " << fmt("%.4f", c.stddev[i] * kDeg) << " |";
+      md << "\n";
+    }
+  }
+  md << "\nRefined extrinsics T_base_camera (position [m] / orientation [x, y, z, w]):\n\n";
+  md << "| camera | initial | refined |\n|---|---|---|\n";
+  for (const CameraCalibration& c : r.cameras)
+    md << "| " << c.name << " | " << poseCell(c.T_base_camera_initial) << " | " << poseCell(c.T_base_camera) << " |\n";
+
+  md << "\n## Data\n\n";
+  md << "- frames: " << r.frames_total << " in the log, " << r.frames_used << " used, " << r.frames_dropped
+     << " dropped (no usable sighting or no pose), " << r.frames_uninformative
+     << " constrain nothing (e.g. one camera only without odometry)\n";
+  md << "- sightings: " << r.sightings_total << " in the log, " << r.sightings_used << " used, "
+     << r.sightings_rejected << " rejected, " << r.sightings_unused << " unused (in frames that constrain nothing)\n";
+  md << "- odometry increments used: " << r.odometry_links << "; planar prior: " << (r.planar_prior ? "on" : "off")
+     << "\n";
+  if (!r.map_anchor.empty()) md << "- map refined; tag " << r.map_anchor << " held fixed (gauge)\n";
+  md << "- solver: " << r.iterations << " iterations, " << (r.converged ? "converged" : "NOT converged") << ", "
+     << fmt("%.2f", r.solve_time_s) << " s\n";
+
+  md << "\n## Warnings\n\n";
+  if (r.warnings.empty()) md << "None: every estimated degree of freedom is observable from these data.\n";
+  for (const std::string& w : r.warnings) md << "- " << w << "\n";
+
+  md << "\n## Rejected sightings\n\n";
+  if (r.rejected.empty()) {
+    md << "None.\n";
+  } else {
+    std::map<std::string, int> by_reason;
+    for (const RejectedSighting& s : r.rejected) by_reason[s.reason.rfind("outlier", 0) == 0 ? "outlier" : s.reason]++;
+    for (const auto& [reason, n] : by_reason) md << "- " << n << " x " << reason << "\n";
+    md << "\n| row | stamp_ns | camera | tag | reason |\n|---|---|---|---|---|\n";
+    const std::size_t kMaxRows = 200;
+    for (std::size_t i = 0; i < r.rejected.size() && i < kMaxRows; ++i) {
+      const RejectedSighting& s = r.rejected[i];
+      // row: 1-based data row of sightings.csv (the header is line 1).
+      md << "| " << s.index + 2 << " | " << s.stamp_ns << " | " << s.camera << " | " << s.family << ":" << s.tag_id
+         << " | " << s.reason << " |\n";
+    }
+    if (r.rejected.size() > kMaxRows) md << "\n(" << r.rejected.size() - kMaxRows << " more not listed)\n";
+  }
+  return md.str();
+}
+
+}  // namespace visualloc

@@ -1,0 +1,263 @@
+// Internal: the Ceres cost functors of the extrinsic calibration
+// (maths in include/visualloc/calibration/extrinsic_calibration.h).
+// Parameter layouts: calibration_state.h.
+#pragma once
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+
+#include "visualloc/camera/camera_model.h"
+#include "visualloc/core/tag_geometry.h"
+#include "visualloc/core/transform.h"
+
+namespace visualloc::calib {
+
+// The map -> camera transform of one sighting, evaluated once for its four
+// corners: p_camera = R_bc^T (R_mb^T (p_map - t_mb) - t_bc)
+//                   = R_cm p_map + t_cm.
+template <typename T>
+struct MapToCamera {
+  Eigen::Matrix<T, 3, 3> R_cm;
+  Eigen::Matrix<T, 3, 1> t_cm;
+
+  MapToCamera(const T* q_base_camera, const T* t_base_camera, const T* frame_pose) {
+    Eigen::Matrix<T, 3, 3> R_mb;
+    ceres::AngleAxisToRotationMatrix(frame_pose, ceres::ColumnMajorAdapter3x3(R_mb.data()));
+    const Eigen::Map<const Eigen::Quaternion<T>> q_bc(q_base_camera);
+    const Eigen::Matrix<T, 3, 3> R_cb = q_bc.conjugate().toRotationMatrix();
+    const Eigen::Matrix<T, 3, 1> t_mb(frame_pose[3], frame_pose[4], frame_pose[5]);
+    const Eigen::Matrix<T, 3, 1> t_bc(t_base_camera[0], t_base_camera[1], t_base_camera[2]);
+    R_cm = R_cb * R_mb.transpose();
+    t_cm = -(R_cm * t_mb) - R_cb * t_bc;
+  }
+
+  // Pixel of a map point; false (a step Ceres rejects) when it is behind the camera.
+  bool project(const CameraModel& camera, const Eigen::Matrix<T, 3, 1>& p_map, T* px) const {
+    const Eigen::Matrix<T, 3, 1> p_cam = R_cm * p_map + t_cm;
+    if (!(p_cam[2] > T(1e-6))) return false;
+    camera.projectT(p_cam.data(), px);
+    return true;
+  }
+};
+
+// The four corners of one tag sighting whose map position is known (map
+// held fixed). Residual: projected - observed [px], 8 values (u0 v0 .. u3 v3).
+// One block per sighting: the transforms are evaluated once for its corners,
+// and the robust loss acts on the sighting (a wrong tag is wrong as a whole).
+class FixedTagCost {
+ public:
+  FixedTagCost(const CameraModel* camera, const std::array<Eigen::Vector3d, 4>& corners_map,
+               const TagCornersPx& observed_px)
+      : camera_(camera), corners_map_(corners_map), observed_(observed_px) {}
+
+  template <typename T>
+  bool operator()(const T* q_bc, const T* t_bc, const T* frame_pose, T* r) const {
+    const MapToCamera<T> T_cm(q_bc, t_bc, frame_pose);
+    for (int k = 0; k < 4; ++k) {
+      T px[2];
+      if (!T_cm.project(*camera_, corners_map_[k].cast<T>(), px)) return false;
+      r[2 * k] = px[0] - T(observed_[k][0]);
+      r[2 * k + 1] = px[1] - T(observed_[k][1]);
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const CameraModel* camera, const std::array<Eigen::Vector3d, 4>& corners_map,
+                                     const TagCornersPx& observed_px) {
+    return new ceres::AutoDiffCostFunction<FixedTagCost, 8, 4, 3, 6>(
+        new FixedTagCost(camera, corners_map, observed_px));
+  }
+
+ private:
+  const CameraModel* camera_;  // not owned; outlives the problem
+  const std::array<Eigen::Vector3d, 4> corners_map_;
+  const TagCornersPx observed_;
+};
+
+// The same with the tag's pose T_map_tag unknown (map refinement):
+// p_map = R_mt * corner_tag + t_mt.
+class RefinedTagCost {
+ public:
+  RefinedTagCost(const CameraModel* camera, double tag_size_m, const TagCornersPx& observed_px)
+      : camera_(camera), corners_tag_(tagCornersInTag(tag_size_m)), observed_(observed_px) {}
+
+  template <typename T>
+  bool operator()(const T* q_bc, const T* t_bc, const T* frame_pose, const T* q_mt, const T* t_mt,
+                  T* r) const {
+    const MapToCamera<T> T_cm(q_bc, t_bc, frame_pose);
+    const Eigen::Map<const Eigen::Quaternion<T>> q(q_mt);
+    const Eigen::Matrix<T, 3, 3> R_mt = q.toRotationMatrix();
+    const Eigen::Matrix<T, 3, 1> t(t_mt[0], t_mt[1], t_mt[2]);
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Matrix<T, 3, 1> p = R_mt * corners_tag_[k].cast<T>() + t;
+      T px[2];
+      if (!T_cm.project(*camera_, p, px)) return false;
+      r[2 * k] = px[0] - T(observed_[k][0]);
+      r[2 * k + 1] = px[1] - T(observed_[k][1]);
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const CameraModel* camera, double tag_size_m, const TagCornersPx& observed_px) {
+    return new ceres::AutoDiffCostFunction<RefinedTagCost, 8, 4, 3, 6, 4, 3>(
+        new RefinedTagCost(camera, tag_size_m, observed_px));
+  }
+
+ private:
+  const CameraModel* camera_;
+  const std::array<Eigen::Vector3d, 4> corners_tag_;
+  const TagCornersPx observed_;
+};
+
+// Odometry between frames i and j. The measured increment D is corrected for
+// the systematic errors of wheel odometry, bias = [s, b, k]: translation
+// scale s, yaw drift b [rad/m] and yaw scale k (wheel radius and wheelbase
+// errors of a differential drive):
+//   t_C = s t_D,  R_C = Rz(b |t_D| + (k - 1) yaw(D)) R_D.
+// Predicted increment P = inv(T_i) T_j; residual =
+//   [R_C^T (t_P - t_C) / sigma_m, Log(R_C^T R_P) / sigma_rad]   (6 values).
+class OdometryCost {
+ public:
+  OdometryCost(const Pose3& increment, double sigma_m, double sigma_rad)
+      : R_D_(increment.linear()), t_D_(increment.translation()), dist_m_(increment.translation().norm()),
+        yaw_rad_(yawOf(increment.linear())), inv_sigma_m_(1.0 / sigma_m), inv_sigma_rad_(1.0 / sigma_rad) {}
+
+  template <typename T>
+  bool operator()(const T* pose_i, const T* pose_j, const T* bias, T* r) const {
+    using M3 = Eigen::Matrix<T, 3, 3>;
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    using std::cos;
+    using std::sin;
+    M3 R_i, R_j;
+    ceres::AngleAxisToRotationMatrix(pose_i, ceres::ColumnMajorAdapter3x3(R_i.data()));
+    ceres::AngleAxisToRotationMatrix(pose_j, ceres::ColumnMajorAdapter3x3(R_j.data()));
+    const V3 t_i(pose_i[3], pose_i[4], pose_i[5]), t_j(pose_j[3], pose_j[4], pose_j[5]);
+    const M3 R_P = R_i.transpose() * R_j;
+    const V3 t_P = R_i.transpose() * (t_j - t_i);
+    const T dyaw = bias[1] * T(dist_m_) + (bias[2] - T(1.0)) * T(yaw_rad_);
+    M3 Rz = M3::Identity();
+    Rz(0, 0) = cos(dyaw);
+    Rz(0, 1) = -sin(dyaw);
+    Rz(1, 0) = sin(dyaw);
+    Rz(1, 1) = cos(dyaw);
+    const M3 R_C = Rz * R_D_.cast<T>();
+    const V3 t_C = bias[0] * t_D_.cast<T>();
+    const V3 e_t = R_C.transpose() * (t_P - t_C);
+    const M3 E = R_C.transpose() * R_P;
+    T e_r[3];
+    ceres::RotationMatrixToAngleAxis(ceres::ColumnMajorAdapter3x3(E.data()), e_r);
+    for (int k = 0; k < 3; ++k) {
+      r[k] = e_t[k] * T(inv_sigma_m_);
+      r[3 + k] = e_r[k] * T(inv_sigma_rad_);
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Pose3& increment, double sigma_m, double sigma_rad) {
+    return new ceres::AutoDiffCostFunction<OdometryCost, 6, 6, 6, 3>(
+        new OdometryCost(increment, sigma_m, sigma_rad));
+  }
+
+ private:
+  const Eigen::Matrix3d R_D_;
+  const Eigen::Vector3d t_D_;
+  const double dist_m_;
+  const double yaw_rad_;
+  const double inv_sigma_m_;
+  const double inv_sigma_rad_;
+};
+
+// A weak prior on the odometry bias [s, b, k] around [1, 0, 1], so that it
+// stays determined on runs that never turn (or never drive straight).
+class OdometryBiasPriorCost {
+ public:
+  OdometryBiasPriorCost(double sigma_scale, double sigma_rad_per_m)
+      : inv_sigma_scale_(1.0 / sigma_scale), inv_sigma_drift_(1.0 / sigma_rad_per_m) {}
+
+  template <typename T>
+  bool operator()(const T* bias, T* r) const {
+    r[0] = (bias[0] - T(1.0)) * T(inv_sigma_scale_);
+    r[1] = bias[1] * T(inv_sigma_drift_);
+    r[2] = (bias[2] - T(1.0)) * T(inv_sigma_scale_);
+    return true;
+  }
+
+  static ceres::CostFunction* Create(double sigma_scale, double sigma_rad_per_m) {
+    return new ceres::AutoDiffCostFunction<OdometryBiasPriorCost, 3, 3>(
+        new OdometryBiasPriorCost(sigma_scale, sigma_rad_per_m));
+  }
+
+ private:
+  const double inv_sigma_scale_;
+  const double inv_sigma_drift_;
+};
+
+// base_link on the floor: z of T_map_base near z0, and its z axis vertical
+// (the x, y components of R e_z, i.e. about pitch and -roll, near 0).
+class PlanarPriorCost {
+ public:
+  PlanarPriorCost(double z0_m, double sigma_z_m, double sigma_tilt_rad)
+      : z0_(z0_m), inv_sigma_z_(1.0 / sigma_z_m), inv_sigma_tilt_(1.0 / sigma_tilt_rad) {}
+
+  template <typename T>
+  bool operator()(const T* pose, T* r) const {
+    const T ez[3] = {T(0), T(0), T(1)};
+    T up[3];
+    ceres::AngleAxisRotatePoint(pose, ez, up);
+    r[0] = (pose[5] - T(z0_)) * T(inv_sigma_z_);
+    r[1] = up[0] * T(inv_sigma_tilt_);
+    r[2] = up[1] * T(inv_sigma_tilt_);
+    return true;
+  }
+
+  static ceres::CostFunction* Create(double z0_m, double sigma_z_m, double sigma_tilt_rad) {
+    return new ceres::AutoDiffCostFunction<PlanarPriorCost, 3, 6>(
+        new PlanarPriorCost(z0_m, sigma_z_m, sigma_tilt_rad));
+  }
+
+ private:
+  const double z0_;
+  const double inv_sigma_z_;
+  const double inv_sigma_tilt_;
+};
+
+// A prior holding a pose block (q, t) near a value: the surveyed tag poses
+// with refine_map, and a weak one that locates the unobservable directions
+// when the covariance is rank-deficient.
+// residual = [(t - t0) / sigma_m, 2 vec(q0^-1 q) / sigma_rad].
+class PosePriorCost {
+ public:
+  PosePriorCost(const Eigen::Quaterniond& q0, const Eigen::Vector3d& t0, double sigma_m, double sigma_rad)
+      : q0_inv_(q0.conjugate()), t0_(t0), inv_sigma_m_(1.0 / sigma_m), inv_sigma_rad_(1.0 / sigma_rad) {}
+
+  template <typename T>
+  bool operator()(const T* q, const T* t, T* r) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> qm(q);
+    const Eigen::Quaternion<T> dq = q0_inv_.cast<T>() * qm;
+    const T sign = dq.w() < T(0) ? T(-1) : T(1);
+    for (int k = 0; k < 3; ++k) {
+      r[k] = (t[k] - T(t0_[k])) * T(inv_sigma_m_);
+      r[3 + k] = T(2.0) * sign * dq.vec()[k] * T(inv_sigma_rad_);
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Quaterniond& q0, const Eigen::Vector3d& t0, double sigma_m,
+                                     double sigma_rad) {
+    return new ceres::AutoDiffCostFunction<PosePriorCost, 6, 4, 3>(
+        new PosePriorCost(q0, t0, sigma_m, sigma_rad));
+  }
+
+ private:
+  const Eigen::Quaterniond q0_inv_;
+  const Eigen::Vector3d t0_;
+  const double inv_sigma_m_;
+  const double inv_sigma_rad_;
+};
+
+}  // namespace visualloc::calib

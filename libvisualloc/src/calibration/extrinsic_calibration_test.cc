@@ -1,0 +1,300 @@
+// Extrinsic calibration: recovered against the truth of a synthetic scene
+// (calibration_test_scene.h), and against the published calibrations of two
+// real data sets (tagslam-stereo, euroc-stereo-grid).
+#include "visualloc/calibration/extrinsic_calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <sys/stat.h>
+
+#include "calibration/calibration_test_scene.h"
+#include "visualloc/core/error.h"
+#include "visualloc/io/csv_files.h"
+#include "visualloc/io/yaml_files.h"
+
+namespace visualloc {
+namespace {
+
+using namespace calib_test;
+
+constexpr double kDeg = M_PI / 180.0;
+
+double positionError(const Pose3& a, const Pose3& b) { return (a.translation() - b.translation()).norm(); }
+double rotationError(const Pose3& a, const Pose3& b) { return rotationAngleBetween(a.linear(), b.linear()); }
+
+const CameraCalibration& cameraNamed(const CalibrationResult& r, const std::string& name) {
+  for (const auto& c : r.cameras)
+    if (c.name == name) return c;
+  throw std::runtime_error("no camera " + name);
+}
+
+// ---- synthetic scene -------------------------------------------------------
+
+struct Scene {
+  TagMap map = sceneMap();
+  Rig truth = sceneRig();
+  Rig initial = truth;
+  std::vector<Sighting> sightings;
+  std::vector<StampedPose> odometry;
+};
+
+Scene makeScene(bool with_odometry, double camera_offset_s, bool perturb_left) {
+  Scene s;
+  SceneOptions o;
+  o.camera_offsets_s = {0.0, camera_offset_s};
+  s.sightings = sceneSightings(s.map, s.truth, o);
+  if (with_odometry) s.odometry = sceneOdometry(o.duration_s + 1.0);
+  // 5 cm / 5 deg off, as a tape-measured mount would be.
+  s.initial.cameras[1].T_base_camera = perturbed(s.truth.cameras[1].T_base_camera, 0.05, 5 * kDeg, 21);
+  if (perturb_left) s.initial.cameras[0].T_base_camera = perturbed(s.truth.cameras[0].T_base_camera, 0.05, 5 * kDeg, 22);
+  return s;
+}
+
+TEST(ExtrinsicCalibrationSim, RecoversPerturbedCameraWithoutOdometry) {
+  const Scene s = makeScene(false, 0.0, false);
+  ASSERT_GT(s.sightings.size(), 500u);
+  CalibrationOptions opt;
+  opt.fixed_cameras = {"left"};
+  const CalibrationResult r = calibrateExtrinsics(s.map, s.initial, s.sightings, {}, opt);
+  const CameraCalibration& right = cameraNamed(r, "right");
+  EXPECT_LT(positionError(right.T_base_camera, s.truth.cameras[1].T_base_camera), 0.002);
+  EXPECT_LT(rotationError(right.T_base_camera, s.truth.cameras[1].T_base_camera), 0.1 * kDeg);
+  EXPECT_TRUE(cameraNamed(r, "left").fixed);
+  EXPECT_TRUE(r.rig.cameras[0].T_base_camera.isApprox(s.truth.cameras[0].T_base_camera));
+  // 0.2 px noise per coordinate: RMS of the 2-D corner error ~0.28 px.
+  EXPECT_LT(r.rms_after_px, 0.35);
+  EXPECT_GT(r.rms_before_px, 3.0);
+  EXPECT_TRUE(r.rejected.empty());
+  // The covariance is consistent with the error actually made (< 5 sigma), and small.
+  ASSERT_TRUE(right.has_stddev);
+  const Eigen::Vector3d dt = right.T_base_camera.translation() - s.truth.cameras[1].T_base_camera.translation();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(right.stddev[i], 0.0);
+    EXPECT_LT(right.stddev[i], 0.002);
+    EXPECT_LT(std::abs(dt[i]), 5 * right.stddev[i] + 1e-4) << "axis " << i;
+  }
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+}
+
+TEST(ExtrinsicCalibrationSim, RecoversBothCamerasWithOdometryUnsynchronised) {
+  // No camera fixed: the odometry and the floor (planar prior) tie the base
+  // frame; the cameras never share a stamp.
+  const Scene s = makeScene(true, 0.037, true);
+  CalibrationOptions opt;
+  const CalibrationResult r = calibrateExtrinsics(s.map, s.initial, s.sightings, s.odometry, opt);
+  EXPECT_TRUE(r.planar_prior);
+  EXPECT_GT(r.odometry_links, 100);
+  EXPECT_EQ(r.frames_used, r.frames_total);
+  for (int c = 0; c < 2; ++c) {
+    const CameraCalibration& cc = r.cameras[c];
+    EXPECT_LT(positionError(cc.T_base_camera, s.truth.cameras[c].T_base_camera), 0.002) << cc.name;
+    EXPECT_LT(rotationError(cc.T_base_camera, s.truth.cameras[c].T_base_camera), 0.1 * kDeg) << cc.name;
+    EXPECT_TRUE(cc.has_stddev) << cc.name;
+    EXPECT_TRUE(cc.observable) << cc.name;
+  }
+  EXPECT_LT(r.rms_after_px, 0.35);
+}
+
+TEST(ExtrinsicCalibrationSim, WithoutPlanarPriorCameraHeightIsReportedUnobservable) {
+  // Planar motion alone cannot tell how high the cameras sit above base_link.
+  const Scene s = makeScene(true, 0.037, true);
+  CalibrationOptions opt;
+  opt.planar_prior = PlanarPrior::kOff;
+  const CalibrationResult r = calibrateExtrinsics(s.map, s.initial, s.sightings, s.odometry, opt);
+  ASSERT_FALSE(r.warnings.empty());
+  bool names_z = false;
+  for (const auto& w : r.warnings) names_z = names_z || w.find(" z") != std::string::npos;
+  EXPECT_TRUE(names_z) << r.warnings.front();
+  EXPECT_FALSE(r.cameras[0].observable);
+}
+
+TEST(ExtrinsicCalibrationSim, CameraNeverSeenWithFixedOneIsReportedNotObservable) {
+  // A third, rear camera whose stamps never match the others', no odometry:
+  // nothing ties it to the base frame. It is held and reported; the right
+  // camera is still calibrated.
+  Scene s;
+  s.truth.cameras.push_back(RigCamera{"rear", sceneCamera(), mountedCamera(-0.3, 0.0, 0.6, M_PI, 0.1)});
+  s.initial = s.truth;
+  s.initial.cameras[1].T_base_camera = perturbed(s.truth.cameras[1].T_base_camera, 0.05, 5 * kDeg, 21);
+  s.initial.cameras[2].T_base_camera = perturbed(s.truth.cameras[2].T_base_camera, 0.05, 5 * kDeg, 23);
+  SceneOptions o;
+  o.camera_offsets_s = {0.0, 0.0, 0.05};
+  s.sightings = sceneSightings(s.map, s.truth, o);
+  CalibrationOptions opt;
+  opt.fixed_cameras = {"left"};
+  const CalibrationResult r = calibrateExtrinsics(s.map, s.initial, s.sightings, {}, opt);
+  const CameraCalibration& rear = cameraNamed(r, "rear");
+  EXPECT_FALSE(rear.observable);
+  EXPECT_EQ(rear.sightings_used, 0);
+  EXPECT_TRUE(r.rig.cameras[2].T_base_camera.isApprox(s.initial.cameras[2].T_base_camera));
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.front().find("rear"), std::string::npos) << r.warnings.front();
+  EXPECT_GT(r.sightings_unused, 0);
+  const CameraCalibration& right = cameraNamed(r, "right");
+  EXPECT_TRUE(right.observable);
+  EXPECT_LT(positionError(right.T_base_camera, s.truth.cameras[1].T_base_camera), 0.002);
+}
+
+TEST(ExtrinsicCalibrationSim, OutliersAndBadRowsAreRejectedAndReported) {
+  Scene s = makeScene(false, 0.0, false);
+  const std::size_t n = s.sightings.size();
+  // A tag that moved since the map was made: its sightings are 40 px off.
+  int moved = 0;
+  for (auto& sg : s.sightings)
+    if (sg.tag_id == 5 && sg.camera == "right") {
+      for (auto& px : sg.corners_px) px += Eigen::Vector2d(40.0, -25.0);
+      ++moved;
+    }
+  ASSERT_GT(moved, 0);
+  Sighting unknown_camera = s.sightings[10];
+  unknown_camera.camera = "rear";
+  Sighting unknown_tag = s.sightings[11];
+  unknown_tag.tag_id = 999;
+  Sighting nan_corner = s.sightings[12];
+  nan_corner.corners_px[2].x() = std::nan("");
+  Sighting collapsed = s.sightings[13];
+  for (auto& px : collapsed.corners_px) px = collapsed.corners_px[0];
+  const Sighting duplicate = s.sightings[14];
+  for (const Sighting& bad : {unknown_camera, unknown_tag, nan_corner, collapsed, duplicate})
+    s.sightings.push_back(bad);
+
+  CalibrationOptions opt;
+  opt.fixed_cameras = {"left"};
+  const CalibrationResult r = calibrateExtrinsics(s.map, s.initial, s.sightings, {}, opt);
+  auto reason_of = [&](std::size_t index) -> std::string {
+    for (const auto& rej : r.rejected)
+      if (rej.index == index) return rej.reason;
+    return "";
+  };
+  EXPECT_NE(reason_of(n).find("not in the rig"), std::string::npos);
+  EXPECT_NE(reason_of(n + 1).find("not in the map"), std::string::npos);
+  EXPECT_NE(reason_of(n + 2).find("non-finite"), std::string::npos);
+  EXPECT_NE(reason_of(n + 3).find("degenerate"), std::string::npos);
+  EXPECT_NE(reason_of(n + 4).find("duplicate"), std::string::npos);
+  int outliers = 0;
+  for (const auto& rej : r.rejected)
+    if (rej.reason.rfind("outlier", 0) == 0) {
+      ++outliers;
+      EXPECT_EQ(rej.tag_id, 5);
+    }
+  EXPECT_GE(outliers, moved * 9 / 10);
+  const CameraCalibration& right = cameraNamed(r, "right");
+  EXPECT_LT(positionError(right.T_base_camera, s.truth.cameras[1].T_base_camera), 0.002);
+  EXPECT_LT(rotationError(right.T_base_camera, s.truth.cameras[1].T_base_camera), 0.1 * kDeg);
+  EXPECT_EQ(r.sightings_total, r.sightings_used + r.sightings_rejected + r.sightings_unused);
+  const std::string md = calibrationReportMarkdown(r, "test");
+  EXPECT_NE(md.find("not in the map"), std::string::npos);
+  EXPECT_NE(md.find("| right | estimated"), std::string::npos);
+}
+
+TEST(ExtrinsicCalibrationSim, RefinesTheMapWithoutLosingTheGauge) {
+  Scene s = makeScene(false, 0.0, false);
+  TagMap surveyed;  // three tags hung ~3 cm off their surveyed place
+  for (const MapTag& t : s.map.tags()) {
+    MapTag m = t;
+    if (t.id == 3 || t.id == 8 || t.id == 20) m.T_map_tag.translation() += Eigen::Vector3d(0.02, -0.02, 0.01);
+    surveyed.add(m);
+  }
+  CalibrationOptions opt;
+  opt.fixed_cameras = {"left"};
+  opt.refine_map = true;
+  const CalibrationResult r = calibrateExtrinsics(surveyed, s.initial, s.sightings, {}, opt);
+  EXPECT_TRUE(r.map_anchor.empty());  // the survey's priors hold the gauge
+  double worst_other = 0.0;
+  for (const MapTag& t : s.map.tags()) {
+    const MapTag* refined = r.map.find(t.family, t.id);
+    ASSERT_TRUE(refined);
+    const double e = positionError(refined->T_map_tag, t.T_map_tag);
+    if (t.id == 3 || t.id == 8 || t.id == 20)
+      EXPECT_LT(e, 0.01) << "moved tag " << t.id;  // was 30 mm off
+    else
+      worst_other = std::max(worst_other, e);
+  }
+  EXPECT_LT(worst_other, 0.01);
+  const CameraCalibration& right = cameraNamed(r, "right");
+  EXPECT_LT(positionError(right.T_base_camera, s.truth.cameras[1].T_base_camera), 0.002);
+  EXPECT_LT(rotationError(right.T_base_camera, s.truth.cameras[1].T_base_camera), 0.1 * kDeg);
+  EXPECT_LT(r.rms_after_px, 0.35);
+
+  // Without priors one tag is held fixed instead, and the rest follows it.
+  opt.map_prior_sigma_m = 0.0;
+  const CalibrationResult anchored = calibrateExtrinsics(surveyed, s.initial, s.sightings, {}, opt);
+  EXPECT_FALSE(anchored.map_anchor.empty());
+  EXPECT_LT(anchored.rms_after_px, 0.35);
+  const CameraCalibration& right2 = cameraNamed(anchored, "right");
+  EXPECT_LT(positionError(right2.T_base_camera, s.truth.cameras[1].T_base_camera), 0.003);
+}
+
+TEST(ExtrinsicCalibrationSim, ProblemsThatCannotBePosedAreErrors) {
+  const Scene s = makeScene(false, 0.0, false);
+  CalibrationOptions opt;
+  // No camera fixed, no odometry: no unique answer.
+  EXPECT_THROW(calibrateExtrinsics(s.map, s.initial, s.sightings, {}, opt), InputError);
+  opt.fixed_cameras = {"front"};
+  try {
+    calibrateExtrinsics(s.map, s.initial, s.sightings, {}, opt);
+    ADD_FAILURE() << "expected an error for a fixed camera not in the rig";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("front"), std::string::npos);
+  }
+  opt.fixed_cameras = {"left"};
+  const std::vector<Sighting> few(s.sightings.begin(), s.sightings.begin() + 6);
+  try {
+    calibrateExtrinsics(s.map, s.initial, few, {}, opt);
+    ADD_FAILURE() << "expected an error for too few frames";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("too few usable frames"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(calibrateExtrinsics(s.map, s.initial, {}, {}, opt), InputError);
+  // Unsynchronised cameras without odometry: no frame holds two cameras.
+  const Scene unsynced = makeScene(false, 0.037, false);
+  try {
+    calibrateExtrinsics(unsynced.map, unsynced.initial, unsynced.sightings, {}, opt);
+    ADD_FAILURE() << "expected an error: no frame constrains anything";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("constrain nothing"), std::string::npos) << e.what();
+  }
+}
+
+// ---- real data --------------------------------------------------------------
+
+bool isDir(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+void checkRealData(const std::string& name) {
+  const std::string dir = std::string(VISUALLOC_SHARED_DATA) + "/" + name;
+  if (!isDir(dir)) GTEST_SKIP() << "real data not available: " << dir;
+  const TagMap map = loadTagMap(dir + "/map.yaml");
+  const Rig rig = loadRig(dir + "/rig.yaml");
+  const Rig expected = loadRig(dir + "/expected_rig.yaml");
+  const std::vector<Sighting> sightings = readSightingsCsv(dir + "/sightings.csv");
+  CalibrationOptions opt;
+  opt.fixed_cameras = {"cam0"};
+  const CalibrationResult r = calibrateExtrinsics(map, rig, sightings, {}, opt);
+  const int c = r.rig.indexOf("cam1");
+  ASSERT_GE(c, 0);
+  const Pose3& got = r.rig.cameras[c].T_base_camera;
+  const Pose3& want = expected.cameras[expected.indexOf("cam1")].T_base_camera;
+  std::printf("[ %s ] cam1 off expected by %.2f mm, %.3f deg; RMS %.3f -> %.3f px; frames %d used; "
+              "sightings %d used, %d rejected; %.2f s\n",
+              name.c_str(), positionError(got, want) * 1000.0, rotationError(got, want) / kDeg, r.rms_before_px,
+              r.rms_after_px, r.frames_used, r.sightings_used, r.sightings_rejected, r.solve_time_s);
+  EXPECT_LT(positionError(got, want), 0.005);
+  EXPECT_LT(rotationError(got, want), 0.25 * kDeg);
+  EXPECT_LT(r.rms_after_px, 0.5);
+  EXPECT_LT(cameraNamed(r, "cam1").rms_after_px, 0.5);
+  EXPECT_TRUE(r.rig.cameras[0].T_base_camera.isApprox(rig.cameras[0].T_base_camera));
+}
+
+TEST(ExtrinsicCalibrationRealData, TagslamStereoCam1MatchesTagslam) { checkRealData("tagslam-stereo"); }
+
+TEST(ExtrinsicCalibrationRealData, EurocStereoGridCam1MatchesFactoryCalibration) {
+  checkRealData("euroc-stereo-grid");
+}
+
+}  // namespace
+}  // namespace visualloc
