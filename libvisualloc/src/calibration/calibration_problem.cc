@@ -103,6 +103,14 @@ CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::v
     if (!config_.camera_variable[c]) {
       problem_->SetParameterBlockConstant(state_->cameras[c].q);
       problem_->SetParameterBlockConstant(state_->cameras[c].t);
+    } else if (config_.extrinsic_prior_sigma_m > 0.0) {
+      // Weak prior around the initial (tape-measured) extrinsics: in an
+      // observed direction it weighs ~1e-7 of the sightings; in one the data
+      // leave free (a gauge) it keeps the initial value instead of a drift.
+      const Pose3& T0 = config_.rig->cameras[c].T_base_camera;
+      problem_->AddResidualBlock(PosePriorCost::Create(Eigen::Quaterniond(T0.linear()), T0.translation(),
+                                                       config_.extrinsic_prior_sigma_m, config_.extrinsic_prior_sigma_rad),
+                                 nullptr, state_->cameras[c].q, state_->cameras[c].t);
     }
   }
   for (std::size_t t = 0; t < state_->tags.size(); ++t) {

@@ -19,6 +19,9 @@ struct ProblemConfig {
   const Rig* rig = nullptr;
   const TagMap* map = nullptr;
   std::vector<bool> camera_variable;  // per rig camera: estimated (else held)
+  // Weak prior of the estimated extrinsics around the rig's (0: none). Its
+  // residual is in units of sigma while the sightings' are in px.
+  double extrinsic_prior_sigma_m = 1.0, extrinsic_prior_sigma_rad = 1.0;
   bool refine_map = false;            // tag poses are parameters
   int anchor_tag = -1;                // refine_map: this map tag is held (gauge), or -1
   // refine_map: prior on every tag around its surveyed pose (0: none).

@@ -302,6 +302,8 @@ std::unique_ptr<CalibrationProblem> Calibrator::solveStage(const std::string& st
   config.refine_map = estimate && options_.refine_map;
   config.anchor_tag = anchor_tag_;
   config.map_prior_sigma_m = options_.map_prior_sigma_m;
+  config.extrinsic_prior_sigma_m = options_.extrinsic_prior_sigma_m;
+  config.extrinsic_prior_sigma_rad = options_.extrinsic_prior_sigma_rad;
   config.map_prior_sigma_rad = options_.map_prior_sigma_rad;
   config.links = links;
   config.estimate_odometry_bias = estimate && options_.estimate_odometry_bias;

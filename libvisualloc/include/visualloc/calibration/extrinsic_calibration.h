@@ -113,6 +113,13 @@ struct CalibrationOptions {
   double planar_sigma_z_m = 0.01;
   double planar_sigma_tilt_rad = 0.01;
 
+  // A weak prior around the initial extrinsics (residual in units of sigma,
+  // against the sightings' pixels: ~1e-7 of their weight in any direction
+  // they observe) keeps a direction the data leave free at its initial value
+  // instead of letting it drift; 0 disables it.
+  double extrinsic_prior_sigma_m = 1.0;
+  double extrinsic_prior_sigma_rad = 1.0;
+
   // A camera DOF whose standard deviation exceeds these is reported as not
   // observable from the data.
   double unobservable_stddev_m = 0.02;
