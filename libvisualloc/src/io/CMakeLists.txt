@@ -8,6 +8,7 @@ target_sources(visualloc_core PRIVATE
   csv_reader.cc
   csv_files.cc
   dataset.cc)
+visualloc_add_test(io_atomic_file_test atomic_file_test.cc)
 visualloc_add_test(io_yaml_files_test yaml_files_test.cc)
 visualloc_add_test(io_csv_files_test csv_files_test.cc)
 visualloc_add_test(io_dataset_test dataset_test.cc)

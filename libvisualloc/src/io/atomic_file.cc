@@ -78,6 +78,11 @@ void writeFileAtomically(const std::string& path, const std::string& content) {
 }
 
 std::string readWholeFile(const std::string& path) {
+  // Checked before open(): opening a FIFO would block until a writer comes.
+  struct stat before {};
+  if (::stat(path.c_str(), &before) == 0 && !S_ISREG(before.st_mode))
+    throw InputError(path, 0, "", S_ISDIR(before.st_mode) ? "is a folder, not a file"
+                                                          : "not a regular file");
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     if (errno == ENOENT) throw InputError(path, 0, "", "file not found");
