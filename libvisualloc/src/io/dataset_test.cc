@@ -80,6 +80,8 @@ class DatasetTest : public ::testing::Test {
     for (const char* f : {"map.yaml", "rig.yaml", "odometry.csv", "groundtruth.csv", "sightings.csv",
                           "frames.csv", "initial_pose.csv"})
       std::remove((dir_ + "/" + f).c_str());
+    for (const char* f : {"images/left/1000.png", "images/right/1000.png"})  // from a previous run
+      std::remove((dir_ + "/" + f).c_str());
     saveTagMap(oneTagMap(), dir_ + "/map.yaml");
     saveRig(twoCameraRig(), dir_ + "/rig.yaml");
     writePosesCsv(dir_ + "/odometry.csv", poses(20, 1000));
