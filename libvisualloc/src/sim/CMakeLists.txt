@@ -7,8 +7,8 @@ target_sources(visualloc_core PRIVATE
 target_compile_definitions(visualloc_core PRIVATE
   VISUALLOC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
   VISUALLOC_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_PREFIX}/share/visualloc/scenarios")
-# visualloc_add_test(sim_scenario_test scenario_test.cc)
-# visualloc_add_test(sim_visibility_test visibility_test.cc)
-# visualloc_add_test(sim_odometry_test odometry_simulator_test.cc)
-# visualloc_add_test(sim_simulator_test simulator_test.cc)
+visualloc_add_test(sim_scenario_test scenario_test.cc)
+visualloc_add_test(sim_visibility_test visibility_test.cc)
+visualloc_add_test(sim_odometry_test odometry_simulator_test.cc)
+visualloc_add_test(sim_simulator_test simulator_test.cc)
 visualloc_add_test(sim_image_renderer_test image_renderer_test.cc)

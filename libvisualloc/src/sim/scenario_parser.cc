@@ -290,10 +290,19 @@ Scenario parseWithDepth(const std::string& text, const std::string& source, cons
     if (parent.find('/') == std::string::npos && parent.find(".yaml") == std::string::npos) {
       // A name: next to this file first, then the built-in folders.
       const std::string sibling = base_dir + "/" + parent + ".yaml";
-      path = std::ifstream(sibling).good() ? sibling : resolveScenarioPath(parent);
+      if (std::ifstream(sibling).good()) {
+        path = sibling;
+      } else {
+        try {
+          path = resolveScenarioPath(parent);
+        } catch (const InputError& e) {
+          n.fail(e.what());
+        }
+      }
     } else {
       path = parent[0] == '/' ? parent : base_dir + "/" + parent;
     }
+    if (!std::ifstream(path).good()) n.fail("no scenario file '" + path + "'");
     s = loadWithDepth(path, depth + 1);
   });
   m.on("description", [&](const ScenarioNode& n) { s.description = n.string(); });
