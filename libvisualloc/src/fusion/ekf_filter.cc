@@ -30,26 +30,57 @@ Cov3 symmetric(const Cov3& P) { return 0.5 * (P + P.transpose()); }
 
 }  // namespace
 
+EkfState EkfFilter::resetState(TimeNs stamp_ns, const Pose2& x, const Cov3& P, const EkfState* prev) const {
+  EkfState s;
+  s.stamp_ns = stamp_ns;
+  s.x = x;
+  s.P = symmetric(P);
+  s.P_full = EkfCov::Zero();
+  s.P_full.topLeftCorner<3, 3>() = s.P;
+  if (prev) {
+    s.odom_error = prev->odom_error;
+    s.P_full.bottomRightCorner<3, 3>() = prev->P_full.bottomRightCorner<3, 3>();
+  } else if (options_.estimate_odometry_errors) {
+    s.P_full.bottomRightCorner<3, 3>() = Eigen::Vector3d(options_.scale_sigma * options_.scale_sigma,
+                                                          options_.turn_sigma * options_.turn_sigma,
+                                                          options_.drift_sigma * options_.drift_sigma)
+                                             .asDiagonal();
+  }
+  return s;
+}
+
 void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_to, TimeNs t_to) const {
   const Pose2 d = between(odom_from, odom_to);
+  const double dist = std::hypot(d.x, d.y), rot = std::abs(d.yaw);
+  // The increment with the estimated odometry errors taken out (first order).
+  const double scale = s->odom_error(0), turn = s->odom_error(1), drift = s->odom_error(2);
+  const Pose2 dc{d.x * (1.0 - scale), d.y * (1.0 - scale), d.yaw * (1.0 - turn) - drift * dist};
   const double c = std::cos(s->x.yaw), sn = std::sin(s->x.yaw);
-  Eigen::Matrix3d F;
-  F << 1, 0, -(sn * d.x + c * d.y),  //
-      0, 1, (c * d.x - sn * d.y),    //
-      0, 0, 1;
+  EkfCov F = EkfCov::Identity();
+  F(0, 2) = -(sn * dc.x + c * dc.y);
+  F(1, 2) = c * dc.x - sn * dc.y;
   Eigen::Matrix3d G;
   G << c, -sn, 0, sn, c, 0, 0, 0, 1;
+  Eigen::Matrix3d J_dc_err;  // d(dc)/d(scale, turn, drift)
+  J_dc_err << -d.x, 0, 0, -d.y, 0, 0, 0, -d.yaw, -dist;
+  F.topRightCorner<3, 3>() = G * J_dc_err;
   // Random-walk noise: variance grows linearly with distance and rotation
   // (so it does not depend on the odometry rate), plus a floor per second.
-  const double dist = std::hypot(d.x, d.y), rot = std::abs(d.yaw);
   const double dt = std::max(0.0, nsToSeconds(t_to - s->stamp_ns));
   const double var_t = options_.a_tt * options_.a_tt * dist + options_.a_tr * options_.a_tr * rot +
                        options_.floor_trans_m_per_sqrt_s * options_.floor_trans_m_per_sqrt_s * dt;
   const double var_r = options_.a_rr * options_.a_rr * rot + options_.a_rt * options_.a_rt * dist +
                        options_.floor_rot_rad_per_sqrt_s * options_.floor_rot_rad_per_sqrt_s * dt;
-  const Eigen::Matrix3d Q = Eigen::Vector3d(var_t, var_t, var_r).asDiagonal();
-  s->x = compose(s->x, d);
-  s->P = symmetric(F * s->P * F.transpose() + G * Q * G.transpose());
+  EkfCov Q = EkfCov::Zero();
+  Q.topLeftCorner<3, 3>() = G * Eigen::Vector3d(var_t, var_t, var_r).asDiagonal() * G.transpose();
+  if (options_.estimate_odometry_errors) {
+    const double w2 = options_.odom_error_walk * options_.odom_error_walk;
+    Q.bottomRightCorner<3, 3>() = Eigen::Vector3d(w2 * dist, w2 * rot, w2 * dist * 0.01).asDiagonal();
+  }
+  s->x = compose(s->x, dc);
+  s->P_full = F * s->P_full * F.transpose() + Q;
+  s->P_full = 0.5 * (s->P_full + s->P_full.transpose());
+  s->P = s->P_full.topLeftCorner<3, 3>();
   s->stamp_ns = t_to;
 }
 
@@ -60,13 +91,19 @@ MeasurementOutcome EkfFilter::update(EkfState* s, const PlanarMeasurement& m, do
   const double d2 = nu.dot(S_ldlt.solve(nu));
   if (d2_out) *d2_out = d2;
   if (!std::isfinite(d2) || d2 > options_.gate_chi2) return MeasurementOutcome::kGated;
-  const Eigen::Matrix3d K = S_ldlt.solve(s->P).transpose();  // P S^-1 (both symmetric)
-  const Eigen::Vector3d dx = K * nu;
-  s->x.x += dx.x();
-  s->x.y += dx.y();
-  s->x.yaw = wrapAngle(s->x.yaw + dx.z());
-  const Eigen::Matrix3d IK = Eigen::Matrix3d::Identity() - K;
-  s->P = symmetric(IK * s->P * IK.transpose() + K * m.R * K.transpose());  // Joseph form
+  // H = [I 0]: K = P_full H^T S^-1.
+  const Eigen::Matrix<double, 6, 3> PHt = s->P_full.leftCols<3>();
+  const Eigen::Matrix<double, 6, 3> K = S_ldlt.solve(PHt.transpose()).transpose();
+  const Eigen::Matrix<double, 6, 1> dx = K * nu;
+  s->x.x += dx(0);
+  s->x.y += dx(1);
+  s->x.yaw = wrapAngle(s->x.yaw + dx(2));
+  s->odom_error += dx.tail<3>();
+  EkfCov IKH = EkfCov::Identity();
+  IKH.leftCols<3>() -= K;
+  s->P_full = IKH * s->P_full * IKH.transpose() + K * m.R * K.transpose();  // Joseph form
+  s->P_full = 0.5 * (s->P_full + s->P_full.transpose());
+  s->P = s->P_full.topLeftCorner<3, 3>();
   return MeasurementOutcome::kApplied;
 }
 
@@ -94,7 +131,9 @@ void EkfFilter::replayFrom(std::size_t index) {
     Event& e = history_[k];
     const Event* prev = k > 0 ? &history_[k - 1] : nullptr;
     if (e.kind == Event::kReset) {
-      e.state_valid = true;  // e.after holds the reset state
+      // The pose is fixed; the odometry-error estimate carries on.
+      e.after = resetState(e.stamp_ns, e.after.x, e.after.P, prev && prev->state_valid ? &prev->after : nullptr);
+      e.state_valid = true;
       continue;
     }
     if (!prev || !prev->state_valid) {
@@ -177,7 +216,7 @@ MeasurementOutcome EkfFilter::addMeasurement(const PlanarMeasurement& m, double*
       return MeasurementOutcome::kIgnoredLost;
     }
     inserted.kind = Event::kReset;  // initialise from consistent multi-tag evidence
-    inserted.after = EkfState{m.stamp_ns, m.z, m.R};
+    inserted.after = resetState(m.stamp_ns, m.z, m.R, nullptr);
     initialized_ = true;
     gated_streak_.clear();
     replayFrom(index);
@@ -209,7 +248,7 @@ MeasurementOutcome EkfFilter::addMeasurement(const PlanarMeasurement& m, double*
   }
   Event& reset = history_[index];
   reset.kind = Event::kReset;
-  reset.after = EkfState{m.stamp_ns, m.z, m.R};
+  reset.after = resetState(m.stamp_ns, m.z, m.R, nullptr);
   reset.outcome = MeasurementOutcome::kRelocalized;
   gated_streak_.clear();
   ++relocalizations_;
@@ -221,7 +260,7 @@ void EkfFilter::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& P)
   Event e;
   e.kind = Event::kReset;
   e.stamp_ns = stamp_ns;
-  e.after = EkfState{stamp_ns, T_map_base, P};
+  e.after = resetState(stamp_ns, T_map_base, P, nullptr);
   if (history_.empty() || stamp_ns < history_.front().stamp_ns) {
     // Before anything we hold: it becomes the base of the history.
     history_.clear();

@@ -5,7 +5,9 @@
 // d = inv(T_odom_base(t0)) * T_odom_base(t1) = (dx, dy, dyaw) in its own
 // frame; x(t1) = x(t0) (+) d, with noise sigma_trans = a_tt*|d| + a_tr*|dyaw|
 // along and across the motion and sigma_rot = a_rr*|dyaw| + a_rt*|d|, plus a
-// small floor per second (so covariance grows even when standing).
+// small floor per second (so covariance grows even when standing). The
+// odometry's scale, turn-scale and yaw-drift errors are states too (random
+// walks), corrected out of each increment before it is applied.
 // Measurement. z = (x, y, yaw) from pose/joint_pose.h with its covariance R;
 // H = I. Innovation nu = z (-) x (yaw wrapped), S = P + R,
 // d2 = nu^T S^-1 nu; the update is applied only if d2 < gate_chi2 (3 dof).
@@ -44,6 +46,13 @@ struct EkfOptions {
   double history_s = 3.0;     // how late a measurement may arrive
   double init_sigma_m = 1.0;  // covariance given to an operator's initial pose
   double init_sigma_rad = 0.35;
+  // Online odometry calibration: wheel scale, turn scale and yaw drift are
+  // states, learnt where tags are dense and used where they are sparse.
+  bool estimate_odometry_errors = true;
+  double scale_sigma = 0.02;        // prior 1 sigma of the distance scale error
+  double turn_sigma = 0.03;         // ... of the turn scale error
+  double drift_sigma = 0.002;       // ... of the yaw drift, rad per m
+  double odom_error_walk = 1e-4;    // random walk of each, per sqrt(m) or sqrt(rad)
 };
 
 struct PlanarMeasurement {
@@ -56,10 +65,17 @@ struct PlanarMeasurement {
 enum class MeasurementOutcome { kApplied, kGated, kInitialized, kRelocalized, kTooOld, kIgnoredLost };
 const char* measurementOutcomeName(MeasurementOutcome o);
 
+using EkfCov = Eigen::Matrix<double, 6, 6>;  // (x, y, yaw, scale, turn, drift)
+
 struct EkfState {
   TimeNs stamp_ns = 0;
-  Pose2 x;
-  Cov3 P = Cov3::Identity();
+  Pose2 x;                    // T_map_base
+  Cov3 P = Cov3::Identity();  // covariance of x: (x, y, yaw)
+  // The odometry's own errors, estimated along (EkfOptions::estimate_odometry_errors):
+  // (distance scale error, turn scale error, yaw drift [rad per m]): the
+  // odometry reports ds (1 + scale), dyaw (1 + turn) + drift |ds|.
+  Eigen::Vector3d odom_error = Eigen::Vector3d::Zero();
+  EkfCov P_full = EkfCov::Identity();  // (x, y, yaw, scale, turn, drift); P is its top-left block
 };
 
 class EkfFilter {
@@ -103,6 +119,8 @@ class EkfFilter {
   MeasurementOutcome update(EkfState* s, const PlanarMeasurement& m, double* d2);
   void replayFrom(std::size_t index);
   void trimHistory();
+  // A fixed pose with covariance P, keeping the odometry-error estimate of `prev`.
+  EkfState resetState(TimeNs stamp_ns, const Pose2& x, const Cov3& P, const EkfState* prev) const;
   std::size_t insertEvent(Event e);
   Pose2 odometryAt(TimeNs t) const;
   TimeNs newestOdometryStamp() const;
