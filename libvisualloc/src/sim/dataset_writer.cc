@@ -118,7 +118,11 @@ std::size_t writeSimulatedDataset(const SimulatedRun& run, const std::string& di
         sim_internal::Rng rng(sim_internal::deriveSeed(run.seed, kFrameStreamBase + i));
         const cv::Mat img = renderers[static_cast<std::size_t>(f.camera)]->render(f.T_map_camera, run.world_tags, o, rng);
         std::vector<unsigned char> png;
-        if (!cv::imencode(".png", img, png, {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE}))
+        // Huffman-only deflate: the sensor noise defeats matching anyway; this
+        // is the fastest setting and, on these images, the smallest files.
+        const std::vector<int> png_params{cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
+                                          cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY};
+        if (!cv::imencode(".png", img, png, png_params))
           throw InputError(dir + "/" + records[i].path, 0, "", "PNG encoding failed");
         writeImageFile(dir + "/" + records[i].path, png);
       }
