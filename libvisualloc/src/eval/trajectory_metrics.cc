@@ -50,9 +50,27 @@ std::vector<StampedPose> alignOdometryAtStart(const std::vector<StampedPose>& od
   return out;
 }
 
+namespace {
+
+// What counts as a jump of the truth: a step longer than step_m and than
+// ten times the median step (so that a sparse truth, say 1 Hz at 1 m/s,
+// is not taken for a series of jumps).
+double jumpStep(const std::vector<StampedPose>& truth, double step_m) {
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < truth.size(); ++i)
+    steps.push_back((truth[i].pose.translation() - truth[i - 1].pose.translation()).head<2>().norm());
+  if (steps.empty()) return step_m;
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  return std::max(step_m, 10.0 * steps[steps.size() / 2]);
+}
+
+}  // namespace
+
 TrajectoryMetrics evaluateTrajectory(const std::vector<StampedPose>& truth, const std::vector<StampedPose>& estimates,
-                                     const EvaluationOptions& opt) {
+                                     const EvaluationOptions& opt_in) {
   if (truth.size() < 2) throw InputError("the ground truth needs at least 2 poses");
+  EvaluationOptions opt = opt_in;
+  opt.jump_step_m = jumpStep(truth, opt_in.jump_step_m);
   TrajectoryMetrics m;
   const TimeNs skip_until = truth.front().stamp_ns + secondsToNs(opt.skip_s);
   double sum_p2 = 0.0, sum_p = 0.0, sum_y2 = 0.0;

@@ -95,6 +95,20 @@ TEST(TrajectoryMetrics, KidnapIsDetectedInTheTruthAndConvergenceTimed) {
   EXPECT_NEAR(m.pos_max_m, std::hypot(5.0, 0.05), 1e-9);
 }
 
+TEST(TrajectoryMetrics, ASparseTruthIsNotASeriesOfJumps) {
+  // Truth at 1 Hz of a robot at 1.2 m/s: every step is 1.2 m.
+  std::vector<StampedPose> truth, est;
+  for (int i = 0; i <= 20; ++i) truth.push_back({kT0 + i * 1'000'000'000LL, toPose3(Pose2{1.2 * i, 0, 0})});
+  for (int i = 0; i < 40; ++i) {
+    const double t = 0.5 * i + 0.25;
+    est.push_back({kT0 + static_cast<TimeNs>(t * 1e9), toPose3(Pose2{1.2 * t, 0.1, 0})});
+  }
+  const TrajectoryMetrics m = evaluateTrajectory(truth, est);
+  EXPECT_EQ(m.n, 40u);
+  EXPECT_FALSE(m.jump_ns.has_value());
+  EXPECT_NEAR(m.pos_rmse_m, 0.1, 1e-9);
+}
+
 TEST(TrajectoryMetrics, BadStartConvergenceAndAGivenJump) {
   // Starts 3 m off, error shrinks by 0.5 m a second; under 0.1 m from 6 s on.
   const auto truth = straightTruth(12.0);

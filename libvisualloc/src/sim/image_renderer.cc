@@ -180,7 +180,8 @@ CameraImageRenderer::CameraImageRenderer(const CameraModel& camera, std::uint64_
   for (int v = 0; v < kBackgroundVariants; ++v) {
     cv::Mat bg(m.H, m.W, CV_32F);
     const int horizon = static_cast<int>(m.H * uniform(rng, 0.8, 0.92));  // walls fill most of the view
-    for (int y = 0; y < m.H; ++y) bg.row(y).setTo(y < horizon ? uniform(rng, 122, 128) : 92.0 - 10.0 * (y - horizon) / m.H);
+    for (int y = 0; y < m.H; ++y)  // walls above the horizon, a darker floor below
+      bg.row(y).setTo(y < horizon ? uniform(rng, 122, 128) : 92.0 - 10.0 * (y - horizon) / m.H);
     // Rack uprights and shelves on the walls.
     for (int x = static_cast<int>(uniform(rng, 0, 60)); x < m.W; x += static_cast<int>(uniform(rng, 50, 140))) {
       const int wbar = static_cast<int>(uniform(rng, 5, 14));
@@ -266,9 +267,9 @@ cv::Mat CameraImageRenderer::render(const Pose3& T_map_camera, const TagMap& tag
       if (m.camera.project(T_open.translation(), &a) && m.camera.project(T_close.translation(), &b)) blur = b - a;
     }
     const int pad = 2 + static_cast<int>(std::ceil(0.5 * blur.norm()));
-    const cv::Rect roi = cv::Rect(cv::Point(static_cast<int>(std::floor(lo.x())) - pad, static_cast<int>(std::floor(lo.y())) - pad),
-                                  cv::Point(static_cast<int>(std::ceil(hi.x())) + pad + 1, static_cast<int>(std::ceil(hi.y())) + pad + 1)) &
-                         cv::Rect(0, 0, m.W, m.H);
+    const cv::Point roi_lo(static_cast<int>(std::floor(lo.x())) - pad, static_cast<int>(std::floor(lo.y())) - pad);
+    const cv::Point roi_hi(static_cast<int>(std::ceil(hi.x())) + pad + 1, static_cast<int>(std::ceil(hi.y())) + pad + 1);
+    const cv::Rect roi = cv::Rect(roi_lo, roi_hi) & cv::Rect(0, 0, m.W, m.H);
     if (roi.width <= 0 || roi.height <= 0) continue;
     const double nzt = nz.dot(t);
     auto cellsAt = [&](int i, int j) {

@@ -63,7 +63,10 @@ TEST(Scenario, WarehouseMatchesTheBrief) {
   EXPECT_DOUBLE_EQ(s.rates.camera_hz, 15.0);
   EXPECT_DOUBLE_EQ(s.rates.odometry_hz, 50.0);
   std::set<double> phases;
-  for (const auto& c : s.robot.cameras) phases.insert(s.rates.camera_phase_ms.count(c.name) ? s.rates.camera_phase_ms.at(c.name) : 0.0);
+  for (const auto& c : s.robot.cameras) {
+    const auto it = s.rates.camera_phase_ms.find(c.name);
+    phases.insert(it == s.rates.camera_phase_ms.end() ? 0.0 : it->second);
+  }
   EXPECT_EQ(phases.size(), 2u);  // not synchronized
 }
 

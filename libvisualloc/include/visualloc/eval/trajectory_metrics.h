@@ -8,8 +8,8 @@
 // that are a jump apart (a kidnap), are not matched (counted apart).
 //
 // A jump: the time from which an estimator has to find the robot again: a
-// kidnap (a step of the truth longer than jump_step_m between consecutive
-// samples), a bad start (the first matched error above bad_start_error_m),
+// kidnap (a step of the truth between consecutive samples longer than
+// jump_step_m and ten times the median step), a bad start (the first matched error above bad_start_error_m),
 // or a stamp given by the caller. The convergence time is from the jump to
 // the first estimate after which the error stays under
 // converge_threshold_m for converge_hold_s (or to the end of the data).
@@ -30,7 +30,7 @@ struct EvaluationOptions {
   std::optional<TimeNs> jump_at_ns;  // a known jump; when absent it is detected
   double converge_threshold_m = 0.10;
   double converge_hold_s = 1.0;
-  double jump_step_m = 0.5;        // a truth step longer than this is a jump
+  double jump_step_m = 0.5;        // a truth step longer than this (and 10 x the median step) is a jump
   double bad_start_error_m = 1.0;  // a first error above this is a bad start
 };
 
