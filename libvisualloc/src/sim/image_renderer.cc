@@ -343,6 +343,19 @@ cv::Mat CameraImageRenderer::render(const Pose3& T_map_camera, const TagMap& tag
   return img;
 }
 
+int tagFamilyCodeCount(const std::string& family) {
+  auto count = [](apriltag_family_t* f, void (*destroy)(apriltag_family_t*)) {
+    const int n = static_cast<int>(f->ncodes);
+    destroy(f);
+    return n;
+  };
+  if (family == "tag36h11") return count(tag36h11_create(), tag36h11_destroy);
+  if (family == "tag25h9") return count(tag25h9_create(), tag25h9_destroy);
+  if (family == "tag16h5") return count(tag16h5_create(), tag16h5_destroy);
+  if (family == "tagStandard41h12") return count(tagStandard41h12_create(), tagStandard41h12_destroy);
+  return 0;
+}
+
 RenderOptions renderOptionsFromScenario(const Scenario& s) {
   RenderOptions o;
   o.visibility = s.visibility;

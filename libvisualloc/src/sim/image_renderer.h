@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -46,6 +47,10 @@ struct RenderOptions {
 };
 
 RenderOptions renderOptionsFromScenario(const Scenario& s);
+
+// How many codes libapriltag's family `family` has (ids 0 .. n-1); 0 for a
+// family the renderer cannot draw (tag36h11, tag25h9, tag16h5, tagStandard41h12).
+int tagFamilyCodeCount(const std::string& family);
 
 // Renders one image. Builds the per-camera tables each call (tens of ms);
 // use CameraImageRenderer for many frames.

@@ -112,6 +112,20 @@ TEST(Scenario, StrictReaderNamesFileLineAndKey) {
   expectError("extends: no_such_scenario\n", 1, "extends");
 }
 
+TEST(Scenario, TagIdsMustExistInTheirFamily) {
+  const Scenario s = parseScenario("extends: warehouse_loop\nworld:\n  tags:\n    first_id: 560\n", "ids.yaml",
+                                   VISUALLOC_REPO_ROOT "/libvisualloc/scenarios");
+  try {
+    simulate(s, {});
+    FAIL() << "tag36h11 has 587 ids";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "world.tags.first_id") << e.what();
+  }
+  const Scenario f = parseScenario("extends: warehouse_loop\nworld:\n  tags:\n    family: tag99h1\n", "f.yaml",
+                                   VISUALLOC_REPO_ROOT "/libvisualloc/scenarios");
+  EXPECT_THROW(simulate(f, {}), InputError);
+}
+
 TEST(Scenario, UnknownNameListsTheBuiltins) {
   try {
     resolveScenarioPath("warehouse_lop");

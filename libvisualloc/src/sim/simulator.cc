@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "sim/image_renderer.h"
 #include "sim/random.h"
 #include "visualloc/core/error.h"
 #include "visualloc/sim/odometry_simulator.h"
@@ -110,6 +111,18 @@ SimulatedRun simulate(const Scenario& s, const SimulationOptions& opt) {
   run.seed = opt.seed;
   run.world = World(s.world);
   run.map = placeTags(s.world, file);
+  const int codes = tagFamilyCodeCount(s.world.tags.family);
+  if (codes == 0)
+    throw InputError(file, 0, "world.tags.family",
+                     "unknown tag family '" + s.world.tags.family + "' (tag36h11, tag25h9, tag16h5, tagStandard41h12)");
+  for (const MapTag& t : run.map.tags())
+    if (t.id >= codes)
+      throw InputError(file, 0, "world.tags.first_id",
+                       "tag id " + std::to_string(t.id) + " does not exist in " + t.family + " (ids 0.." +
+                           std::to_string(codes - 1) + ")");
+  if (s.events.false_positives && s.events.false_positives->id_max >= codes)
+    throw InputError(file, 0, "events.false_positives.id_max", "ids of " + s.world.tags.family + " end at " +
+                                                                   std::to_string(codes - 1));
   run.world_tags = run.map;
   run.rig = buildRig(s.robot);
   if (s.events.moved_tag) {
