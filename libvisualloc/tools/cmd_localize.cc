@@ -36,7 +36,7 @@ int runLocalize(int argc, char** argv) {
              {"sightings-out", true, false, "also write every detection as sightings.csv", "FILE"},
              {"timing", true, false, "per-image stage times (detect, measure, fuse) as CSV", "FILE"},
              {"from-sightings", false, false, "use sightings.csv even when the dataset has images"},
-             {"pixel-sigma", true, false, "corner noise of the measurement model, px (default 0.5)", "PX"},
+             {"pixel-sigma", true, false, "corner noise of the measurement model, px (default 0.3)", "PX"},
              {"image-latency-ms", true, false, "how late images arrive after their stamp (default 40)", "MS"},
              {"force", false, false, "replace existing output files"}},
             argc, argv);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 namespace visualloc {
 
 const char* measurementOutcomeName(MeasurementOutcome o) {
@@ -85,6 +87,10 @@ void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_t
 }
 
 MeasurementOutcome EkfFilter::update(EkfState* s, const PlanarMeasurement& m, double* d2_out) {
+  if (m.tags < 2) {
+    const double max_var_xy = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(s->P.topLeftCorner<2, 2>()).eigenvalues().maxCoeff();
+    if (max_var_xy > options_.lone_tag_max_sigma_m * options_.lone_tag_max_sigma_m) return MeasurementOutcome::kIgnoredLost;
+  }
   const Eigen::Vector3d nu = innovation(m.z, s->x);
   const Cov3 S = s->P + m.R;
   const Eigen::LDLT<Cov3> S_ldlt(S);

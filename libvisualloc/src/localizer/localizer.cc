@@ -37,7 +37,9 @@ bool finitePose(const Pose3& T) { return T.matrix().allFinite(); }
 // A lone mapped tag gated out while the filter is confident is suspicious
 // (moved?) only if the filter is this sure of itself (1 sigma, m).
 constexpr double kConfidentSigmaM = 0.05;
+// Flagged once rejected this often, and in at least this share of its sightings.
 constexpr int kSuspiciousAfter = 3;
+constexpr double kSuspiciousShare = 0.3;
 
 }  // namespace
 
@@ -51,7 +53,8 @@ struct Localizer::Impl {
   TimeNs last_odom_stamp = 0;
   int last_tags_used = 0;
   LocalizerStatus status;
-  std::map<std::string, int> suspicious;
+  std::map<std::string, int> suspicious;  // "family:id" -> times rejected against the others
+  std::map<std::string, int> seen;        // "family:id" -> times seen in a measured image
 
   Impl(const LocalizerOptions& o) : ekf(o.ekf), seed(o.seed) {}
 };
@@ -195,6 +198,11 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
     return report;
   }
 
+  if (options_.mode == FusionMode::kOdometry && m.odom_start_map) {
+    report.outcome = "odometry_mode";
+    return report;
+  }
+
   // ekf and odometry: the joint measurement.
   std::optional<std::pair<Pose2, Cov3>> prior;
   if (options_.mode == FusionMode::kEkf) {
@@ -212,6 +220,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
     t.distance_m = u.distance_m;
     t.T_camera_tag = u.T_camera_tag;
     if (!t.accepted) ++m.status.tags_rejected;
+    if (joint.valid && u.verdict != TagVerdict::kNotInMap) ++m.seen[t.family + ":" + std::to_string(t.id)];
     if ((u.verdict == TagVerdict::kOutlierCluster || u.verdict == TagVerdict::kHighResidual) && joint.valid)
       ++m.suspicious[t.family + ":" + std::to_string(t.id)];
   }
@@ -241,7 +250,10 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   report.outcome = measurementOutcomeName(outcome);
   report.applied = outcome == MeasurementOutcome::kApplied || outcome == MeasurementOutcome::kInitialized ||
                    outcome == MeasurementOutcome::kRelocalized;
-  if (outcome == MeasurementOutcome::kRelocalized) ++m.status.relocalizations;
+  if (outcome == MeasurementOutcome::kRelocalized) {
+    ++m.status.relocalizations;
+    m.suspicious.clear();  // the rejections before were the filter's fault, not the tags'
+  }
   if (report.applied) {
     ++m.status.measurements_applied;
     m.last_tags_used = joint.tags_used;
@@ -302,8 +314,11 @@ LocalizerStatus Localizer::status() const {
   }
   s.dropped_too_old = impl_->ekf.droppedTooOld();
   s.suspicious_tags.clear();
-  for (const auto& [k, n] : impl_->suspicious)
-    if (n >= kSuspiciousAfter) s.suspicious_tags.emplace_back(k, n);
+  for (const auto& [k, n] : impl_->suspicious) {
+    const auto it = impl_->seen.find(k);
+    const int seen = it == impl_->seen.end() ? n : std::max(n, it->second);
+    if (n >= kSuspiciousAfter && n >= kSuspiciousShare * seen) s.suspicious_tags.emplace_back(k, n);
+  }
   return s;
 }
 

@@ -136,13 +136,12 @@ RefineResult refine(const std::vector<ObservationData>& data, const std::vector<
   Eigen::FullPivLU<Eigen::Matrix3d> lu(JtJ);
   if (!lu.isInvertible() && !prior) return out;
   // Noise level: the configured sigma pooled with what the residuals say
-  // (nu0 pseudo-observations of the configured value), never below it... and
-  // the covariance scaled by the ratio, so that a worse-than-modelled fit is
-  // reported as less certain.
+  // (nu0 pseudo-observations of the configured value), so that a fit worse
+  // than modelled is reported as less certain and a better one as more.
   const int dof = 2 * out.corners - 3;
   const double nu0 = 8.0;
   const double s2_est = (ssr_px2 + nu0 * s2) / (std::max(dof, 0) + nu0);
-  const double scale = std::max(1.0, s2_est / s2);
+  const double scale = s2_est / s2;
   out.information /= scale;
   if (lu.isInvertible()) {
     out.cov = lu.inverse() * scale;

@@ -33,13 +33,20 @@
 namespace visualloc {
 
 struct EkfOptions {
-  double a_tt = 0.02;     // m of translation noise per m travelled (1 sigma)
-  double a_tr = 0.01;     // m per rad turned
-  double a_rr = 0.02;     // rad per rad turned
-  double a_rt = 0.005;    // rad per m travelled
-  double floor_trans_m_per_sqrt_s = 0.002;
-  double floor_rot_rad_per_sqrt_s = 0.0005;
+  // Defaults: a warehouse AGV's wheel odometry (about 1 cm per sqrt(m) of
+  // random walk, 0.05 deg per sqrt(m) and 0.3 deg per sqrt(rad) of heading
+  // noise); its systematic errors are states (below).
+  double a_tt = 0.010;    // m per sqrt(m travelled) (1 sigma)
+  double a_tr = 0.002;    // m per sqrt(rad turned)
+  double a_rr = 0.0055;   // rad per sqrt(rad turned)
+  double a_rt = 0.0009;   // rad per sqrt(m travelled)
+  double floor_trans_m_per_sqrt_s = 0.0005;
+  double floor_rot_rad_per_sqrt_s = 0.0001;
   double gate_chi2 = 16.27;   // 3 dof, 99.9 %
+  // A lone tag constrains the pose weakly and non-linearly: it is used only
+  // once the filter is this sure of its position (1 sigma, m); before that,
+  // like a lost filter, only several agreeing tags move it.
+  double lone_tag_max_sigma_m = 0.25;
   int reloc_count = 3;
   double reloc_radius_m = 0.3;
   double reloc_angle_rad = 0.1;

@@ -44,7 +44,7 @@ struct TagObservation {
 };
 
 struct JointPoseOptions {
-  double pixel_sigma_px = 0.5;        // corner noise, 1 sigma
+  double pixel_sigma_px = 0.3;        // corner noise, 1 sigma (libapriltag at 640x480: ~0.2-0.3 px)
   double max_height_error_m = 0.25;   // tag centre height vs map (+5 % of range), plausibility
   double consensus_tol_m = 0.2;       // a tag agrees with a hypothesis within this...
   double consensus_tol_per_m = 0.05;  // ...plus this per metre of range
