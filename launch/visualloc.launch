@@ -6,12 +6,13 @@
   <arg name="config" default="$(find visualloc)/config/visualloc.yaml" doc="parameter file (every key documented)"/>
   <arg name="fusion" default="ekf" doc="ekf | seed | odometry"/>
   <arg name="odom_source" default="topic" doc="topic (nav_msgs/Odometry on odom) | tf (odom -> base_link)"/>
-  <arg name="use_camera_info" default="false" doc="intrinsics from <camera>/camera_info instead of the rig"/>
+  <arg name="use_camera_info" default="false" doc="intrinsics from CAMERA/camera_info instead of the rig"/>
   <arg name="wait_for_files_s" default="0.0" doc="wait this long for the map and rig files to appear"/>
   <arg name="node_name" default="visualloc"/>
   <arg name="output" default="screen"/>
+  <arg name="required" default="false" doc="shut the launch down if the node dies"/>
 
-  <node pkg="visualloc" type="visualloc_node" name="$(arg node_name)" output="$(arg output)">
+  <node pkg="visualloc" type="visualloc_node" name="$(arg node_name)" output="$(arg output)" required="$(arg required)">
     <rosparam command="load" file="$(arg config)"/>
     <param name="map_file" value="$(arg map_file)"/>
     <param name="rig_file" value="$(arg rig_file)"/>

@@ -80,16 +80,16 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
              map_.frame_id.c_str(), options_.map_frame.c_str(), options_.map_frame.c_str());
   }
   have_intrinsics_.assign(rig_.cameras.size(), !options_.use_camera_info);
-  {
-    std::lock_guard<std::mutex> lock(localizer_mutex_);
-    buildLocalizerLocked();  // throws InputError for options the core refuses
-  }
 
   odometry_pub_ = pnh_.advertise<nav_msgs::Odometry>("odometry", 10);
   pose_pub_ = pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
   detections_pub_ = pnh_.advertise<visualloc::ImageDetections>("detections", 10);
   tag_map_pub_ = pnh_.advertise<std_msgs::String>("tag_map", 1, /*latch=*/true);
   rig_pub_ = pnh_.advertise<std_msgs::String>("rig", 1, /*latch=*/true);
+  {
+    std::lock_guard<std::mutex> lock(localizer_mutex_);
+    buildLocalizerLocked();  // throws InputError for options the core refuses; latches ~rig
+  }
   std_msgs::String map_text;
   map_text.data = visualloc::tagMapToYaml(map_);
   tag_map_pub_.publish(map_text);
@@ -499,6 +499,9 @@ void Node::reset(const std::string& why) {
     T_map_odom_.reset();
   }
   if (tf_buffer_) tf_buffer_->clear();
+  // diagnostic_updater schedules by ROS time and would stay silent until the
+  // clock caught up again: reschedule it from the new time, publishing now.
+  updater_.force_update();
   if (sightings_.active()) {  // stamps restart: a new file keeps each one sorted
     sightings_.stop();
     try {

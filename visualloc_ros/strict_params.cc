@@ -1,10 +1,12 @@
 #include "strict_params.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 #include <ros/param.h>
+#include <xmlrpcpp/XmlRpcValue.h>
 
 namespace visualloc_ros {
 namespace {
@@ -27,21 +29,65 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+namespace {
+
+using XmlRpc::XmlRpcValue;
+
+// Exact type conversions (roscpp's getParam would round 1.5 to an int and
+// take "true" for nothing: the node must not guess).
+bool convert(XmlRpcValue& v, bool* out) {
+  if (v.getType() != XmlRpcValue::TypeBoolean) return false;
+  *out = static_cast<bool>(v);
+  return true;
+}
+bool convert(XmlRpcValue& v, int* out) {
+  if (v.getType() != XmlRpcValue::TypeInt) return false;
+  *out = static_cast<int>(v);
+  return true;
+}
+bool convert(XmlRpcValue& v, double* out) {
+  if (v.getType() == XmlRpcValue::TypeInt) {
+    *out = static_cast<int>(v);
+    return true;
+  }
+  if (v.getType() != XmlRpcValue::TypeDouble) return false;
+  *out = static_cast<double>(v);
+  return std::isfinite(*out);
+}
+bool convert(XmlRpcValue& v, std::string* out) {
+  if (v.getType() != XmlRpcValue::TypeString) return false;
+  *out = static_cast<std::string>(v);
+  return true;
+}
+bool convert(XmlRpcValue& v, std::vector<std::string>* out) {
+  if (v.getType() != XmlRpcValue::TypeArray) return false;
+  std::vector<std::string> items;
+  for (int i = 0; i < v.size(); ++i) {
+    if (v[i].getType() != XmlRpcValue::TypeString) return false;
+    items.push_back(static_cast<std::string>(v[i]));
+  }
+  *out = items;
+  return true;
+}
+
+}  // namespace
+
 template <typename T>
 void StrictParams::getTyped(const std::string& key, T* value, const char* type_name) {
   known_.insert(key);
-  if (!nh_.hasParam(key)) return;
-  T v;
-  if (!nh_.getParam(key, v)) {
+  XmlRpcValue v;
+  if (!nh_.getParam(key, v)) return;  // absent: the default stays
+  T converted;
+  if (!convert(v, &converted)) {
     errors_.push_back(fullName(key) + ": must be " + type_name);
     return;
   }
-  *value = v;
+  *value = converted;
 }
 
-void StrictParams::get(const std::string& key, bool* value) { getTyped(key, value, "a bool"); }
+void StrictParams::get(const std::string& key, bool* value) { getTyped(key, value, "a bool (true or false)"); }
 void StrictParams::get(const std::string& key, int* value) { getTyped(key, value, "an integer"); }
-void StrictParams::get(const std::string& key, double* value) { getTyped(key, value, "a number"); }
+void StrictParams::get(const std::string& key, double* value) { getTyped(key, value, "a finite number"); }
 void StrictParams::get(const std::string& key, std::string* value) { getTyped(key, value, "a string"); }
 void StrictParams::get(const std::string& key, std::vector<std::string>* value) {
   getTyped(key, value, "a list of strings");

@@ -1,0 +1,27 @@
+# Tests of the ROS node (added by the root CMakeLists when catkin is found and
+# CATKIN_ENABLE_TESTING). Built by `catkin_make tests`, run by ctest in the
+# catkin build folder or by `catkin_make run_tests`.
+find_package(rostest REQUIRED)
+
+# Unit tests of the node's conversions and helpers (no ROS master).
+catkin_add_gtest(ros_conversions_test ros_conversions_test.cc)
+if(TARGET ros_conversions_test)
+  target_link_libraries(ros_conversions_test visualloc_ros_node)
+  target_compile_definitions(ros_conversions_test PRIVATE
+    VISUALLOC_ROS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/ros_test_tmp")
+endif()
+
+# rostests: each launch file starts its nodes and a gtest node that checks them.
+add_rostest_gtest(ros_node_options_test node_options.test node_options_test.cc)
+target_link_libraries(ros_node_options_test visualloc_ros_node)
+target_compile_definitions(ros_node_options_test PRIVATE
+  VISUALLOC_NODE_EXE="$<TARGET_FILE:visualloc_node>"
+  VISUALLOC_REPO_ROOT="${PROJECT_SOURCE_DIR}")
+add_dependencies(ros_node_options_test visualloc_node)
+
+foreach(_t warehouse_loop bad_input)
+  add_rostest_gtest(ros_${_t}_test ${_t}.test ${_t}_test.cc)
+  target_include_directories(ros_${_t}_test SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(ros_${_t}_test ${catkin_LIBRARIES})
+  add_dependencies(ros_${_t}_test visualloc_node visualloc_sim_node visualloc ${PROJECT_NAME}_generate_messages_cpp)
+endforeach()

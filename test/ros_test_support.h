@@ -1,0 +1,186 @@
+// Recorders shared by the node's rostests: ground truth (for interpolation at
+// an estimate's stamp), the tf tree as published, and diagnostics. Each
+// subscribes on construction; callbacks run on the test's AsyncSpinner.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <ros/ros.h>
+#include <tf2_msgs/TFMessage.h>
+
+namespace visualloc_test {
+
+struct Planar {
+  double x = 0, y = 0, yaw = 0;
+};
+
+inline double yawOfQuaternion(double qx, double qy, double qz, double qw) {
+  return std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
+}
+
+inline double wrap(double a) {
+  while (a > M_PI) a -= 2 * M_PI;
+  while (a <= -M_PI) a += 2 * M_PI;
+  return a;
+}
+
+// Ground truth T_map_base from the sim node's `ground_truth` topic. A stamp
+// going back (the sim looped) starts a new record.
+class GroundTruth {
+ public:
+  explicit GroundTruth(ros::NodeHandle& nh) : sub_(nh.subscribe("ground_truth", 1000, &GroundTruth::onPose, this)) {}
+
+  // Truth at `stamp`, linearly interpolated (yaw along the short way); nullopt
+  // outside the recorded span or across a gap of more than 0.2 s.
+  std::optional<Planar> at(const ros::Time& stamp) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto hi = poses_.lower_bound(stamp);
+    if (hi == poses_.end()) return std::nullopt;
+    if (hi->first == stamp) return hi->second;
+    if (hi == poses_.begin()) return std::nullopt;
+    const auto lo = std::prev(hi);
+    const double span = (hi->first - lo->first).toSec();
+    if (span > 0.2) return std::nullopt;
+    const double s = (stamp - lo->first).toSec() / span;
+    Planar p;
+    p.x = lo->second.x + s * (hi->second.x - lo->second.x);
+    p.y = lo->second.y + s * (hi->second.y - lo->second.y);
+    p.yaw = wrap(lo->second.yaw + s * wrap(hi->second.yaw - lo->second.yaw));
+    return p;
+  }
+  // Robot time covered [s] since the first sample (of the current record).
+  double span_s() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return poses_.empty() ? 0.0 : (poses_.rbegin()->first - poses_.begin()->first).toSec();
+  }
+  int restarts() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return restarts_;
+  }
+
+ private:
+  void onPose(const geometry_msgs::PoseStamped& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!poses_.empty() && m.header.stamp < poses_.rbegin()->first) {
+      poses_.clear();
+      ++restarts_;
+    }
+    const auto& q = m.pose.orientation;
+    poses_[m.header.stamp] = Planar{m.pose.position.x, m.pose.position.y, yawOfQuaternion(q.x, q.y, q.z, q.w)};
+  }
+  mutable std::mutex mutex_;
+  std::map<ros::Time, Planar> poses_;
+  int restarts_ = 0;
+  ros::Subscriber sub_;
+};
+
+// Every parent each child frame was published with (on /tf), and the arrival
+// times of one transform of interest.
+class TfRecorder {
+ public:
+  TfRecorder(ros::NodeHandle& nh, std::string parent, std::string child)
+      : parent_(std::move(parent)), child_(std::move(child)),
+        sub_(nh.subscribe("/tf", 1000, &TfRecorder::onTf, this)),
+        static_sub_(nh.subscribe("/tf_static", 10, &TfRecorder::onTf, this)) {}
+
+  std::set<std::string> parentsOf(const std::string& child) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = parents_.find(child);
+    return it == parents_.end() ? std::set<std::string>{} : it->second;
+  }
+  // ROS (sim) and wall arrival times of parent -> child.
+  std::vector<ros::Time> arrivals() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return arrivals_;
+  }
+  std::vector<ros::WallTime> wallArrivals() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return wall_arrivals_;
+  }
+  // Stamp minus arrival time of the newest parent -> child [s].
+  double lastFutureOffset_s() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_offset_s_;
+  }
+
+ private:
+  void onTf(const tf2_msgs::TFMessage& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& t : m.transforms) {
+      parents_[t.child_frame_id].insert(t.header.frame_id);
+      if (t.header.frame_id == parent_ && t.child_frame_id == child_) {
+        const ros::Time now = ros::Time::now();
+        arrivals_.push_back(now);
+        wall_arrivals_.push_back(ros::WallTime::now());
+        last_offset_s_ = (t.header.stamp - now).toSec();
+      }
+    }
+  }
+  const std::string parent_, child_;
+  mutable std::mutex mutex_;
+  std::map<std::string, std::set<std::string>> parents_;
+  std::vector<ros::Time> arrivals_;
+  std::vector<ros::WallTime> wall_arrivals_;
+  double last_offset_s_ = 0.0;
+  ros::Subscriber sub_, static_sub_;
+};
+
+// Every diagnostic status seen, by name ("visualloc: camera left", ...).
+class DiagnosticsRecorder {
+ public:
+  struct Entry {
+    ros::Time time;
+    int level = 0;
+    std::string message;
+    std::map<std::string, std::string> values;
+  };
+  explicit DiagnosticsRecorder(ros::NodeHandle& nh)
+      : sub_(nh.subscribe("/diagnostics", 100, &DiagnosticsRecorder::onDiagnostics, this)) {}
+
+  std::vector<Entry> of(const std::string& name) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = entries_.find(name);
+    return it == entries_.end() ? std::vector<Entry>{} : it->second;
+  }
+  // True if some status `name` had at least `level` and a message containing `text`.
+  bool saw(const std::string& name, int level, const std::string& text) const {
+    for (const Entry& e : of(name)) {
+      if (e.level >= level && e.message.find(text) != std::string::npos) return true;
+    }
+    return false;
+  }
+  std::vector<std::string> names() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::string> out;
+    for (const auto& kv : entries_) out.push_back(kv.first);
+    return out;
+  }
+
+ private:
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray& a) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& s : a.status) {
+      Entry e;
+      e.time = ros::Time::now();
+      e.level = s.level;
+      e.message = s.message;
+      for (const auto& kv : s.values) e.values[kv.key] = kv.value;
+      entries_[s.name].push_back(e);
+    }
+  }
+  mutable std::mutex mutex_;
+  std::map<std::string, std::vector<Entry>> entries_;
+  ros::Subscriber sub_;
+};
+
+}  // namespace visualloc_test

@@ -1,0 +1,158 @@
+// End to end: visualloc_sim_node plays a minute of the warehouse_loop
+// scenario (rendered images, noisy odometry) and visualloc_node localizes from
+// it. Asserted, against the simulator's ground truth:
+//  - the tf tree is map -> odom -> base_link, each frame with one parent;
+//  - map -> odom arrives at >= 10 Hz (ROS time) and is stamped in the future;
+//  - once localized (from the first tags seen), every estimate on ~odometry is
+//    within 5 cm of the ground truth;
+//  - ~pose carries a positive covariance in ROS order, ~detections report
+//    accepted tags from both cameras, diagnostics end OK.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <visualloc/ImageDetections.h>
+
+#include "ros_test_support.h"
+
+namespace {
+
+using visualloc_test::Planar;
+
+struct Recorded {
+  std::mutex mutex;
+  std::vector<nav_msgs::Odometry> estimates;
+  std::vector<geometry_msgs::PoseWithCovarianceStamped> poses;
+  std::map<std::string, int> accepted_tags_by_camera;
+  std::map<std::string, int> images_by_camera;
+};
+
+TEST(WarehouseLoop, LocalizesWithinFiveCentimetresOfTruth) {
+  ros::NodeHandle nh, pnh("~");
+  double play_s = 60.0, wall_timeout_s = 240.0, max_error_m = 0.05;
+  pnh.param("play_s", play_s, play_s);
+  pnh.param("wall_timeout_s", wall_timeout_s, wall_timeout_s);
+  pnh.param("max_error_m", max_error_m, max_error_m);
+
+  visualloc_test::GroundTruth truth(nh);
+  visualloc_test::TfRecorder tf(nh, "map", "odom");
+  visualloc_test::DiagnosticsRecorder diagnostics(nh);
+  Recorded rec;
+  ros::Subscriber odo = nh.subscribe<nav_msgs::Odometry>("visualloc/odometry", 1000, [&](const nav_msgs::OdometryConstPtr& m) {
+    std::lock_guard<std::mutex> lock(rec.mutex);
+    rec.estimates.push_back(*m);
+  });
+  ros::Subscriber pose = nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
+      "visualloc/pose", 1000, [&](const geometry_msgs::PoseWithCovarianceStampedConstPtr& m) {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        rec.poses.push_back(*m);
+      });
+  ros::Subscriber det = nh.subscribe<visualloc::ImageDetections>(
+      "visualloc/detections", 100, [&](const visualloc::ImageDetectionsConstPtr& m) {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        ++rec.images_by_camera[m->camera];
+        for (const auto& t : m->tags) rec.accepted_tags_by_camera[m->camera] += t.accepted ? 1 : 0;
+      });
+
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_timeout_s);
+  while (ros::ok() && truth.span_s() < play_s - 1.0 && ros::WallTime::now() < deadline) {
+    ros::WallDuration(0.5).sleep();
+  }
+  ros::WallDuration(1.0).sleep();  // the last estimates
+  ASSERT_GE(truth.span_s(), play_s - 1.0) << "the simulated robot did not play " << play_s
+                                          << " s of robot time within " << wall_timeout_s << " s";
+
+  // The tf tree.
+  EXPECT_EQ(tf.parentsOf("odom"), std::set<std::string>{"map"});
+  EXPECT_EQ(tf.parentsOf("base_link"), std::set<std::string>{"odom"});
+  EXPECT_EQ(tf.parentsOf("left_optical_frame"), std::set<std::string>{"base_link"});
+  EXPECT_EQ(tf.parentsOf("right_optical_frame"), std::set<std::string>{"base_link"});
+
+  // map -> odom rate, over the localized part of the run.
+  const std::vector<ros::Time> arrivals = tf.arrivals();
+  ASSERT_GT(arrivals.size(), 10u) << "map -> odom was (almost) never published";
+  const double span_s = (arrivals.back() - arrivals.front()).toSec();
+  const double rate_hz = (arrivals.size() - 1) / span_s;
+  double max_gap_s = 0.0;
+  for (std::size_t i = 1; i < arrivals.size(); ++i) max_gap_s = std::max(max_gap_s, (arrivals[i] - arrivals[i - 1]).toSec());
+  std::printf("map -> odom: %zu messages over %.1f s of ROS time: %.1f Hz, largest gap %.3f s, stamped %.3f s ahead\n",
+              arrivals.size(), span_s, rate_hz, max_gap_s, tf.lastFutureOffset_s());
+  EXPECT_GE(rate_hz, 10.0);
+  EXPECT_LT(max_gap_s, 1.0) << "map -> odom must be republished continuously";
+  EXPECT_GT(tf.lastFutureOffset_s(), 0.0) << "map -> odom should be stamped slightly in the future";
+  EXPECT_GT(span_s, 0.8 * (play_s - 10.0)) << "localized for only part of the run";
+
+  // Accuracy of every estimate since the localizer initialized.
+  std::lock_guard<std::mutex> lock(rec.mutex);
+  ASSERT_FALSE(rec.estimates.empty()) << "no estimate on ~odometry";
+  double sum2 = 0.0, worst = 0.0, worst_yaw = 0.0;
+  ros::Time worst_at;
+  int n = 0;
+  for (const nav_msgs::Odometry& e : rec.estimates) {
+    EXPECT_EQ(e.header.frame_id, "map");
+    EXPECT_EQ(e.child_frame_id, "base_link");
+    const std::optional<Planar> t = truth.at(e.header.stamp);
+    if (!t) continue;
+    const double err = std::hypot(e.pose.pose.position.x - t->x, e.pose.pose.position.y - t->y);
+    const auto& q = e.pose.pose.orientation;
+    const double yaw_err = std::abs(visualloc_test::wrap(visualloc_test::yawOfQuaternion(q.x, q.y, q.z, q.w) - t->yaw));
+    sum2 += err * err;
+    ++n;
+    if (err > worst) {
+      worst = err;
+      worst_at = e.header.stamp;
+    }
+    worst_yaw = std::max(worst_yaw, yaw_err);
+  }
+  ASSERT_GT(n, 100) << "too few estimates could be compared with the truth";
+  const double first_s = (rec.estimates.front().header.stamp.toSec());
+  std::printf("estimates: %d compared, first at %.2f s, position RMSE %.4f m, max %.4f m (at %.2f s), max yaw error %.4f rad\n",
+              n, first_s, std::sqrt(sum2 / n), worst, worst_at.toSec(), worst_yaw);
+  ::testing::Test::RecordProperty("position_rmse_m", std::to_string(std::sqrt(sum2 / n)));
+  ::testing::Test::RecordProperty("position_max_m", std::to_string(worst));
+  EXPECT_LE(worst, max_error_m) << "an estimate was " << worst << " m from the truth at t = " << worst_at.toSec();
+
+  // ~pose: covariance in ROS order (x, y, z, rot_x, rot_y, rot_z), positive.
+  ASSERT_FALSE(rec.poses.empty()) << "no ~pose message";
+  for (const auto& p : rec.poses) {
+    const auto& c = p.pose.covariance;
+    EXPECT_GT(c[0], 0.0);
+    EXPECT_GT(c[7], 0.0);
+    EXPECT_GT(c[35], 0.0) << "yaw variance";
+    EXPECT_LT(c[14], 1e-3) << "z is not estimated: small, positive";
+    EXPECT_GT(c[14], 0.0);
+    EXPECT_LT(c[0], 0.05 * 0.05) << "position sigma above 5 cm while localized";
+  }
+
+  // Detections from both cameras, tags accepted.
+  for (const char* cam : {"left", "right"}) {
+    EXPECT_GT(rec.images_by_camera[cam], 0.5 * 15 * play_s) << cam << ": too few images processed";
+    EXPECT_GT(rec.accepted_tags_by_camera[cam], 0) << cam << ": no tag accepted";
+  }
+  std::printf("images processed: left %d, right %d; accepted tags: left %d, right %d\n", rec.images_by_camera["left"],
+              rec.images_by_camera["right"], rec.accepted_tags_by_camera["left"], rec.accepted_tags_by_camera["right"]);
+
+  // Diagnostics end healthy.
+  const auto loc = diagnostics.of("visualloc: localizer");
+  ASSERT_FALSE(loc.empty()) << "no localizer diagnostics";
+  EXPECT_EQ(loc.back().level, 0) << loc.back().message;
+  const auto odom = diagnostics.of("visualloc: odometry");
+  ASSERT_FALSE(odom.empty());
+  EXPECT_EQ(odom.back().level, 0) << odom.back().message;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "warehouse_loop_test");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
