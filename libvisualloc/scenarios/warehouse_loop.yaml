@@ -102,7 +102,8 @@ noise:
 visibility:               # what a camera sees (sightings and images alike)
   max_range: 9.0          # m, camera to tag centre
   max_view_angle_deg: 72  # tag normal vs the ray to the camera
-  min_edge_px: 10         # shortest projected edge of the black square
+  min_edge_px: 14         # shortest projected edge of the black square (libapriltag finds half
+                          # of the rendered tags at 12-16 px, 18 % at 8-12 px, 91 % at 16-20 px)
   image_margin_px: 4      # every corner this far inside the image
   occlusion: true         # walls and columns hide tags (2-D ray test)
 

@@ -95,7 +95,7 @@ TEST(ImageRenderer, IndependentDetectorFindsTagsAtTheirProjectedCornersWithDisto
   const struct {
     double d, yaw, x, y;
   } cases[] = {{1.5, 0, 0, 0}, {2.0, 30, 0.5, 0.2}, {2.5, -45, -0.8, -0.3}, {3.0, 20, 1.2, 0.6},
-               {1.8, -20, -0.6, 0.45}, {3.5, 55, 0.9, -0.7}};
+               {1.8, -20, -0.6, 0.45}, {3.2, 50, 0.9, -0.6}};
   for (const auto& c : cases) {
     TagMap map;
     map.add(tagInFront(7 + checked, c.d, c.yaw, c.x, c.y));

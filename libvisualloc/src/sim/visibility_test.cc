@@ -45,12 +45,13 @@ class Visibility : public ::testing::Test {
     c.distortion = {-0.05, 0.01, 0.0, 0.0, 0.0};
     robot.cameras.push_back(c);
     camera_ = buildRig(robot).cameras[0].model;
+    rules_.min_edge_px = 0.0;  // each test looks at one rule; TooSmall sets it
   }
   TagVisibility see(const MapTag& t, const World* world = nullptr) const {
     return viewTag(camera_, cameraLookingAlongX(), t, world, rules_).visibility;
   }
   CameraModel camera_;
-  VisibilityRules rules_;  // defaults: 9 m, 72 deg, 10 px, margin 4 px
+  VisibilityRules rules_;  // defaults: 9 m, 72 deg, margin 4 px
 };
 
 TEST_F(Visibility, ATagStraightAheadIsVisibleAndProjectsWhereThePinholeSays) {

@@ -144,7 +144,7 @@ struct NoiseSpec {
 struct VisibilityRules {
   double max_range_m = 9.0;           // camera centre to tag centre
   double max_view_angle_deg = 72.0;   // between the tag normal and the ray to the camera
-  double min_edge_px = 10.0;          // shortest projected edge of the black square
+  double min_edge_px = 14.0;          // shortest projected edge of the black square
   double image_margin_px = 4.0;       // every corner this far inside the image
   bool occlusion = true;              // walls and columns block the view (2-D ray test)
 };
