@@ -1,5 +1,5 @@
 // visualloc localize DIR [--fusion ekf|seed|odometry] --out estimates.csv
-//   [--sightings-out sightings.csv] [--timing timing.csv] [--from-sightings]
+//   [--sightings-out sightings.csv] [--timing timing.csv] [--from-sightings] [--sightings F]
 //   [--pixel-sigma PX] [--image-latency-ms MS] [--force]
 // Runs the localizer over a dataset folder (design.md) and writes
 // estimates.csv: the pose columns, then cov_xx,cov_xy,cov_xyaw,cov_yy,
@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "json_writer.h"
 #include "visualloc/dataset_replay.h"
+#include "visualloc/core/error.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/dataset.h"
@@ -36,6 +37,7 @@ int runLocalize(int argc, char** argv) {
              {"sightings-out", true, false, "also write every detection as sightings.csv", "FILE"},
              {"timing", true, false, "per-image stage times (detect, measure, fuse) as CSV", "FILE"},
              {"from-sightings", false, false, "use sightings.csv even when the dataset has images"},
+             {"sightings", true, false, "use this sightings file instead (e.g. another run's --sightings-out)", "FILE"},
              {"pixel-sigma", true, false, "corner noise of the measurement model, px (default 0.3)", "PX"},
              {"image-latency-ms", true, false, "how late images arrive after their stamp (default 40)", "MS"},
              {"force", false, false, "replace existing output files"}},
@@ -60,7 +62,14 @@ int runLocalize(int argc, char** argv) {
   replay.image_latency_ms = args.getDouble("image-latency-ms", replay.image_latency_ms);
   replay.use_images = !args.has("from-sightings");
 
-  const Dataset ds = loadDataset(args.positional()[0]);
+  Dataset ds = loadDataset(args.positional()[0]);
+  if (args.has("sightings")) {
+    ds.sightings = readSightingsCsv(args.get("sightings"));
+    for (const auto& s : ds.sightings)
+      if (ds.rig.indexOf(s.camera) < 0)
+        throw InputError(args.get("sightings"), 0, "camera", "camera '" + s.camera + "' is not in the rig");
+    replay.use_images = false;
+  }
   if (ds.sightings.empty() && !ds.hasImages())
     throw CliError("dataset " + ds.dir + " has neither sightings.csv nor frames.csv");
   std::fprintf(stderr, "localize: %s, %zu odometry samples, %s, fusion %s\n", ds.dir.c_str(), ds.odometry.size(),

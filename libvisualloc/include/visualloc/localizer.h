@@ -34,6 +34,13 @@ const char* fusionModeName(FusionMode m);
 
 struct LocalizerOptions {
   FusionMode mode = FusionMode::kEkf;
+  // The published pose (ekf) follows the filter, but a correction (tags
+  // seen again after a long stretch) is spread out at no more than this
+  // speed instead of jumping; the part not yet applied is added to the
+  // reported covariance. Relocalization and the operator's pose apply at
+  // once. <= 0: publish the filter state as it is.
+  double max_correction_speed_mps = 0.5;
+  double max_correction_rate_rad_s = 0.1;
   DetectorOptions detector;
   JointPoseOptions measurement;
   EkfOptions ekf;
@@ -106,6 +113,7 @@ class Localizer {
   const LocalizerOptions& options() const { return options_; }
 
  private:
+  void publish(TimeNs stamp_ns, const Pose2& odom);
   struct Impl;
   TagMap map_;
   Rig rig_;

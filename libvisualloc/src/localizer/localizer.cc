@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <map>
 
 #include "visualloc/core/error.h"
@@ -39,6 +40,8 @@ bool finitePose(const Pose3& T) { return T.matrix().allFinite(); }
 constexpr double kConfidentSigmaM = 0.05;
 // Flagged once rejected this often, and in at least this share of its sightings.
 constexpr int kSuspiciousAfter = 3;
+// Corrections are spread out only once the filter has been this sure (1 sigma, m).
+constexpr double kConvergedSigmaM = 0.1;
 constexpr double kSuspiciousShare = 0.3;
 
 }  // namespace
@@ -52,6 +55,13 @@ struct Localizer::Impl {
   std::optional<Pose2> last_odom;
   TimeNs last_odom_stamp = 0;
   int last_tags_used = 0;
+  // ekf: the published pose (corrections spread out, see LocalizerOptions)
+  std::optional<Pose2> published;
+  Pose2 published_odom;
+  long published_resets = -1;  // relocalizations + operator poses when last snapped
+  long operator_poses = 0;
+  TimeNs published_stamp = 0;
+  bool converged = false, converged_before = false;  // sigma_xy < kConvergedSigmaM since the last reset
   LocalizerStatus status;
   std::map<std::string, int> suspicious;  // "family:id" -> times rejected against the others
   std::map<std::string, int> seen;        // "family:id" -> times seen in a measured image
@@ -84,12 +94,49 @@ void Localizer::addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base) {
       if (m.odom_start_map && !m.odom_start_odom) m.odom_start_odom = odom;
       break;
   }
+  if (options_.mode == FusionMode::kEkf) publish(stamp_ns, odom);
+}
+
+void Localizer::publish(TimeNs stamp_ns, const Pose2& odom) {
+  Impl& m = *impl_;
+  const auto s = m.ekf.current();
+  if (!s) {
+    m.published.reset();
+    return;
+  }
+  const long resets = m.ekf.relocalizations() + m.operator_poses;
+  const double dt = m.published ? std::max(0.0, nsToSeconds(stamp_ns - m.published_stamp)) : 0.0;
+  // Not yet localized since the last reset (an operator's rough pose): a
+  // correction is the first fix, not a jump, and is taken at once too.
+  if (resets != m.published_resets) m.converged = false;
+  if (std::sqrt(std::max(s->P(0, 0), s->P(1, 1))) < kConvergedSigmaM) m.converged = true;
+  if (!m.published || resets != m.published_resets || !m.converged_before ||
+      options_.max_correction_speed_mps <= 0) {
+    m.published = s->x;  // first fix, relocalization, operator pose: at once
+  } else {
+    // Where the last published pose is now by odometry, and the filter's correction of it.
+    const Pose2 carried = compose(*m.published, between(m.published_odom, odom));
+    Pose2 d = between(carried, s->x);
+    const double max_t = options_.max_correction_speed_mps * dt;
+    const double max_r = options_.max_correction_rate_rad_s * dt;
+    const double t = std::hypot(d.x, d.y);
+    if (t > max_t) d.x *= max_t / t, d.y *= max_t / t;
+    d.yaw = std::clamp(d.yaw, -max_r, max_r);
+    m.published = compose(carried, d);
+  }
+  m.converged_before = m.converged;
+  m.published_odom = odom;
+  m.published_stamp = stamp_ns;
+  m.published_resets = resets;
 }
 
 void Localizer::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& covariance) {
   Impl& m = *impl_;
   switch (options_.mode) {
-    case FusionMode::kEkf: m.ekf.setPose(stamp_ns, T_map_base, covariance); break;
+    case FusionMode::kEkf:
+      m.ekf.setPose(stamp_ns, T_map_base, covariance);
+      ++m.operator_poses;
+      break;
     case FusionMode::kSeed: m.seed.setPose(T_map_base); break;
     case FusionMode::kOdometry:
       m.odom_start_map = T_map_base;
@@ -282,8 +329,10 @@ std::optional<Estimate> Localizer::estimate() const {
     case FusionMode::kEkf: {
       const auto s = m.ekf.current();
       if (!s) return std::nullopt;
-      pose = s->x;
-      e.covariance = s->P;
+      pose = m.published ? *m.published : s->x;
+      // The correction not yet published is error we know of: report it.
+      const Eigen::Vector3d off(s->x.x - pose.x, s->x.y - pose.y, wrapAngle(s->x.yaw - pose.yaw));
+      e.covariance = s->P + off * off.transpose();
       break;
     }
     case FusionMode::kSeed: {

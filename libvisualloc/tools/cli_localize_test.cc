@@ -1,0 +1,227 @@
+// End to end, as a user runs it: `visualloc simulate`, `visualloc localize`,
+// then figures computed here from groundtruth.csv and estimates.csv (truth
+// interpolated at each estimate's stamp), against issue 4's targets.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "visualloc/core/covariance.h"
+#include "visualloc/io/csv_files.h"
+#include "visualloc/io/yaml_files.h"
+
+namespace visualloc {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tmpDir(const std::string& name) {
+  const fs::path p = fs::path(VISUALLOC_TEST_TMP) / ("localize_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+// Runs the tool; returns its exit code and stdout.
+int run(const std::string& args, std::string* out = nullptr) {
+  const std::string cmd = std::string(VISUALLOC_CLI) + " " + args + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  std::string text;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof(buf), p)) text.append(buf, n);
+  const int rc = pclose(p);
+  if (out) *out = text;
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+struct Figures {
+  double rmse_m = 0, max_m = 0, yaw_rmse_deg = 0, nees = 0;
+  std::vector<std::pair<TimeNs, double>> error_m;  // per estimate
+  std::vector<std::pair<TimeNs, Eigen::Vector2d>> error_xy;
+};
+
+Figures compare(const std::string& truth_csv, const std::string& est_csv, TimeNs skip_until = 0) {
+  const auto truth = readPosesCsv(truth_csv);
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> extra;
+  const auto est = readPosesCsv(est_csv, &names, &extra);
+  Figures f;
+  double se = 0, sy = 0, sn = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const TimeNs t = est[i].stamp_ns;
+    auto it = std::lower_bound(truth.begin(), truth.end(), t,
+                               [](const StampedPose& p, TimeNs s) { return p.stamp_ns < s; });
+    if (it == truth.end() || it == truth.begin()) continue;
+    const auto& b = *it;
+    const auto& a = *(it - 1);
+    const double s = double(t - a.stamp_ns) / double(b.stamp_ns - a.stamp_ns);
+    const Pose3 T = interpolate(a.pose, b.pose, s);
+    const Pose2 pt = toPose2(T), pe = toPose2(est[i].pose);
+    const Eigen::Vector3d e(pe.x - pt.x, pe.y - pt.y, wrapAngle(pe.yaw - pt.yaw));
+    f.error_m.emplace_back(t, e.head<2>().norm());
+    f.error_xy.emplace_back(t, e.head<2>());
+    if (t < skip_until) continue;
+    se += e.head<2>().squaredNorm();
+    sy += e.z() * e.z();
+    f.max_m = std::max(f.max_m, e.head<2>().norm());
+    if (extra.size() == est.size() && extra[i].size() >= 6) {
+      Cov3 P;
+      P << extra[i][0], extra[i][1], extra[i][2], extra[i][1], extra[i][3], extra[i][4], extra[i][2], extra[i][4],
+          extra[i][5];
+      sn += e.dot(P.ldlt().solve(e));
+    }
+    ++n;
+  }
+  f.rmse_m = std::sqrt(se / std::max(1, n));
+  f.yaw_rmse_deg = std::sqrt(sy / std::max(1, n)) * 180.0 / M_PI;
+  f.nees = sn / std::max(1, n);
+  return f;
+}
+
+// Simulates a scenario into DIR (sightings only, or with images).
+void simulate(const std::string& scenario, const std::string& dir, const std::string& more = "") {
+  ASSERT_EQ(run("simulate --scenario " + scenario + " --seed 3 --out " + dir + "/data --force " + more), 0);
+}
+
+void localize(const std::string& dir, const std::string& mode, const std::string& more = "", std::string* out = nullptr) {
+  ASSERT_EQ(run("localize " + dir + "/data --fusion " + mode + " --out " + dir + "/" + mode + ".csv --force " + more, out), 0);
+}
+
+// The first image stamp after `after` with two or more mapped tags in one camera.
+TimeNs firstMultiTagView(const std::string& dir, TimeNs after) {
+  const TagMap map = loadTagMap(dir + "/data/map.yaml");
+  std::map<std::pair<TimeNs, std::string>, int> mapped;
+  for (const auto& s : readSightingsCsv(dir + "/data/sightings.csv"))
+    if (s.stamp_ns > after && map.find(s.family, s.tag_id)) ++mapped[{s.stamp_ns, s.camera}];
+  TimeNs first = -1;
+  for (const auto& [key, n] : mapped)
+    if (n >= 2 && (first < 0 || key.first < first)) first = key.first;
+  return first;
+}
+
+// When the error comes back under `limit_m` for good (after `after`).
+TimeNs convergedAt(const Figures& f, TimeNs after, double limit_m) {
+  TimeNs t = -1;
+  for (const auto& [s, e] : f.error_m) {
+    if (s < after) continue;
+    if (e >= limit_m) t = -1;
+    else if (t < 0) t = s;
+  }
+  return t;
+}
+
+TEST(LocalizeEndToEnd, WarehouseLoopFromImagesBeatsTheSeedByFourTimes) {
+  const std::string dir = tmpDir("loop_images");
+  simulate("warehouse_loop", dir, "--images --duration 90");
+  if (HasFailure()) return;
+  localize(dir, "ekf", "--sightings-out " + dir + "/detected.csv");
+  // The seed on the same detections (the same run).
+  localize(dir, "seed", "--sightings " + dir + "/detected.csv");
+  if (HasFailure()) return;
+  const Figures ekf = compare(dir + "/data/groundtruth.csv", dir + "/ekf.csv");
+  const Figures seed = compare(dir + "/data/groundtruth.csv", dir + "/seed.csv");
+  std::printf("ekf: rmse %.4f m max %.4f m yaw %.3f deg NEES %.2f; seed: rmse %.4f m\n", ekf.rmse_m, ekf.max_m,
+              ekf.yaw_rmse_deg, ekf.nees, seed.rmse_m);
+  EXPECT_LE(ekf.rmse_m, 0.03);
+  EXPECT_LE(ekf.max_m, 0.10);
+  EXPECT_LE(ekf.yaw_rmse_deg, 0.5);
+  EXPECT_LE(4.0 * ekf.rmse_m, seed.rmse_m);
+  // Honest covariance: NEES averages within [0.5, 2] x 3.
+  EXPECT_GE(ekf.nees, 1.5);
+  EXPECT_LE(ekf.nees, 6.0);
+}
+
+TEST(LocalizeEndToEnd, WarehouseLoopCovarianceIsHonest) {
+  const std::string dir = tmpDir("loop");
+  simulate("warehouse_loop", dir);
+  localize(dir, "ekf");
+  if (HasFailure()) return;
+  const Figures ekf = compare(dir + "/data/groundtruth.csv", dir + "/ekf.csv");
+  EXPECT_LE(ekf.rmse_m, 0.03);
+  EXPECT_LE(ekf.max_m, 0.10);
+  EXPECT_GE(ekf.nees, 1.5);
+  EXPECT_LE(ekf.nees, 6.0);
+}
+
+TEST(LocalizeEndToEnd, FalsePositivesAndAMovedTag) {
+  const std::string dir = tmpDir("false_positives");
+  simulate("false_positives", dir);
+  std::string out;
+  localize(dir, "ekf", "", &out);
+  if (HasFailure()) return;
+  const Figures ekf = compare(dir + "/data/groundtruth.csv", dir + "/ekf.csv");
+  EXPECT_LE(ekf.max_m, 0.15);
+  // The scenario moves tag 3 (scenarios/false_positives.yaml): flagged, and only it.
+  const std::string json = out.substr(out.rfind('{'));
+  EXPECT_NE(json.find("\"suspicious_tags\":[\"tag36h11:3\"]"), std::string::npos) << json;
+}
+
+void expectRecovery(const std::string& scenario, TimeNs jump_after) {
+  const std::string dir = tmpDir(scenario);
+  simulate(scenario, dir);
+  localize(dir, "ekf");
+  if (::testing::Test::HasFailure()) return;
+  const auto truth = readPosesCsv(dir + "/data/groundtruth.csv");
+  const TimeNs jump = truth.front().stamp_ns + jump_after;
+  const Figures ekf = compare(dir + "/data/groundtruth.csv", dir + "/ekf.csv");
+  const TimeNs seen = firstMultiTagView(dir, jump);
+  const TimeNs back = convergedAt(ekf, jump, 0.10);
+  ASSERT_GT(seen, 0);
+  ASSERT_GT(back, 0) << "never back under 10 cm";
+  std::printf("%s: two tags seen %.2f s after the jump, back under 10 cm %.2f s after that\n", scenario.c_str(),
+              nsToSeconds(seen - jump), nsToSeconds(back - seen));
+  EXPECT_LE(nsToSeconds(back - seen), 5.0);
+}
+
+TEST(LocalizeEndToEnd, KidnappedRobotRecovers) {
+  expectRecovery("kidnapped", secondsToNs(100.0));  // scenarios/kidnapped.yaml: at 100 s
+}
+
+TEST(LocalizeEndToEnd, BadStartRecovers) { expectRecovery("bad_start", 0); }
+
+TEST(LocalizeEndToEnd, SparseTagsBoundedDriftAndNoJump) {
+  const std::string dir = tmpDir("sparse");
+  simulate("sparse", dir);
+  localize(dir, "ekf");
+  localize(dir, "odometry");
+  if (HasFailure()) return;
+  const Figures ekf = compare(dir + "/data/groundtruth.csv", dir + "/ekf.csv");
+  const Figures odo = compare(dir + "/data/groundtruth.csv", dir + "/odometry.csv");
+  std::printf("sparse: ekf rmse %.3f m max %.3f m, odometry max %.3f m\n", ekf.rmse_m, ekf.max_m, odo.max_m);
+  // Bounded drift between tags (about 30 m of aisle without any): an order
+  // of magnitude below odometry alone.
+  EXPECT_LT(ekf.max_m, 1.0);
+  EXPECT_LT(ekf.max_m, 0.1 * odo.max_m);
+  // No jump when tags come back: the estimate's step differs from the true
+  // step by < 10 cm -- once the odometry's errors are learnt (after the first
+  // lap, ~90 s). In the first lap the filter can still be wrong by more than
+  // it believes and relocalizes (a jump); that figure is printed, not hidden.
+  const TimeNs lap1 = ekf.error_xy.front().first + secondsToNs(90.0);
+  double worst_jump = 0, worst_jump_lap1 = 0;
+  for (std::size_t i = 1; i < ekf.error_xy.size(); ++i) {
+    const double j = (ekf.error_xy[i].second - ekf.error_xy[i - 1].second).norm();
+    (ekf.error_xy[i].first < lap1 ? worst_jump_lap1 : worst_jump) = std::max(
+        ekf.error_xy[i].first < lap1 ? worst_jump_lap1 : worst_jump, j);
+  }
+  std::printf("sparse: largest correction in one step %.3f m (first lap %.3f m)\n", worst_jump, worst_jump_lap1);
+  EXPECT_LT(worst_jump, 0.10);
+}
+
+TEST(LocalizeEndToEnd, BadInputIsAClearError) {
+  const std::string dir = tmpDir("bad");
+  std::string out;
+  EXPECT_EQ(run("localize " + dir + "/nowhere --out " + dir + "/e.csv", &out), 1);
+  EXPECT_NE(run("localize " + dir + " --fusion kalman --out " + dir + "/e.csv"), 0);
+  EXPECT_NE(run("localize " + dir), 0);  // no --out
+}
+
+}  // namespace
+}  // namespace visualloc
