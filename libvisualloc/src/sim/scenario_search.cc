@@ -72,12 +72,13 @@ std::string resolveScenarioPath(const std::string& name_or_path) {
   const bool is_path = name_or_path.find('/') != std::string::npos ||
                        (name_or_path.size() > 5 &&
                         name_or_path.compare(name_or_path.size() - 5, 5, ".yaml") == 0);
-  if (is_path) {
-    if (!std::ifstream(name_or_path).good()) throw InputError(name_or_path, 0, "", "no such scenario file");
-    return name_or_path;
-  }
+  if (is_path && std::ifstream(name_or_path).good()) return name_or_path;
+  if (name_or_path.find('/') != std::string::npos) throw InputError(name_or_path, 0, "", "no such scenario file");
+  // A name, or NAME.yaml of a built-in one.
+  std::string name = name_or_path;
+  if (is_path) name.resize(name.size() - 5);
   for (const auto& dir : builtinScenarioDirs()) {
-    const std::string p = dir + "/" + name_or_path + ".yaml";
+    const std::string p = dir + "/" + name + ".yaml";
     if (std::ifstream(p).good()) return p;
   }
   std::string known;

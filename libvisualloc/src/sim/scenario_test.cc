@@ -126,6 +126,13 @@ TEST(Scenario, TagIdsMustExistInTheirFamily) {
   EXPECT_THROW(simulate(f, {}), InputError);
 }
 
+TEST(Scenario, NamesAndPathsResolve) {
+  const std::string by_name = resolveScenarioPath("sparse");
+  EXPECT_EQ(resolveScenarioPath("sparse.yaml"), by_name);  // not in the current folder: the built-in
+  EXPECT_EQ(resolveScenarioPath(by_name), by_name);
+  EXPECT_THROW(resolveScenarioPath("/no/such/dir/sparse.yaml"), InputError);
+}
+
 TEST(Scenario, UnknownNameListsTheBuiltins) {
   try {
     resolveScenarioPath("warehouse_lop");

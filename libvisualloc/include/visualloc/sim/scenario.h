@@ -230,9 +230,10 @@ void validateScenario(const Scenario& scenario);
 std::vector<std::string> builtinScenarioDirs();
 // Names of the scenarios found in builtinScenarioDirs(), sorted.
 std::vector<std::string> builtinScenarioNames();
-// A path as is when it names a file (contains '/' or ends in .yaml),
-// otherwise NAME.yaml in the first built-in folder holding one. Throws
-// InputError listing the known names when there is none.
+// A path as is when it names a file (contains '/' or ends in .yaml and
+// exists), otherwise NAME.yaml (or the given NAME.yaml) in the first
+// built-in folder holding one. Throws InputError listing the known names
+// when there is none.
 std::string resolveScenarioPath(const std::string& name_or_path);
 
 }  // namespace visualloc
