@@ -69,7 +69,7 @@ struct ImageReport {
   std::string outcome;          // measurementOutcomeName, or why nothing was measured
   Pose2 measurement;
   Cov3 measurement_covariance = Cov3::Zero();
-  double detect_ms = 0.0, measure_ms = 0.0, fuse_ms = 0.0;
+  double detect_ms = 0.0, measure_ms = 0.0, fuse_ms = 0.0;  // thread CPU time per stage
 };
 
 struct Estimate {

@@ -1,6 +1,6 @@
 #include "visualloc/localizer.h"
 
-#include <chrono>
+#include <time.h>
 #include <cmath>
 #include <algorithm>
 #include <map>
@@ -29,9 +29,14 @@ const char* fusionModeName(FusionMode m) {
 
 namespace {
 
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+// Stage costs are thread CPU time, ms: what the stage cost this thread,
+// whatever else the machine is doing.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
+double msSince(double t0_ms) { return threadCpuMs() - t0_ms; }
 
 bool finitePose(const Pose3& T) { return T.matrix().allFinite(); }
 
@@ -163,7 +168,7 @@ ImageReport Localizer::addImage(TimeNs stamp_ns, int camera_index, const ImageVi
   auto& detector = impl_->detectors[camera_index];
   if (!detector) detector = std::make_unique<TagDetector>(options_.detector);
   std::vector<TagDetection> detections;
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = threadCpuMs();
   try {
     detections = detector->detect(image);
   } catch (const InputError& e) {
@@ -206,7 +211,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
 
   if (options_.mode == FusionMode::kSeed) {
     // The thesis: one robot pose per tag (best IPPE solution), weighted by distance.
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     std::vector<SeedTagEstimate> per_tag;
     const RigCamera& cam = rig_.cameras[camera_index];
     for (std::size_t i = 0; i < observations.size(); ++i) {
@@ -230,7 +235,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
       per_tag.push_back(SeedTagEstimate{toPose2(T_map_base), t.distance_m});
     }
     report.measure_ms = msSince(t0);
-    const auto t1 = std::chrono::steady_clock::now();
+    const double t1 = threadCpuMs();
     const int kept = m.seed.addVisual(per_tag);
     report.fuse_ms = msSince(t1);
     report.measured = !per_tag.empty();
@@ -255,7 +260,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   if (options_.mode == FusionMode::kEkf) {
     if (const auto s = m.ekf.current()) prior = std::make_pair(s->x, s->P);
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = threadCpuMs();
   const JointPoseResult joint = solveJointPose(map_, rig_, observations, prior, options_.measurement);
   report.measure_ms = msSince(t0);
   for (std::size_t i = 0; i < joint.tags.size(); ++i) {
@@ -289,7 +294,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
     return report;
   }
 
-  const auto t1 = std::chrono::steady_clock::now();
+  const double t1 = threadCpuMs();
   const PlanarMeasurement meas{stamp_ns, joint.T_map_base, joint.covariance, joint.tags_used};
   const auto prior_state = m.ekf.current();
   const MeasurementOutcome outcome = m.ekf.addMeasurement(meas);

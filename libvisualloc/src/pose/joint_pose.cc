@@ -154,6 +154,23 @@ RefineResult refine(const std::vector<ObservationData>& data, const std::vector<
   return out;
 }
 
+// The measurement equivalent to a MAP fit with the prior (see step 5 below):
+// z = x_map + Lm^-1 Lp (x_map - x_prior), R = Lm^-1.
+RefineResult equivalentMeasurement(const RefineResult& map_fit, const std::pair<Pose2, Cov3>& prior) {
+  RefineResult out = map_fit;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (map_fit.information + map_fit.information.transpose()));
+  Eigen::Vector3d d = eig.eigenvalues();
+  for (int i = 0; i < 3; ++i) d(i) = std::max(d(i), 1e-6);  // unobserved directions: variance <= 1e6
+  const Eigen::Matrix3d R = eig.eigenvectors() * d.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  const Eigen::Vector3d dx(map_fit.pose.x - prior.first.x, map_fit.pose.y - prior.first.y,
+                           wrapAngle(map_fit.pose.yaw - prior.first.yaw));
+  const Eigen::Vector3d z =
+      Eigen::Vector3d(map_fit.pose.x, map_fit.pose.y, map_fit.pose.yaw) + R * prior.second.ldlt().solve(dx);
+  out.pose = Pose2{z.x(), z.y(), wrapAngle(z.z())};
+  out.cov = 0.5 * (R + R.transpose());
+  return out;
+}
+
 }  // namespace
 
 JointPoseResult solveJointPose(const TagMap& map, const Rig& rig, const std::vector<TagObservation>& observations,
@@ -271,6 +288,39 @@ JointPoseResult solveJointPose(const TagMap& map, const Rig& rig, const std::vec
   for (int i : usable)
     if (std::find(best_members.begin(), best_members.end(), i) == best_members.end())
       result.tags[i].verdict = TagVerdict::kOutlierCluster;
+  // Fast path, while tracking: one solve with the prior (step 5 below)
+  // when it explains every agreeing tag within the noise; otherwise the
+  // general path, which also shows the filter how far off its prior is.
+  if (prior && !prior->second.hasNaN() && !best_members.empty()) {
+    const RefineResult map_fit = refine(data, observations, best_members, prior->first, o, &*prior);
+    const double s2 = o.pixel_sigma_px * o.pixel_sigma_px;
+    const double limit = std::max(o.max_tag_rms_px, 4.0 * o.pixel_sigma_px);
+    const int n_res = 2 * kTagCorners * static_cast<int>(best_members.size());
+    bool good = map_fit.ok && map_fit.cost_px2 / s2 <= 2.0 * n_res + 10.0;
+    for (double r : map_fit.tag_rms_px) good = good && r <= limit;
+    if (good) {
+      const RefineResult eq = equivalentMeasurement(map_fit, *prior);
+      result.valid = true;
+      result.T_map_base = eq.pose;
+      result.covariance = eq.cov;
+      result.tags_used = static_cast<int>(best_members.size());
+      result.rms_px = std::sqrt(map_fit.cost_px2 / std::max(1, map_fit.corners));
+      // A lone tag whose two candidates fit alike: the prior chose.
+      if (best_members.size() == 1 && data[best_members[0]].plausible.size() == 2) {
+        const auto& c = data[best_members[0]].plausible;
+        result.ambiguous = std::max(c[0].rms_px, c[1].rms_px) < 2.0 * std::min(c[0].rms_px, c[1].rms_px) + 0.1;
+      }
+      for (std::size_t i = 0; i < best_members.size(); ++i) {
+        TagUse& use = result.tags[best_members[i]];
+        const ObservationData& d = data[best_members[i]];
+        use.verdict = TagVerdict::kUsed;
+        use.residual_rms_px = map_fit.tag_rms_px[i];
+        use.T_camera_tag = d.camera->T_base_camera.inverse() * toPose3(map_fit.pose).inverse() * d.tag->T_map_tag;
+      }
+      return result;
+    }
+  }
+
   // 3. Joint refinement; drop the worst tag while one disagrees with the rest.
   std::vector<int> members = best_members;
   RefineResult fit;
@@ -340,19 +390,8 @@ JointPoseResult solveJointPose(const TagMap& map, const Rig& rig, const std::vec
     const RefineResult map_fit = refine(data, observations, members, prior->first, o, &*prior);
     const double s2 = o.pixel_sigma_px * o.pixel_sigma_px;
     if (map_fit.ok && (map_fit.cost_px2 - fit.cost_px2) / s2 <= o.ambiguity_chi2 + 3.0) {
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (map_fit.information + map_fit.information.transpose()));
-      Eigen::Vector3d d = eig.eigenvalues();
-      for (int i = 0; i < 3; ++i) d(i) = std::max(d(i), 1e-6);  // unobserved directions: variance <= 1e6
-      const Eigen::Matrix3d R = eig.eigenvectors() * d.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
-      const Eigen::Vector3d dx(map_fit.pose.x - prior->first.x, map_fit.pose.y - prior->first.y,
-                               wrapAngle(map_fit.pose.yaw - prior->first.yaw));
-      const Eigen::Vector3d z = Eigen::Vector3d(map_fit.pose.x, map_fit.pose.y, map_fit.pose.yaw) +
-                                R * prior->second.ldlt().solve(dx);
-      fit.pose = Pose2{z.x(), z.y(), wrapAngle(z.z())};
-      fit.cov = 0.5 * (R + R.transpose());
-      fit.tag_rms_px = map_fit.tag_rms_px;
-      fit.cost_px2 = map_fit.cost_px2;
       display_pose = map_fit.pose;
+      fit = equivalentMeasurement(map_fit, *prior);
     }
   }
 
