@@ -95,6 +95,13 @@ sightings_flush_s: 1.0
 #   gate, delayed measurements, relocalization), "seed" (the 2015 thesis
 #   algorithm, for comparison), "odometry" (dead reckoning from the first fix).
 fusion: ekf
+# max_correction_speed_mps, max_correction_rate_rad_s (ekf): a correction (tags
+#   seen again after a long stretch) is spread out at no more than this speed
+#   instead of making the published pose jump; the part not yet applied is
+#   added to the published covariance. Relocalization and initialpose apply at
+#   once. <= 0: publish the filter state as it is.
+max_correction_speed_mps: 0.5
+max_correction_rate_rad_s: 0.1
 
 detector:
   # families: AprilTag families to detect (tag36h11 tag25h9 tag16h5 tagStandard41h12).
@@ -114,8 +121,20 @@ detector:
   # max_hamming: decodes with more corrected bits are dropped (0..2).
   max_hamming: 1
 
+guided_detection:
+  # The detector searches only where the mapped tags should appear, from the
+  # current estimate (about 10x less CPU than whole frames), and the whole
+  # frame periodically and whenever lost, uncertain, or the expected tags
+  # were not found (unmapped ids, moved tags, a wrong pose).
+  enabled: true
+  full_frame_period_s: 1.0   # each camera's whole frame at least this often [s]
+  margin_fraction: 0.5       # search margin around a predicted tag, fraction of its size...
+  min_margin_px: 24.0        # ...at least this [px]...
+  position_margin_m: 0.15    # ...and this much pose error / motion at the tag's depth [m]
+  max_sigma_m: 0.3           # a pose less certain than this (1 sigma) searches whole frames [m]
+
 measurement:  # the joint robot pose from all tags of one image (pose/joint_pose.h)
-  pixel_sigma_px: 0.5        # corner noise, 1 sigma [px]
+  pixel_sigma_px: 0.3        # corner noise, 1 sigma [px] (libapriltag at 640x480: 0.2-0.3)
   max_height_error_m: 0.25   # tag centre height vs the map (+5 % of range): implausible above [m]
   consensus_tol_m: 0.2       # a tag agrees with a robot-pose hypothesis within this [m] ...
   consensus_tol_per_m: 0.05  # ... plus this per metre of range
@@ -123,20 +142,26 @@ measurement:  # the joint robot pose from all tags of one image (pose/joint_pose
   ambiguity_chi2: 9.0        # lone tag: IPPE fits within this chi^2 of the best are indistinguishable
   max_range_m: 15.0          # tags farther from the camera are not used [m]
 
-ekf:  # fusion: ekf (fusion/ekf_filter.h)
-  a_tt: 0.02                 # odometry noise: m of translation per m travelled (1 sigma)
-  a_tr: 0.01                 # m of translation per rad turned
-  a_rr: 0.02                 # rad of rotation per rad turned
-  a_rt: 0.005                # rad of rotation per m travelled
-  floor_trans_m_per_sqrt_s: 0.002   # process noise while standing still
-  floor_rot_rad_per_sqrt_s: 0.0005
+ekf:  # fusion: ekf (fusion/ekf_filter.h); defaults: a warehouse AGV's wheel odometry
+  a_tt: 0.01                 # odometry noise: m per sqrt(m travelled) (1 sigma)
+  a_tr: 0.002                # m per sqrt(rad turned)
+  a_rr: 0.0055               # rad per sqrt(rad turned)
+  a_rt: 0.0009               # rad per sqrt(m travelled)
+  floor_trans_m_per_sqrt_s: 0.0005  # process noise while standing still
+  floor_rot_rad_per_sqrt_s: 0.0001
   gate_chi2: 16.27           # Mahalanobis gate, 3 dof (99.9 %)
+  lone_tag_max_sigma_m: 0.25 # a lone tag is used only once the position is this certain (1 sigma) [m]
   reloc_count: 3             # consecutive agreeing gated-out multi-tag measurements that relocalize
   reloc_radius_m: 0.3
   reloc_angle_rad: 0.1
   history_s: 3.0             # how late an image may arrive and still be fused [s]
   init_sigma_m: 1.0          # covariance of an initialpose that carries none (m, rad)
   init_sigma_rad: 0.35
+  estimate_odometry_errors: true  # wheel scale, turn scale and yaw drift as filter states
+  scale_sigma: 0.02          # their prior 1 sigma: distance scale error
+  turn_sigma: 0.03           # turn scale error
+  drift_sigma: 0.002         # yaw drift [rad per m]
+  odom_error_walk: 0.0001    # random walk of each, per sqrt(m) or sqrt(rad)
 
 seed:  # fusion: seed (fusion/seed_fusion.h; the thesis's tuning)
   range_near_m: 1.0          # camera-to-tag distance ranges [0, near), [near, mid), >= mid

@@ -67,9 +67,18 @@ TEST(NodeOptions, ShippedConfigHoldsTheDefaults) {
   EXPECT_EQ(o.sightings_flush_s, d.sightings_flush_s);
   EXPECT_EQ(o.debug_axis_fraction, d.debug_axis_fraction);
 
+  EXPECT_EQ(o.guided.enabled, d.guided.enabled);
+  EXPECT_EQ(o.guided.full_frame_period_s, d.guided.full_frame_period_s);
+  EXPECT_EQ(o.guided.margin_fraction, d.guided.margin_fraction);
+  EXPECT_EQ(o.guided.min_margin_px, d.guided.min_margin_px);
+  EXPECT_EQ(o.guided.position_margin_m, d.guided.position_margin_m);
+  EXPECT_EQ(o.guided.max_sigma_m, d.guided.max_sigma_m);
+
   const visualloc::LocalizerOptions& l = o.localizer;
   const visualloc::LocalizerOptions dl;
   EXPECT_EQ(l.mode, dl.mode);
+  EXPECT_EQ(l.max_correction_speed_mps, dl.max_correction_speed_mps);
+  EXPECT_EQ(l.max_correction_rate_rad_s, dl.max_correction_rate_rad_s);
   EXPECT_EQ(l.detector.families, dl.detector.families);
   EXPECT_EQ(l.detector.decimate, dl.detector.decimate);
   EXPECT_EQ(l.detector.blur_sigma, dl.detector.blur_sigma);
@@ -92,6 +101,12 @@ TEST(NodeOptions, ShippedConfigHoldsTheDefaults) {
   EXPECT_EQ(l.ekf.floor_trans_m_per_sqrt_s, dl.ekf.floor_trans_m_per_sqrt_s);
   EXPECT_EQ(l.ekf.floor_rot_rad_per_sqrt_s, dl.ekf.floor_rot_rad_per_sqrt_s);
   EXPECT_EQ(l.ekf.gate_chi2, dl.ekf.gate_chi2);
+  EXPECT_EQ(l.ekf.lone_tag_max_sigma_m, dl.ekf.lone_tag_max_sigma_m);
+  EXPECT_EQ(l.ekf.estimate_odometry_errors, dl.ekf.estimate_odometry_errors);
+  EXPECT_EQ(l.ekf.scale_sigma, dl.ekf.scale_sigma);
+  EXPECT_EQ(l.ekf.turn_sigma, dl.ekf.turn_sigma);
+  EXPECT_EQ(l.ekf.drift_sigma, dl.ekf.drift_sigma);
+  EXPECT_EQ(l.ekf.odom_error_walk, dl.ekf.odom_error_walk);
   EXPECT_EQ(l.ekf.reloc_count, dl.ekf.reloc_count);
   EXPECT_EQ(l.ekf.reloc_radius_m, dl.ekf.reloc_radius_m);
   EXPECT_EQ(l.ekf.reloc_angle_rad, dl.ekf.reloc_angle_rad);

@@ -1,6 +1,7 @@
 #include "camera_channel.h"
 
 #include <chrono>
+#include <ctime>
 
 #include <cv_bridge/cv_bridge.h>
 
@@ -15,7 +16,7 @@ namespace visualloc_ros {
 CameraChannel::CameraChannel(const CameraChannelConfig& config, ros::NodeHandle& nh, ros::NodeHandle& pnh,
                              image_transport::ImageTransport& it, image_transport::ImageTransport& private_it,
                              const visualloc::TagMap& map, ros::Publisher* detections_pub,
-                             SightingsLog* sightings, Fuse fuse, Generation generation,
+                             SightingsLog* sightings, Fuse fuse, Generation generation, GetPrior prior,
                              OnIntrinsics on_intrinsics, double camera_timeout_s)
     : config_(config),
       map_(map),
@@ -23,6 +24,7 @@ CameraChannel::CameraChannel(const CameraChannelConfig& config, ros::NodeHandle&
       sightings_(sightings),
       fuse_(std::move(fuse)),
       generation_(std::move(generation)),
+      prior_(std::move(prior)),
       on_intrinsics_(std::move(on_intrinsics)),
       health_(config.name, camera_timeout_s),
       detector_(config.detector),
@@ -80,9 +82,47 @@ void CameraChannel::onCameraInfo(const sensor_msgs::CameraInfoConstPtr& msg) {
   on_intrinsics_(config_.index, k);
 }
 
+namespace {
+double threadCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
+std::vector<visualloc::TagDetection> CameraChannel::detect(const visualloc::ImageView& view,
+                                                           visualloc::TimeNs stamp_ns,
+                                                           const visualloc::CameraModel& model, bool* full_frame) {
+  const GuidedDetectionOptions& g = config_.guided;
+  *full_frame = true;
+  if (g.enabled && !force_full_frame_) {
+    const bool due = last_full_frame_ns_ == 0 || stamp_ns < last_full_frame_ns_ ||
+                     visualloc::nsToSeconds(stamp_ns - last_full_frame_ns_) >= g.full_frame_period_s;
+    const std::optional<Prior> prior = due ? std::nullopt : prior_();
+    if (prior && prior->sigma_m <= g.max_sigma_m) *full_frame = false;
+    if (!*full_frame) {
+      const std::vector<PixelRegion> regions =
+          predictTagRegions(map_, model, prior->T_map_base * config_.T_base_camera, g);
+      std::vector<visualloc::TagDetection> out;
+      for (const PixelRegion& r : regions) {
+        std::vector<visualloc::TagDetection> d = detector_.detect(view, r.x, r.y, r.w, r.h);
+        out.insert(out.end(), d.begin(), d.end());
+      }
+      // Expected tags not found: the prediction may be wrong; search the next image whole.
+      if (!regions.empty() && out.empty()) force_full_frame_ = true;
+      return out;
+    }
+  }
+  force_full_frame_ = false;
+  last_full_frame_ns_ = stamp_ns;
+  return detector_.detect(view);
+}
+
 void CameraChannel::process(const Item& item) {
   const sensor_msgs::Image& msg = *item.image;
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = threadCpuSeconds();
+  bool full_frame = true;
   const visualloc::TimeNs stamp_ns = toTimeNs(msg.header.stamp);
   visualloc::ImageReport report;
   report.stamp_ns = stamp_ns;
@@ -111,7 +151,7 @@ void CameraChannel::process(const Item& item) {
     try {
       const visualloc::ImageView view{grey.cols, grey.rows, 1, static_cast<int>(grey.step), grey.data};
       const auto td = std::chrono::steady_clock::now();
-      detections = detector_.detect(view);
+      detections = detect(view, stamp_ns, model, &full_frame);
       report.detect_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - td).count();
       std::string why;
       std::optional<visualloc::ImageReport> fused =
@@ -159,7 +199,8 @@ void CameraChannel::process(const Item& item) {
     sightings_->add(rows);
   }
   if (ok && debug_pub_.getNumSubscribers() > 0) publishDebug(msg, grey, report);
-  health_.processed(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), report);
+  health_.processed(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                    threadCpuSeconds() - cpu0, full_frame, report);
 }
 
 void CameraChannel::publishDebug(const sensor_msgs::Image& msg, const cv::Mat& grey,

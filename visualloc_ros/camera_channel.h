@@ -20,6 +20,7 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 
+#include "guided_detection.h"
 #include "latest_worker.h"
 #include "node_diagnostics.h"
 #include "sightings_log.h"
@@ -35,7 +36,9 @@ struct CameraChannelConfig {
   int index = 0;                // into the localizer's rig
   std::string frame_id;         // <name>_optical_frame
   visualloc::CameraModel model; // from the rig (replaced by CameraInfo when use_camera_info)
+  visualloc::Pose3 T_base_camera = visualloc::Pose3::Identity();
   visualloc::DetectorOptions detector;
+  GuidedDetectionOptions guided;
   double axis_fraction = 0.5;   // debug image axes
   int queue_size = 1;
   bool use_camera_info = false;
@@ -51,6 +54,13 @@ class CameraChannel {
       long generation, visualloc::TimeNs stamp_ns, int camera_index,
       const std::vector<visualloc::TagDetection>& detections, std::string* why)>;
   using Generation = std::function<long()>;
+  // The current pose estimate for the guided search: T_map_base and its
+  // 1-sigma position uncertainty [m]; nullopt while lost.
+  struct Prior {
+    visualloc::Pose3 T_map_base;
+    double sigma_m = 0.0;
+  };
+  using GetPrior = std::function<std::optional<Prior>()>;
   // Called once per CameraInfo that changes the intrinsics (ROS callback thread).
   using OnIntrinsics = std::function<void(int camera_index, const visualloc::CameraIntrinsics&)>;
 
@@ -58,7 +68,8 @@ class CameraChannel {
   CameraChannel(const CameraChannelConfig& config, ros::NodeHandle& nh, ros::NodeHandle& pnh,
                 image_transport::ImageTransport& it, image_transport::ImageTransport& private_it,
                 const visualloc::TagMap& map, ros::Publisher* detections_pub, SightingsLog* sightings,
-                Fuse fuse, Generation generation, OnIntrinsics on_intrinsics, double camera_timeout_s);
+                Fuse fuse, Generation generation, GetPrior prior, OnIntrinsics on_intrinsics,
+                double camera_timeout_s);
   ~CameraChannel();
 
   // Stops the worker (finishes the image in progress).
@@ -75,6 +86,10 @@ class CameraChannel {
   void onImage(const sensor_msgs::ImageConstPtr& msg);
   void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& msg);
   void process(const Item& item);
+  // Detects in the whole image or in the regions where the mapped tags are
+  // expected (worker thread); *full_frame tells which.
+  std::vector<visualloc::TagDetection> detect(const visualloc::ImageView& view, visualloc::TimeNs stamp_ns,
+                                              const visualloc::CameraModel& model, bool* full_frame);
   void publishDebug(const sensor_msgs::Image& msg, const cv::Mat& grey, const visualloc::ImageReport& report);
 
   CameraChannelConfig config_;
@@ -83,9 +98,12 @@ class CameraChannel {
   SightingsLog* sightings_;
   Fuse fuse_;
   Generation generation_;
+  GetPrior prior_;
   OnIntrinsics on_intrinsics_;
   CameraHealth health_;
   visualloc::TagDetector detector_;   // used by the worker thread only
+  visualloc::TimeNs last_full_frame_ns_ = 0;  // worker thread only
+  bool force_full_frame_ = true;              // worker thread only
   std::mutex model_mutex_;
   visualloc::CameraModel model_;
   std::optional<visualloc::CameraIntrinsics> last_info_;

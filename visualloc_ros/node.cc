@@ -118,7 +118,9 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
     c.index = static_cast<int>(i);
     c.frame_id = opticalFrame(c.name);
     c.model = rig_.cameras[i].model;
+    c.T_base_camera = rig_.cameras[i].T_base_camera;
     c.detector = options_.localizer.detector;
+    c.guided = options_.guided;
     c.axis_fraction = options_.debug_axis_fraction;
     c.queue_size = options_.image_queue_size;
     c.use_camera_info = options_.use_camera_info;
@@ -129,6 +131,12 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
         [this] {
           std::lock_guard<std::mutex> lock(localizer_mutex_);
           return generation_;
+        },
+        [this]() -> std::optional<CameraChannel::Prior> {
+          std::lock_guard<std::mutex> lock(localizer_mutex_);
+          if (!estimate_) return std::nullopt;
+          const visualloc::Cov3 c = publishedCovariance(*estimate_);
+          return CameraChannel::Prior{estimate_->T_map_base, std::sqrt(c(0, 0) + c(1, 1))};
         },
         [this](int ci, const visualloc::CameraIntrinsics& k) { onIntrinsics(ci, k); },
         options_.camera_timeout_s));

@@ -73,10 +73,15 @@ void CameraHealth::failed(const ros::Time& now, const std::string& reason) {
   last_event_time_ = now;
 }
 
-void CameraHealth::processed(double processing_s, const visualloc::ImageReport& report) {
+void CameraHealth::processed(double processing_s, double cpu_s, bool full_frame,
+                             const visualloc::ImageReport& report) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++processed_;
   processing_sum_s_ += processing_s;
+  cpu_sum_s_ += cpu_s;
+  detect_sum_ms_ += report.detect_ms;
+  fuse_sum_ms_ += report.fuse_ms;
+  full_frames_ += full_frame ? 1 : 0;
   ++processing_n_;
   tags_seen_ += static_cast<long>(report.tags.size());
   if (!report.tags.empty()) ++images_with_tags_;
@@ -111,6 +116,10 @@ void CameraHealth::report(const ros::Time& now, diagnostic_updater::DiagnosticSt
   stat.add("mean_latency_s (arrival - stamp)", fmt(latency_n_ ? latency_sum_s_ / latency_n_ : 0.0, 4));
   stat.add("max_latency_s", fmt(max_latency_s_, 4));
   stat.add("mean_processing_ms", fmt(processing_n_ ? 1e3 * processing_sum_s_ / processing_n_ : 0.0, 2));
+  stat.add("mean_cpu_ms_per_image", fmt(processing_n_ ? 1e3 * cpu_sum_s_ / processing_n_ : 0.0, 2));
+  stat.add("mean_detect_ms", fmt(processing_n_ ? detect_sum_ms_ / processing_n_ : 0.0, 2));
+  stat.add("mean_fuse_ms", fmt(processing_n_ ? fuse_sum_ms_ / processing_n_ : 0.0, 2));
+  stat.add("full_frame_searches", full_frames_);
   stat.add("images_received", received_);
   stat.add("images_processed", processed_);
   stat.add("images_dropped (worker busy)", dropped_);

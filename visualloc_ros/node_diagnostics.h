@@ -28,8 +28,9 @@ class CameraHealth {
   // The worker replaced an image it had not started on.
   void dropped();
   void badImage(const ros::Time& now, const std::string& reason);
-  // The worker finished an image: processing wall time and what came of it.
-  void processed(double processing_s, const visualloc::ImageReport& report);
+  // The worker finished an image: processing wall time, its CPU time, whether
+  // the whole frame was searched, and what came of it.
+  void processed(double processing_s, double cpu_s, bool full_frame, const visualloc::ImageReport& report);
   // A detector / core error on a well-formed image.
   void failed(const ros::Time& now, const std::string& reason);
   void waitingForCameraInfo(bool waiting);
@@ -43,7 +44,9 @@ class CameraHealth {
   mutable std::mutex mutex_;
   mutable std::deque<ros::Time> arrivals_;  // the last few seconds, for the rate (pruned when read)
   ros::Time last_arrival_;
-  double latency_sum_s_ = 0.0, processing_sum_s_ = 0.0, max_latency_s_ = 0.0;
+  double latency_sum_s_ = 0.0, processing_sum_s_ = 0.0, cpu_sum_s_ = 0.0, max_latency_s_ = 0.0;
+  double detect_sum_ms_ = 0.0, fuse_sum_ms_ = 0.0;
+  long full_frames_ = 0;
   long latency_n_ = 0, processing_n_ = 0;
   long received_ = 0, dropped_ = 0, bad_ = 0, failed_ = 0, processed_ = 0;
   long tags_seen_ = 0, tags_rejected_ = 0, images_with_tags_ = 0;

@@ -19,6 +19,20 @@ void loadDetector(StrictParams& p, visualloc::DetectorOptions* d) {
   // The ranges are checked by the core's TagDetector when the node builds it.
 }
 
+void loadGuided(StrictParams& p, GuidedDetectionOptions* g) {
+  p.get("guided_detection/enabled", &g->enabled);
+  p.get("guided_detection/full_frame_period_s", &g->full_frame_period_s);
+  p.get("guided_detection/margin_fraction", &g->margin_fraction);
+  p.get("guided_detection/min_margin_px", &g->min_margin_px);
+  p.get("guided_detection/position_margin_m", &g->position_margin_m);
+  p.get("guided_detection/max_sigma_m", &g->max_sigma_m);
+  p.nonNegative("guided_detection/full_frame_period_s", g->full_frame_period_s);
+  p.nonNegative("guided_detection/margin_fraction", g->margin_fraction);
+  p.nonNegative("guided_detection/min_margin_px", g->min_margin_px);
+  p.nonNegative("guided_detection/position_margin_m", g->position_margin_m);
+  p.positive("guided_detection/max_sigma_m", g->max_sigma_m);
+}
+
 void loadMeasurement(StrictParams& p, visualloc::JointPoseOptions* m) {
   p.get("measurement/pixel_sigma_px", &m->pixel_sigma_px);
   p.get("measurement/max_height_error_m", &m->max_height_error_m);
@@ -44,12 +58,18 @@ void loadEkf(StrictParams& p, visualloc::EkfOptions* e) {
   p.get("ekf/floor_trans_m_per_sqrt_s", &e->floor_trans_m_per_sqrt_s);
   p.get("ekf/floor_rot_rad_per_sqrt_s", &e->floor_rot_rad_per_sqrt_s);
   p.get("ekf/gate_chi2", &e->gate_chi2);
+  p.get("ekf/lone_tag_max_sigma_m", &e->lone_tag_max_sigma_m);
   p.get("ekf/reloc_count", &e->reloc_count);
   p.get("ekf/reloc_radius_m", &e->reloc_radius_m);
   p.get("ekf/reloc_angle_rad", &e->reloc_angle_rad);
   p.get("ekf/history_s", &e->history_s);
   p.get("ekf/init_sigma_m", &e->init_sigma_m);
   p.get("ekf/init_sigma_rad", &e->init_sigma_rad);
+  p.get("ekf/estimate_odometry_errors", &e->estimate_odometry_errors);
+  p.get("ekf/scale_sigma", &e->scale_sigma);
+  p.get("ekf/turn_sigma", &e->turn_sigma);
+  p.get("ekf/drift_sigma", &e->drift_sigma);
+  p.get("ekf/odom_error_walk", &e->odom_error_walk);
   p.nonNegative("ekf/a_tt", e->a_tt);
   p.nonNegative("ekf/a_tr", e->a_tr);
   p.nonNegative("ekf/a_rr", e->a_rr);
@@ -57,6 +77,11 @@ void loadEkf(StrictParams& p, visualloc::EkfOptions* e) {
   p.nonNegative("ekf/floor_trans_m_per_sqrt_s", e->floor_trans_m_per_sqrt_s);
   p.nonNegative("ekf/floor_rot_rad_per_sqrt_s", e->floor_rot_rad_per_sqrt_s);
   p.positive("ekf/gate_chi2", e->gate_chi2);
+  p.positive("ekf/lone_tag_max_sigma_m", e->lone_tag_max_sigma_m);
+  p.nonNegative("ekf/scale_sigma", e->scale_sigma);
+  p.nonNegative("ekf/turn_sigma", e->turn_sigma);
+  p.nonNegative("ekf/drift_sigma", e->drift_sigma);
+  p.nonNegative("ekf/odom_error_walk", e->odom_error_walk);
   p.check(e->reloc_count >= 1, "ekf/reloc_count", "must be >= 1");
   p.positive("ekf/reloc_radius_m", e->reloc_radius_m);
   p.positive("ekf/reloc_angle_rad", e->reloc_angle_rad);
@@ -150,7 +175,10 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
   p.get("fusion", &fusion);
   p.check(visualloc::parseFusionMode(fusion, &o.localizer.mode), "fusion",
           "must be 'ekf', 'seed' or 'odometry', got '" + fusion + "'");
+  p.get("max_correction_speed_mps", &o.localizer.max_correction_speed_mps);
+  p.get("max_correction_rate_rad_s", &o.localizer.max_correction_rate_rad_s);
   loadDetector(p, &o.localizer.detector);
+  loadGuided(p, &o.guided);
   loadMeasurement(p, &o.localizer.measurement);
   loadEkf(p, &o.localizer.ekf);
   loadSeed(p, &o.localizer.seed);

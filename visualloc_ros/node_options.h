@@ -9,6 +9,7 @@
 
 #include <ros/node_handle.h>
 
+#include "guided_detection.h"
 #include "visualloc/localizer.h"
 
 namespace visualloc_ros {
@@ -59,6 +60,7 @@ struct NodeOptions {
   // Debug image.
   double debug_axis_fraction = 0.5;  // drawn tag axes, as a fraction of the tag size
 
+  GuidedDetectionOptions guided;   // guided_detection/*
   visualloc::LocalizerOptions localizer;
 };
 

@@ -1,0 +1,183 @@
+#!/usr/bin/python3
+"""Helpers of test/rviz_demo_test.sh (the rviz plugin's end-to-end test).
+
+  rviz_demo_check.py shoot --out shot.png [--topic T] [--timeout S] [--tags N]
+      waits until the localizer has used N tags within the last 0.8 s (or, at
+      the timeout, at least one), then takes a screenshot of the whole
+      (virtual) screen with ImageMagick's `import -window root` while the
+      displays still show those sightings.
+  rviz_demo_check.py check --log rviz.log --png shot.png --config demo.rviz
+      asserts that rviz loaded the plugins without errors, that both displays
+      reported status Ok (and were still Ok at the end), and that the 3-D view
+      in the screenshot holds pixels of the tag "used" colour and of a camera
+      pyramid colour, as configured in demo.rviz.
+Exit status 0 on success, 1 with a reason on stderr otherwise.
+"""
+import argparse
+import re
+import subprocess
+import sys
+import time
+
+
+def fail(message):
+    print("rviz_demo_check: FAIL: " + message, file=sys.stderr)
+    sys.exit(1)
+
+
+def shoot(args):
+    import rospy
+    from visualloc.msg import ImageDetections
+
+    used = {}  # tag id -> wall time of its latest use
+
+    def on_detections(msg):
+        now = time.time()
+        for t in msg.tags:
+            if t.accepted:
+                used[t.id] = now
+
+    def recent():
+        # Tags used within the displays' Decay Time (1 s in demo.rviz): still green.
+        now = time.time()
+        return sorted(i for i, t in list(used.items()) if now - t < 0.8)
+
+    rospy.init_node("rviz_demo_shoot", anonymous=True, disable_signals=True)
+    rospy.Subscriber(args.topic, ImageDetections, on_detections, queue_size=20)
+    deadline = time.time() + args.timeout
+    # Prefer a moment with several tags in use (more of them in the picture);
+    # after the timeout, one is enough.
+    while len(recent()) < args.tags and time.time() < deadline:
+        time.sleep(0.02)
+    ids = recent()
+    if not ids:
+        fail("no image with a used tag on %s within %.0f s" % (args.topic, args.timeout))
+    # rviz renders at 30 fps: a few frames later the sighting is drawn.
+    time.sleep(0.1)
+    subprocess.run(["import", "-window", "root", args.out], check=True)
+    print("rviz_demo_check: screenshot %s taken while tags %s were in use" % (args.out, ids))
+
+
+def display_block(config_text, class_name):
+    """The lines of the display of class `class_name` in an rviz config (its list item)."""
+    lines = config_text.splitlines()
+    for i, line in enumerate(lines):
+        m = re.match(r"^(\s*)- Class: %s\s*$" % re.escape(class_name), line)
+        if m:
+            indent = len(m.group(1))
+            block = [line]
+            for nxt in lines[i + 1:]:
+                if nxt.strip() and len(nxt) - len(nxt.lstrip()) <= indent:
+                    break
+                block.append(nxt)
+            return "\n".join(block)
+    fail("demo.rviz has no display of class %s" % class_name)
+
+
+def config_color(config_text, key):
+    """The 'R; G; B' value of the first `key:` line of (a block of) an rviz config."""
+    m = re.search(r"^\s*(?:- )?%s:\s*(\d+);\s*(\d+);\s*(\d+)\s*$" % re.escape(key), config_text, re.M)
+    if not m:
+        fail("demo.rviz has no '%s' colour" % key)
+    return tuple(int(v) for v in m.groups())
+
+
+def read_ppm(png):
+    """The screenshot as (width, height, bytes RGB), via ImageMagick."""
+    ppm = subprocess.run(["convert", png, "-depth", "8", "ppm:-"], check=True, stdout=subprocess.PIPE).stdout
+    m = re.match(rb"P6\s+(\d+)\s+(\d+)\s+(\d+)\s", ppm)
+    if not m or int(m.group(3)) != 255:
+        fail("cannot read %s as an 8-bit image" % png)
+    w, h = int(m.group(1)), int(m.group(2))
+    data = ppm[m.end():]
+    if len(data) < 3 * w * h:
+        fail("truncated image data in %s" % png)
+    return w, h, data
+
+
+def check(args):
+    log = open(args.log, errors="replace").read()
+    config = open(args.config).read()
+    problems = []
+
+    # 1. Plugins loaded, no display errors.
+    for pattern in ("PluginlibFactory", "failed to load", "Failed to load", "status Error"):
+        for line in log.splitlines():
+            if pattern in line:
+                problems.append("rviz log: " + line.strip())
+    for line in log.splitlines():
+        if "[ERROR]" in line:
+            problems.append("rviz log error: " + line.strip())
+
+    # 2. Each display became Ok, and its last reported level is Ok.
+    for cls, name in (("TagMapDisplay", "Tags"), ("CameraViewDisplay", "Cameras")):
+        levels = re.findall(r'visualloc_rviz: %s "%s": status (\w+)' % (cls, name), log)
+        if "Ok" not in levels:
+            problems.append('%s "%s" never reported status Ok (levels: %s)' % (cls, name, levels))
+        elif levels[-1] != "Ok":
+            problems.append('%s "%s" ended in status %s' % (cls, name, levels[-1]))
+        else:
+            print("rviz_demo_check: %s \"%s\": status Ok" % (cls, name))
+
+    # 3. The 3-D view (the only area painted in the background colour) shows
+    #    tags in the "used" colour and camera pyramids (edges are unlit, so
+    #    they are drawn in exactly their configured colour).
+    w, h, rgb = read_ppm(args.png)
+    background = config_color(config, "Background Color")
+    tags = display_block(config, "visualloc/TagMapDisplay")
+    cameras = display_block(config, "visualloc/CameraViewDisplay")
+    targets = {
+        "tag used": [config_color(tags, "Used Color")],
+        "camera pyramid": [config_color(cameras, "Active Color"), config_color(cameras, "Color")],
+    }
+    tol = 8
+    x0, y0, x1, y1 = w, h, -1, -1
+    for y in range(0, h, 2):
+        row = rgb[3 * w * y:3 * w * (y + 1)]
+        for x in range(0, w, 2):
+            if tuple(row[3 * x:3 * x + 3]) == background:
+                x0, y0, x1, y1 = min(x0, x), min(y0, y), max(x1, x), max(y1, y)
+    if x1 < 0:
+        problems.append("no pixel of the background colour %s: the 3-D view is not in the screenshot" %
+                        (background,))
+    else:
+        counts = dict.fromkeys(targets, 0)
+        for y in range(y0, y1 + 1):
+            row = rgb[3 * w * y:3 * w * (y + 1)]
+            for x in range(x0, x1 + 1):
+                p = row[3 * x:3 * x + 3]
+                for what, colours in targets.items():
+                    if any(all(abs(p[i] - c[i]) <= tol for i in range(3)) for c in colours):
+                        counts[what] += 1
+        print("rviz_demo_check: 3-D view %dx%d px at (%d, %d); pixels: %s" %
+              (x1 - x0 + 1, y1 - y0 + 1, x0, y0, counts))
+        minimum = {"tag used": args.min_tag_px, "camera pyramid": args.min_pyramid_px}
+        for what, n in counts.items():
+            if n < minimum[what]:
+                problems.append("only %d pixels of the %s colour in the 3-D view (need %d)" %
+                                (n, what, minimum[what]))
+    if problems:
+        fail("\n  " + "\n  ".join(problems))
+    print("rviz_demo_check: OK")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("shoot")
+    s.add_argument("--out", required=True)
+    s.add_argument("--topic", default="/visualloc/detections")
+    s.add_argument("--timeout", type=float, default=60.0)
+    s.add_argument("--tags", type=int, default=3, help="wait for this many tags in use (until --timeout)")
+    c = sub.add_parser("check")
+    c.add_argument("--log", required=True)
+    c.add_argument("--png", required=True)
+    c.add_argument("--config", required=True)
+    c.add_argument("--min-tag-px", type=int, default=40)
+    c.add_argument("--min-pyramid-px", type=int, default=200)
+    args = p.parse_args()
+    shoot(args) if args.command == "shoot" else check(args)
+
+
+if __name__ == "__main__":
+    main()
