@@ -11,6 +11,15 @@ if(TARGET ros_conversions_test)
     VISUALLOC_ROS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/ros_test_tmp")
 endif()
 
+catkin_add_gtest(ros_guided_detection_test ros_guided_detection_test.cc TIMEOUT 300)
+if(TARGET ros_guided_detection_test)
+  target_link_libraries(ros_guided_detection_test visualloc_ros_node)
+  target_compile_definitions(ros_guided_detection_test PRIVATE
+    VISUALLOC_ROS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/ros_test_tmp"
+    VISUALLOC_CLI="$<TARGET_FILE:visualloc>")
+  add_dependencies(ros_guided_detection_test visualloc)
+endif()
+
 # rostests: each launch file starts its nodes and a gtest node that checks them.
 add_rostest_gtest(ros_node_options_test node_options.test node_options_test.cc)
 target_link_libraries(ros_node_options_test visualloc_ros_node)
