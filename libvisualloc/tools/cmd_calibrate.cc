@@ -1,9 +1,254 @@
-// visualloc calibrate: placeholder until its issue lands (prints an error, exits 2).
+// visualloc calibrate DIR --out rig_refined.yaml [--fix CAMERA]... [--refine-map]
+//   [--loss huber|cauchy] [--report report.md] [--force] [options]
+// Refines the camera extrinsics T_base_camera from the dataset's sightings,
+// map and odometry (calibration/extrinsic_calibration.h). Progress goes to
+// stderr; the results to stdout, whose last line is one JSON object. The
+// refined rig is written atomically; the dataset's own files never are.
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+
 #include "cli_args.h"
 #include "commands.h"
+#include "json_writer.h"
+#include "visualloc/calibration/extrinsic_calibration.h"
+#include "visualloc/io/atomic_file.h"
+#include "visualloc/io/csv_files.h"
+#include "visualloc/io/yaml_files.h"
 
 namespace visualloc::cli {
+namespace {
 
-int runCalibrate(int, char**) { throw CliError("'calibrate' is not built yet"); }
+constexpr double kDeg = 180.0 / M_PI;
+
+// True when both paths name the same existing file.
+bool sameFile(const std::string& a, const std::string& b) {
+  struct stat sa, sb;
+  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev &&
+         sa.st_ino == sb.st_ino;
+}
+
+// Refuses an output that exists (unless force) or that is one of the inputs.
+void checkOutput(const std::string& path, const std::string& option, bool force,
+                 const std::vector<std::string>& inputs) {
+  for (const std::string& in : inputs)
+    if (sameFile(path, in)) throw CliError(option + " " + path + " is an input of the calibration: never overwritten");
+  if (!force && fileExists(path)) throw CliError(option + " " + path + " exists (use --force to replace it)");
+}
+
+std::string jsonArray(const double* v, int n, double scale) {
+  std::string s = "[";
+  for (int i = 0; i < n; ++i) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.6g", v[i] * scale);
+    s += (i ? "," : "") + std::string(std::isfinite(v[i]) ? buf : "null");
+  }
+  return s + "]";
+}
+
+void printResult(const CalibrationResult& r) {
+  std::printf("\n%-10s %-10s %10s %10s %9s %9s %24s %27s %6s %6s\n", "camera", "status", "RMS before", "RMS after",
+              "dpos[mm]", "drot[deg]", "std x/y/z [mm]", "std rot x/y/z [deg]", "used", "rej");
+  for (const CameraCalibration& c : r.cameras) {
+    const char* status = c.fixed ? "fixed" : (c.observable ? "estimated" : "WEAK");
+    char stdpos[64] = "-", stdrot[64] = "-";
+    if (c.has_stddev) {
+      std::snprintf(stdpos, sizeof(stdpos), "%.2f/%.2f/%.2f", c.stddev[0] * 1e3, c.stddev[1] * 1e3, c.stddev[2] * 1e3);
+      std::snprintf(stdrot, sizeof(stdrot), "%.4f/%.4f/%.4f", c.stddev[3] * kDeg, c.stddev[4] * kDeg,
+                    c.stddev[5] * kDeg);
+    }
+    std::printf("%-10s %-10s %10.3f %10.3f %9.2f %9.3f %24s %27s %6d %6d\n", c.name.c_str(), status, c.rms_before_px,
+                c.rms_after_px, c.dpos_m * 1e3, c.drot_rad * kDeg, stdpos, stdrot, c.sightings_used,
+                c.sightings_rejected);
+  }
+  std::printf("\nresidual RMS: %.3f px with the initial rig -> %.3f px (pixel noise estimate %.3f px)\n",
+              r.rms_before_px, r.rms_after_px, r.pixel_sigma_px);
+  std::printf("frames: %d in the log, %d used, %d dropped, %d constrain nothing\n", r.frames_total, r.frames_used,
+              r.frames_dropped, r.frames_uninformative);
+  std::printf("sightings: %d in the log, %d used, %d rejected, %d unused\n", r.sightings_total, r.sightings_used,
+              r.sightings_rejected, r.sightings_unused);
+  std::map<std::string, int> reasons;
+  for (const RejectedSighting& s : r.rejected)
+    ++reasons[s.reason.rfind("outlier", 0) == 0 ? "outlier (residual above the threshold)" : s.reason];
+  for (const auto& [reason, n] : reasons) std::printf("  rejected %5d x %s\n", n, reason.c_str());
+  if (r.odometry_links > 0)
+    std::printf("odometry: %d increments; estimated scale %.4f, yaw drift %.5f rad/m, yaw scale %.4f\n",
+                r.odometry_links, r.odometry_scale, r.odometry_yaw_drift_rad_per_m, r.odometry_yaw_scale);
+  else
+    std::printf("odometry: none used\n");
+  std::printf("planar prior: %s%s\n", r.planar_prior ? "on" : "off",
+              r.map_anchor.empty() ? "" : ("; map refined, tag " + r.map_anchor + " held fixed").c_str());
+  for (const std::string& w : r.warnings) std::printf("WARNING: %s\n", w.c_str());
+  std::printf("solve time: %.2f s (%d Ceres iterations, %s)\n", r.solve_time_s, r.iterations,
+              r.converged ? "converged" : "NOT converged");
+}
+
+std::string resultJson(const CalibrationResult& r, const std::string& out_path) {
+  JsonObject cams;
+  for (const CameraCalibration& c : r.cameras) {
+    JsonObject j;
+    j.add("fixed", c.fixed)
+        .add("observable", c.observable)
+        .add("dpos_mm", c.dpos_m * 1e3)
+        .add("drot_deg", c.drot_rad * kDeg)
+        .add("rms_before_px", c.rms_before_px)
+        .add("rms_after_px", c.rms_after_px)
+        .add("sightings_used", c.sightings_used)
+        .add("sightings_rejected", c.sightings_rejected);
+    if (c.has_stddev) {
+      j.raw("std_pos_mm", jsonArray(c.stddev.data(), 3, 1e3));
+      j.raw("std_rot_deg", jsonArray(c.stddev.data() + 3, 3, kDeg));
+    }
+    const Eigen::Vector3d t = c.T_base_camera.translation();
+    const Eigen::Quaterniond q(c.T_base_camera.linear());
+    const double pos[3] = {t.x(), t.y(), t.z()}, quat[4] = {q.x(), q.y(), q.z(), q.w()};
+    j.raw("position", jsonArray(pos, 3, 1.0)).raw("orientation", jsonArray(quat, 4, 1.0));
+    cams.raw(c.name, j.str());
+  }
+  JsonObject json;
+  json.add("rms_before_px", r.rms_before_px)
+      .add("rms_after_px", r.rms_after_px)
+      .add("pixel_sigma_px", r.pixel_sigma_px)
+      .raw("cameras", cams.str())
+      .add("frames_total", r.frames_total)
+      .add("frames_used", r.frames_used)
+      .add("frames_dropped", r.frames_dropped)
+      .add("frames_uninformative", r.frames_uninformative)
+      .add("sightings_total", r.sightings_total)
+      .add("sightings_used", r.sightings_used)
+      .add("sightings_rejected", r.sightings_rejected)
+      .add("sightings_unused", r.sightings_unused)
+      .add("odometry_links", r.odometry_links)
+      .add("warnings", static_cast<int>(r.warnings.size()))
+      .add("iterations", r.iterations)
+      .add("converged", r.converged)
+      .add("solve_time_s", r.solve_time_s)
+      .add("out", out_path);
+  return json.str();
+}
+
+}  // namespace
+
+int runCalibrate(int argc, char** argv) {
+  const Args args(
+      "visualloc calibrate DIR --out rig_refined.yaml [--fix CAMERA]... [--refine-map] [--loss huber|cauchy] "
+      "[--report report.md] [--force] [options]",
+      {
+          {"out", true, false, "the refined rig.yaml to write (never DIR/rig.yaml)", "FILE"},
+          {"fix", true, true, "hold this camera at its rig.yaml extrinsics", "CAMERA"},
+          {"refine-map", false, false, "also refine the tag poses (priors: the surveyed map)"},
+          {"map-out", true, false, "with --refine-map: the refined map.yaml to write", "FILE"},
+          {"loss", true, false, "robust loss: huber (default) | cauchy | none", "NAME"},
+          {"loss-scale", true, false, "robust loss scale on a sighting's RMS corner error, px (default 1)", "PX"},
+          {"outlier-px", true, false, "outlier threshold floor, px RMS per sighting (default 3)", "PX"},
+          {"planar", true, false, "planar prior (base_link on the floor): auto (with odometry) | on | off", "MODE"},
+          {"no-odometry", false, false, "ignore DIR/odometry.csv"},
+          {"odom-sigma-per-m", true, false, "odometry translation noise, m per m travelled (default 0.02)", "X"},
+          {"odom-sigma-rad-per-rad", true, false, "odometry rotation noise, rad per rad turned (default 0.02)", "X"},
+          {"frame-tolerance-ns", true, false, "sightings this close in time form one frame (default 0)", "NS"},
+          {"max-iterations", true, false, "Ceres iterations per solve (default 100)", "N"},
+          {"threads", true, false, "Ceres threads (default 2)", "N"},
+          {"report", true, false, "write a markdown report", "FILE"},
+          {"quiet", false, false, "no progress on stderr"},
+          {"force", false, false, "replace existing output files"},
+      },
+      argc, argv);
+  if (args.help()) {
+    std::printf("%s", args.helpText().c_str());
+    std::printf(
+        "Reads DIR/map.yaml, DIR/rig.yaml (the initial extrinsics), DIR/sightings.csv and, when present,\n"
+        "DIR/odometry.csv. Without odometry, hold at least one camera fixed (--fix). Prints the residual\n"
+        "RMS per camera before and after, the change and standard deviation of every extrinsic, the\n"
+        "frames and sightings used and rejected, and warnings for degrees of freedom the data do not\n"
+        "observe. The last line is one JSON object.\n");
+    return 0;
+  }
+  if (args.positional().size() != 1) throw CliError("expects one dataset folder (see --help)");
+  const std::string dir = args.positional()[0];
+  if (!directoryExists(dir)) throw CliError("dataset folder " + dir + " does not exist");
+  const std::string map_path = dir + "/map.yaml", rig_path = dir + "/rig.yaml";
+  const std::string sightings_path = dir + "/sightings.csv", odometry_path = dir + "/odometry.csv";
+  if (!fileExists(sightings_path))
+    throw CliError(dir + " has no sightings.csv" +
+                   std::string(fileExists(dir + "/frames.csv")
+                                   ? " (it has images: write one with 'visualloc localize DIR --sightings-out FILE')"
+                                   : ""));
+
+  const bool force = args.has("force");
+  const std::vector<std::string> inputs = {map_path, rig_path, sightings_path, odometry_path};
+  const std::string out_path = args.required("out");
+  checkOutput(out_path, "--out", force, inputs);
+  if (args.has("report")) checkOutput(args.get("report"), "--report", force, inputs);
+  if (args.has("map-out") && !args.has("refine-map")) throw CliError("--map-out needs --refine-map");
+  if (args.has("map-out")) checkOutput(args.get("map-out"), "--map-out", force, inputs);
+
+  CalibrationOptions opt;
+  opt.fixed_cameras = args.all("fix");
+  opt.refine_map = args.has("refine-map");
+  if (!parseRobustLoss(args.get("loss", "huber"), &opt.loss))
+    throw CliError("--loss must be huber, cauchy or none, got '" + args.get("loss") + "'");
+  opt.loss_scale_px = args.getDouble("loss-scale", opt.loss_scale_px);
+  opt.outlier_min_px = args.getDouble("outlier-px", opt.outlier_min_px);
+  const std::string planar = args.get("planar", "auto");
+  if (planar == "auto")
+    opt.planar_prior = PlanarPrior::kAuto;
+  else if (planar == "on")
+    opt.planar_prior = PlanarPrior::kOn;
+  else if (planar == "off")
+    opt.planar_prior = PlanarPrior::kOff;
+  else
+    throw CliError("--planar must be auto, on or off, got '" + planar + "'");
+  opt.odom_sigma_per_m = args.getDouble("odom-sigma-per-m", opt.odom_sigma_per_m);
+  opt.odom_sigma_rad_per_rad = args.getDouble("odom-sigma-rad-per-rad", opt.odom_sigma_rad_per_rad);
+  opt.frame_tolerance_ns = args.getInt("frame-tolerance-ns", 0);
+  opt.max_iterations = static_cast<int>(args.getInt("max-iterations", opt.max_iterations));
+  opt.num_threads = static_cast<int>(args.getInt("threads", opt.num_threads));
+  if (opt.num_threads < 1) throw CliError("--threads must be >= 1");
+  if (!args.has("quiet")) {
+    opt.progress = [](const CalibrationProgress& p) {
+      if (p.message.empty())
+        std::fprintf(stderr, "[%7.2f s] %s: iteration %d, cost %.6g\n", p.elapsed_s, p.stage.c_str(), p.iteration,
+                     p.cost);
+      else
+        std::fprintf(stderr, "[%7.2f s] %s: %s\n", p.elapsed_s, p.stage.c_str(), p.message.c_str());
+    };
+  }
+
+  const TagMap map = loadTagMap(map_path);
+  const Rig rig = loadRig(rig_path);
+  const std::vector<Sighting> sightings = readSightingsCsv(sightings_path);
+  std::vector<StampedPose> odometry;
+  if (!args.has("no-odometry") && fileExists(odometry_path)) odometry = readPosesCsv(odometry_path);
+  std::printf("visualloc calibrate %s: %zu tags, %zu cameras, %zu sightings, %s\n", dir.c_str(), map.size(),
+              rig.cameras.size(), sightings.size(),
+              odometry.empty() ? "no odometry" : (std::to_string(odometry.size()) + " odometry samples").c_str());
+  std::fflush(stdout);
+
+  const CalibrationResult r = calibrateExtrinsics(map, rig, sightings, odometry, opt);
+  printResult(r);
+
+  char header[256];
+  std::snprintf(header, sizeof(header), "# refined by visualloc calibrate from %s: residual RMS %.3f -> %.3f px\n",
+                dir.c_str(), r.rms_before_px, r.rms_after_px);
+  writeFileAtomically(out_path, header + rigToYaml(r.rig));
+  std::printf("wrote %s\n", out_path.c_str());
+  if (opt.refine_map) {
+    if (args.has("map-out")) {
+      writeFileAtomically(args.get("map-out"), tagMapToYaml(r.map));
+      std::printf("wrote %s\n", args.get("map-out").c_str());
+    } else {
+      std::printf("(refined map not written: give --map-out FILE)\n");
+    }
+  }
+  if (args.has("report")) {
+    writeFileAtomically(args.get("report"), calibrationReportMarkdown(r, "visualloc calibrate " + dir));
+    std::printf("wrote %s\n", args.get("report").c_str());
+  }
+  std::printf("%s\n", resultJson(r, out_path).c_str());
+  return 0;
+}
 
 }  // namespace visualloc::cli

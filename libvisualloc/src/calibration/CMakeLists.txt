@@ -3,6 +3,9 @@ target_sources(visualloc_core PRIVATE
   extrinsic_calibration.cc
   frame_initialization.cc
   frame_selection.cc
+  handeye_initialization.cc
+  calibration_outliers.cc
+  calibration_result.cc
   calibration_problem.cc
   calibration_covariance.cc
   calibration_report.cc)

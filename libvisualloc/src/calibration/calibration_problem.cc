@@ -7,16 +7,19 @@ namespace visualloc::calib {
 
 namespace {
 
-ceres::LossFunction* makeLoss(RobustLoss loss, double scale_px) {
+ceres::LossFunction* makeLoss(RobustLoss loss, double scale_px, double pixel_sigma_px) {
   // The loss acts on a sighting's 8 residuals: |r| = 2 * (its RMS corner
   // error), so Ceres' scale a = 2 * scale_px puts the knee (Huber) or the
-  // peak of influence (Cauchy) at an RMS corner error of scale_px.
+  // peak of influence (Cauchy) at an RMS corner error of scale_px. The
+  // weight 1 / sigma^2 whitens the pixels against odometry and priors.
+  ceres::LossFunction* robust = nullptr;
   switch (loss) {
-    case RobustLoss::kHuber: return new ceres::HuberLoss(2.0 * scale_px);
-    case RobustLoss::kCauchy: return new ceres::CauchyLoss(2.0 * scale_px);
-    case RobustLoss::kNone: return nullptr;
+    case RobustLoss::kHuber: robust = new ceres::HuberLoss(2.0 * scale_px); break;
+    case RobustLoss::kCauchy: robust = new ceres::CauchyLoss(2.0 * scale_px); break;
+    case RobustLoss::kNone: break;
   }
-  return nullptr;
+  if (pixel_sigma_px == 1.0) return robust;
+  return new ceres::ScaledLoss(robust, 1.0 / (pixel_sigma_px * pixel_sigma_px), ceres::TAKE_OWNERSHIP);
 }
 
 class ProgressCallback : public ceres::IterationCallback {
@@ -48,7 +51,8 @@ CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::v
   frame_in_problem_.assign(state_->frames.size(), false);
   camera_in_problem_.assign(state_->cameras.size(), false);
   tag_in_problem_.assign(state_->tags.size(), false);
-  ceres::LossFunction* loss = makeLoss(config_.loss, config_.loss_scale_px);  // shared, owned by the problem
+  // shared by all sightings, owned by the problem
+  ceres::LossFunction* loss = makeLoss(config_.loss, config_.loss_scale_px, config_.pixel_sigma_px);
 
   for (int oi : active) {
     const Observation& o = observations[oi];
@@ -74,7 +78,7 @@ CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::v
 
   for (const OdometryLink& l : config_.links) {
     if (!frame_in_problem_[l.frame_i] || !frame_in_problem_[l.frame_j]) continue;
-    problem_->AddResidualBlock(OdometryCost::Create(l.increment, l.sigma_m, l.sigma_rad), nullptr,
+    problem_->AddResidualBlock(OdometryCost::Create(l.increment, l.sigma_forward_m, l.sigma_lateral_m, l.sigma_rad), nullptr,
                                state_->frames[l.frame_i].pose.x, state_->frames[l.frame_j].pose.x,
                                state_->odometry_bias);
     has_odometry_ = true;

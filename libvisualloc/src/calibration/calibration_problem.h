@@ -34,6 +34,9 @@ struct ProblemConfig {
   double planar_z_m = 0.0, planar_sigma_z_m = 0.01, planar_sigma_tilt_rad = 0.01;
   RobustLoss loss = RobustLoss::kHuber;
   double loss_scale_px = 1.0;
+  // Corner noise [px per coordinate]: the sightings are weighted 1 / sigma^2
+  // against the odometry and the priors (which are in units of their sigma).
+  double pixel_sigma_px = 1.0;
   int num_threads = 2;
   int max_iterations = 100;
   double function_tolerance = 1e-8;  // relative cost change that ends the solve

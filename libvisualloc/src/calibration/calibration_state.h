@@ -88,7 +88,8 @@ struct OdometryLink {
   int frame_i = 0;
   int frame_j = 0;
   Pose3 increment = Pose3::Identity();
-  double sigma_m = 0.0;
+  double sigma_forward_m = 0.0;  // along base x of frame i
+  double sigma_lateral_m = 0.0;  // along base y and z (a wheeled base does not slide sideways)
   double sigma_rad = 0.0;
 };
 

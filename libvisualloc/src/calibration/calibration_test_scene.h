@@ -81,7 +81,8 @@ inline TagMap sceneMap() {
 }
 
 // T_map_base at time t [s] on a rounded-rectangle loop (3..13 x 2.5..6.5 m,
-// corner radius 1.5 m) driven at speed_mps, base_link on the floor.
+// corner radius 1.5 m) driven at speed_mps, base_link on the floor, heading
+// along the path.
 inline Pose3 loopPose(double t_s, double speed_mps = 0.6) {
   const double x0 = 3.0, x1 = 13.0, y0 = 2.5, y1 = 6.5, r = 1.5;
   const double lx = x1 - x0 - 2 * r, ly = y1 - y0 - 2 * r, arc = 0.5 * M_PI * r;
@@ -109,9 +110,7 @@ inline Pose3 loopPose(double t_s, double speed_mps = 0.6) {
     }
     break;
   }
-  // A gentle weave so that the heading varies along the straights too.
-  p.yaw = wrapAngle(p.yaw + 0.15 * std::sin(0.9 * t_s));
-  return toPose3(p);
+  return toPose3(p);  // heading along the path: a wheeled base does not slide sideways
 }
 
 struct SceneOptions {
@@ -187,8 +186,7 @@ inline std::vector<StampedPose> sceneOdometry(double duration_s, const OdometryN
     d.x *= 1.0 + noise.scale_error;
     d.y *= 1.0 + noise.scale_error;
     d.yaw += noise.yaw_drift_rad_per_m * dist + noise.yaw_noise_rad_per_sqrt_m * std::sqrt(dist) * n01(rng);
-    d.x += noise.xy_noise_m_per_sqrt_m * std::sqrt(dist) * n01(rng);
-    d.y += noise.xy_noise_m_per_sqrt_m * std::sqrt(dist) * n01(rng);
+    d.x += noise.xy_noise_m_per_sqrt_m * std::sqrt(dist) * n01(rng);  // along the wheels only
     odom = compose(odom, d);
     previous = now;
     out.push_back({1000000000LL + secondsToNs(t), toPose3(odom)});

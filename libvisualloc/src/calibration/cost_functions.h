@@ -114,53 +114,72 @@ class RefinedTagCost {
   const TagCornersPx observed_;
 };
 
+// An odometry increment D = (R_D, t_D) corrected for the systematic errors
+// bias = [s, b, k] (OdometryCost): with d = b |t_D| + (k - 1) yaw(D),
+//   R_C = Rz(d) R_D,  t_C = s Rz(d / 2) t_D
+// (an odometry integrator sends the step along its mid-step heading, so a
+// yaw error d over the step turns its chord by d / 2).
+template <typename T>
+void correctOdometry(const T* bias, const Eigen::Matrix3d& R_D, const Eigen::Vector3d& t_D, double dist_m,
+                     double yaw_rad, Eigen::Matrix<T, 3, 3>* R_C, Eigen::Matrix<T, 3, 1>* t_C) {
+  using std::cos;
+  using std::sin;
+  const T d = bias[1] * T(dist_m) + (bias[2] - T(1.0)) * T(yaw_rad);
+  auto Rz = [](const T& a) {
+    Eigen::Matrix<T, 3, 3> R = Eigen::Matrix<T, 3, 3>::Identity();
+    R(0, 0) = cos(a);
+    R(0, 1) = -sin(a);
+    R(1, 0) = sin(a);
+    R(1, 1) = cos(a);
+    return R;
+  };
+  *R_C = Rz(d) * R_D.cast<T>();
+  *t_C = bias[0] * (Rz(T(0.5) * d) * t_D.cast<T>());
+}
+
 // Odometry between frames i and j. The measured increment D is corrected for
 // the systematic errors of wheel odometry, bias = [s, b, k]: translation
 // scale s, yaw drift b [rad/m] and yaw scale k (wheel radius and wheelbase
-// errors of a differential drive):
-//   t_C = s t_D,  R_C = Rz(b |t_D| + (k - 1) yaw(D)) R_D.
+// errors of a differential drive), correctOdometry above.
 // Predicted increment P = inv(T_i) T_j; residual =
-//   [R_C^T (t_P - t_C) / sigma_m, Log(R_C^T R_P) / sigma_rad]   (6 values).
+//   [R_C^T (t_P - t_C) / (sigma_forward, sigma_lateral, sigma_lateral),
+//    Log(R_C^T R_P) / sigma_rad]   (6 values; x forward, y left, z up).
 class OdometryCost {
  public:
-  OdometryCost(const Pose3& increment, double sigma_m, double sigma_rad)
+  OdometryCost(const Pose3& increment, double sigma_forward_m, double sigma_lateral_m, double sigma_rad)
       : R_D_(increment.linear()), t_D_(increment.translation()), dist_m_(increment.translation().norm()),
-        yaw_rad_(yawOf(increment.linear())), inv_sigma_m_(1.0 / sigma_m), inv_sigma_rad_(1.0 / sigma_rad) {}
+        yaw_rad_(yawOf(increment.linear())),
+        inv_sigma_m_(1.0 / sigma_forward_m, 1.0 / sigma_lateral_m, 1.0 / sigma_lateral_m),
+        inv_sigma_rad_(1.0 / sigma_rad) {}
 
   template <typename T>
   bool operator()(const T* pose_i, const T* pose_j, const T* bias, T* r) const {
     using M3 = Eigen::Matrix<T, 3, 3>;
     using V3 = Eigen::Matrix<T, 3, 1>;
-    using std::cos;
-    using std::sin;
     M3 R_i, R_j;
     ceres::AngleAxisToRotationMatrix(pose_i, ceres::ColumnMajorAdapter3x3(R_i.data()));
     ceres::AngleAxisToRotationMatrix(pose_j, ceres::ColumnMajorAdapter3x3(R_j.data()));
     const V3 t_i(pose_i[3], pose_i[4], pose_i[5]), t_j(pose_j[3], pose_j[4], pose_j[5]);
     const M3 R_P = R_i.transpose() * R_j;
     const V3 t_P = R_i.transpose() * (t_j - t_i);
-    const T dyaw = bias[1] * T(dist_m_) + (bias[2] - T(1.0)) * T(yaw_rad_);
-    M3 Rz = M3::Identity();
-    Rz(0, 0) = cos(dyaw);
-    Rz(0, 1) = -sin(dyaw);
-    Rz(1, 0) = sin(dyaw);
-    Rz(1, 1) = cos(dyaw);
-    const M3 R_C = Rz * R_D_.cast<T>();
-    const V3 t_C = bias[0] * t_D_.cast<T>();
+    M3 R_C;
+    V3 t_C;
+    correctOdometry(bias, R_D_, t_D_, dist_m_, yaw_rad_, &R_C, &t_C);
     const V3 e_t = R_C.transpose() * (t_P - t_C);
     const M3 E = R_C.transpose() * R_P;
     T e_r[3];
     ceres::RotationMatrixToAngleAxis(ceres::ColumnMajorAdapter3x3(E.data()), e_r);
     for (int k = 0; k < 3; ++k) {
-      r[k] = e_t[k] * T(inv_sigma_m_);
+      r[k] = e_t[k] * T(inv_sigma_m_[k]);
       r[3 + k] = e_r[k] * T(inv_sigma_rad_);
     }
     return true;
   }
 
-  static ceres::CostFunction* Create(const Pose3& increment, double sigma_m, double sigma_rad) {
+  static ceres::CostFunction* Create(const Pose3& increment, double sigma_forward_m, double sigma_lateral_m,
+                                     double sigma_rad) {
     return new ceres::AutoDiffCostFunction<OdometryCost, 6, 6, 6, 3>(
-        new OdometryCost(increment, sigma_m, sigma_rad));
+        new OdometryCost(increment, sigma_forward_m, sigma_lateral_m, sigma_rad));
   }
 
  private:
@@ -168,7 +187,7 @@ class OdometryCost {
   const Eigen::Vector3d t_D_;
   const double dist_m_;
   const double yaw_rad_;
-  const double inv_sigma_m_;
+  const Eigen::Vector3d inv_sigma_m_;
   const double inv_sigma_rad_;
 };
 

@@ -13,10 +13,10 @@
 #include <sstream>
 #include <unordered_set>
 
-#include "calibration/calibration_covariance.h"
-#include "calibration/calibration_problem.h"
+#include "calibration/calibrator.h"
 #include "calibration/frame_initialization.h"
 #include "calibration/frame_selection.h"
+#include "calibration/handeye_initialization.h"
 #include "visualloc/core/error.h"
 
 namespace visualloc {
@@ -34,14 +34,12 @@ bool parseRobustLoss(const std::string& name, RobustLoss* loss) {
   return true;
 }
 
+}  // namespace visualloc
+
+namespace visualloc::calib {
+
 namespace {
 
-using namespace calib;
-using Clock = std::chrono::steady_clock;
-constexpr double kCoarseTolerance = 1e-5;  // Ceres function_tolerance of the intermediate solves
-constexpr double kFineTolerance = 1e-8;    // and of the final one
-
-std::string tagName(const std::string& family, int id) { return family + ":" + std::to_string(id); }
 
 // Area of the corner quadrilateral [px^2] (shoelace), NaN for non-finite corners.
 double quadArea(const TagCornersPx& c) {
@@ -63,66 +61,19 @@ void checkOptions(const CalibrationOptions& o) {
   positive(o.outlier_min_px, "outlier_min_px");
   positive(o.outlier_k, "outlier_k");
   positive(o.odom_min_sigma_m, "odom_min_sigma_m");
+  positive(o.odom_min_lateral_sigma_m, "odom_min_lateral_sigma_m");
   positive(o.odom_min_sigma_rad, "odom_min_sigma_rad");
   positive(o.planar_sigma_z_m, "planar_sigma_z_m");
   positive(o.planar_sigma_tilt_rad, "planar_sigma_tilt_rad");
   positive(o.max_odometry_gap_s, "max_odometry_gap_s");
-  if (o.odom_sigma_per_m < 0 || o.odom_sigma_rad_per_rad < 0 || o.odom_sigma_rad_per_m < 0)
+  if (o.odom_sigma_per_m < 0 || o.odom_lateral_sigma_per_m < 0 || o.odom_sigma_rad_per_rad < 0 ||
+      o.odom_sigma_rad_per_m < 0)
     throw InputError("", 0, "odom_sigma", "odometry noise rates must be >= 0");
   if (o.frame_tolerance_ns < 0) throw InputError("", 0, "frame_tolerance_ns", "must be >= 0");
   if (o.max_iterations < 1) throw InputError("", 0, "max_iterations", "must be >= 1");
 }
 
-class Calibrator {
- public:
-  Calibrator(const TagMap& map, const Rig& rig, const std::vector<Sighting>& sightings,
-             const std::vector<StampedPose>& odometry, const CalibrationOptions& options)
-      : map_(map), rig_(rig), sightings_(sightings), odometry_(odometry), options_(options) {}
-
-  CalibrationResult run();
-
- private:
-  void say(const std::string& message) const {
-    if (!options_.progress) return;
-    CalibrationProgress p;
-    p.stage = "setup";
-    p.message = message;
-    p.elapsed_s = std::chrono::duration<double>(Clock::now() - start_).count();
-    options_.progress(p);
-  }
-  void reject(std::size_t sighting, const std::string& reason, double rms_px = 0.0) {
-    const Sighting& s = sightings_[sighting];
-    result_.rejected.push_back({sighting, s.stamp_ns, s.camera, s.family, s.tag_id, reason, rms_px});
-  }
-  void resolveSightings();
-  void initialiseFrames();
-  bool updateOutliers(const FrameSelection& sel);
-  FrameSelection select(bool throw_if_too_few);
-  std::unique_ptr<CalibrationProblem> solveStage(const std::string& stage, bool estimate, const std::vector<int>& active,
-                                                 const std::vector<OdometryLink>& links, bool planar,
-                                                 double function_tolerance = 1e-8);
-  void fillResult(const FrameSelection& sel, CalibrationProblem* final_problem);
-
-  const TagMap& map_;
-  const Rig& rig_;
-  const std::vector<Sighting>& sightings_;
-  const std::vector<StampedPose>& odometry_;
-  const CalibrationOptions& options_;
-  const Clock::time_point start_ = Clock::now();
-
-  CalibrationResult result_;
-  std::vector<bool> fixed_;
-  bool planar_ = false;
-  int anchor_tag_ = -1;
-  std::vector<Observation> obs_;
-  std::vector<bool> alive_;    // false: rejected before solving (bad row, frame dropped)
-  std::vector<bool> outlier_;  // rejected by its residual (may be readmitted)
-  std::vector<double> outlier_rms_;
-  double outlier_threshold_px_ = 0.0;
-  std::vector<bool> in_problem_;  // alive and not an outlier
-  State state_;
-  std::vector<bool> observable_;
-};
+}  // namespace
 
 void Calibrator::resolveSightings() {
   std::unordered_set<std::string> seen;
@@ -163,6 +114,7 @@ void Calibrator::resolveSightings() {
 
 void Calibrator::initialiseFrames() {
   alive_.assign(obs_.size(), true);
+  frame_pool_camera_.assign(state_.frames.size(), -1);
   // 1. Per frame, the best per-tag pose (IPPE) through the initial rig.
   const double cap_px = 2.0 * options_.max_initial_rms_px;
   std::vector<int> pools;  // scoring observations of every frame
@@ -178,8 +130,12 @@ void Calibrator::initialiseFrames() {
       continue;
     }
     frame.pose = toFramePose(*pose);
-    for (int oi : pool)
+    int pool_camera = pool.empty() ? -1 : obs_[pool.front()].camera;
+    for (int oi : pool) {
+      if (obs_[oi].camera != pool_camera) pool_camera = -1;
       if (std::isfinite(observationRms(rig_, map_, state_, obs_[oi]))) pools.push_back(oi);
+    }
+    frame_pool_camera_[&frame - state_.frames.data()] = pool_camera;
   }
   // 2. Each frame's pose refined on those observations alone (a multi-tag
   // PnP of the frame; one tag's IPPE pose extrapolates poorly to the others).
@@ -220,48 +176,45 @@ void Calibrator::initialiseFrames() {
   }
 }
 
-// One round of the outlier test at the current solution. Sightings above
-// the threshold become outliers worst first: in each frame, only those at
-// least half as bad as its worst inlier (one wrong tag drags its frame's
-// pose, and with it the frame's good tags, above the threshold). Outliers
-// of earlier rounds that now fit are readmitted. Returns whether the set
-// changed.
-bool Calibrator::updateOutliers(const FrameSelection& sel) {
-  std::vector<double> inlier_rms;
-  std::vector<double> worst_in_frame(state_.frames.size(), 0.0);
-  outlier_rms_.assign(obs_.size(), 0.0);
+// With odometry: each estimated camera's start from its own motion against
+// the odometry (handeye_initialization.h); the frames it placed move with it.
+void Calibrator::handEyeStart(const FrameSelection& sel) {
+  for (std::size_t c = 0; c < rig_.cameras.size(); ++c) {
+    if (fixed_[c] || !observable_[c]) continue;
+    const Pose3 X0 = fromQuatPose(state_.cameras[c]);
+    std::vector<StampedPose> camera_poses;
+    std::vector<int> frames;
+    for (std::size_t f = 0; f < state_.frames.size(); ++f) {
+      if (!sel.frame_used[f] || frame_pool_camera_[f] != static_cast<int>(c)) continue;
+      camera_poses.push_back({state_.frames[f].stamp_ns, fromFramePose(state_.frames[f].pose) * X0});
+      frames.push_back(static_cast<int>(f));
+    }
+    const HandEyeResult he = handEyeFromOdometry(camera_poses, odometry_, X0, options_);
+    if (!he.solved) continue;
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "camera " << rig_.cameras[c].name << ": start from its motion against the odometry (" << he.pairs
+        << " pairs, median misfit " << he.median_error_m * 1000.0 << " mm) moves it by "
+        << (he.T_base_camera.translation() - X0.translation()).norm() * 1000.0 << " mm, "
+        << rotationAngleBetween(X0.linear(), he.T_base_camera.linear()) * 180.0 / M_PI << " deg";
+    say(msg.str());
+    state_.cameras[c] = toQuatPose(he.T_base_camera);
+    std::copy(he.odometry_bias, he.odometry_bias + 3, state_.odometry_bias);
+    for (std::size_t k = 0; k < frames.size(); ++k)
+      state_.frames[frames[k]].pose = toFramePose(camera_poses[k].pose * he.T_base_camera.inverse());
+  }
+  rejectBehindCamera(sel);  // a sighting of another camera in a moved frame may now be behind it
+}
+
+void Calibrator::rejectBehindCamera(const FrameSelection& sel) {
   for (std::size_t f = 0; f < state_.frames.size(); ++f) {
     if (!sel.frame_used[f]) continue;
     for (int oi : state_.frames[f].observations) {
-      if (!alive_[oi]) continue;
-      outlier_rms_[oi] = observationRms(rig_, map_, state_, obs_[oi]);
-      if (outlier_[oi]) continue;
-      inlier_rms.push_back(outlier_rms_[oi]);
-      worst_in_frame[f] = std::max(worst_in_frame[f], outlier_rms_[oi]);
+      if (!alive_[oi] || std::isfinite(observationRms(rig_, map_, state_, obs_[oi]))) continue;
+      alive_[oi] = false;
+      reject(obs_[oi].sighting, "behind the camera at the frame's initial pose");
     }
   }
-  if (inlier_rms.empty()) return false;
-  std::nth_element(inlier_rms.begin(), inlier_rms.begin() + inlier_rms.size() / 2, inlier_rms.end());
-  outlier_threshold_px_ = std::max(options_.outlier_min_px, options_.outlier_k * inlier_rms[inlier_rms.size() / 2]);
-  int added = 0, readmitted = 0;
-  for (std::size_t f = 0; f < state_.frames.size(); ++f) {
-    if (!sel.frame_used[f]) continue;
-    for (int oi : state_.frames[f].observations) {
-      if (!alive_[oi]) continue;
-      const double r = outlier_rms_[oi];
-      if (outlier_[oi] && r <= outlier_threshold_px_) {
-        outlier_[oi] = false;
-        ++readmitted;
-      } else if (!outlier_[oi] && r > outlier_threshold_px_ && r >= 0.5 * worst_in_frame[f]) {
-        outlier_[oi] = true;
-        ++added;
-      }
-    }
-  }
-  if (added + readmitted > 0)
-    say(std::to_string(added) + " sightings set aside as outliers, " + std::to_string(readmitted) +
-        " readmitted (threshold " + std::to_string(outlier_threshold_px_).substr(0, 5) + " px)");
-  return added + readmitted > 0;
 }
 
 FrameSelection Calibrator::select(bool throw_if_too_few) {
@@ -292,7 +245,7 @@ FrameSelection Calibrator::select(bool throw_if_too_few) {
 std::unique_ptr<CalibrationProblem> Calibrator::solveStage(const std::string& stage, bool estimate,
                                                            const std::vector<int>& active,
                                                            const std::vector<OdometryLink>& links, bool planar,
-                                                           double function_tolerance) {
+                                                           double function_tolerance, double loss_scale_px) {
   ProblemConfig config;
   config.rig = &rig_;
   config.map = &map_;
@@ -312,7 +265,8 @@ std::unique_ptr<CalibrationProblem> Calibrator::solveStage(const std::string& st
   config.planar_sigma_z_m = options_.planar_sigma_z_m;
   config.planar_sigma_tilt_rad = options_.planar_sigma_tilt_rad;
   config.loss = options_.loss;
-  config.loss_scale_px = options_.loss_scale_px;
+  config.loss_scale_px = loss_scale_px > 0.0 ? loss_scale_px : options_.loss_scale_px;
+  config.pixel_sigma_px = pixel_sigma_px_;
   config.num_threads = std::max(1, options_.num_threads);
   config.max_iterations = options_.max_iterations;
   config.function_tolerance = function_tolerance;
@@ -355,20 +309,35 @@ CalibrationResult Calibrator::run() {
   }
 
   resolveSightings();
-  for (const RigCamera& c : rig_.cameras) state_.cameras.push_back(toQuatPose(c.T_base_camera));
-  for (const MapTag& t : map_.tags()) state_.tags.push_back(toQuatPose(t.T_map_tag));
-  state_.frames = groupIntoFrames(sightings_, &obs_, options_.frame_tolerance_ns);
-  initialiseFrames();
   {
     std::ostringstream msg;
-    msg << sightings_.size() << " sightings in " << result_.frames_total << " frames; " << result_.rejected.size()
-        << " rejected before solving" << (odometry_.empty() ? "; no odometry" : "; with odometry")
+    msg << sightings_.size() << " sightings in " << result_.frames_total << " frames, " << result_.rejected.size()
+        << " unusable rows" << (odometry_.empty() ? "; no odometry" : "; with odometry")
         << (planar_ ? ", planar prior" : "");
     say(msg.str());
   }
+  for (const RigCamera& c : rig_.cameras) state_.cameras.push_back(toQuatPose(c.T_base_camera));
+  for (const MapTag& t : map_.tags()) state_.tags.push_back(toQuatPose(t.T_map_tag));
+  state_.frames = groupIntoFrames(sightings_, &obs_, options_.frame_tolerance_ns);
+  const std::size_t unusable = result_.rejected.size();
+  initialiseFrames();
+  say(std::to_string(result_.rejected.size() - unusable) + " sightings dropped at initialisation (no pose)");
 
   FrameSelection sel = select(true);
   observable_ = sel.camera_observable;
+  if (!sel.links.empty()) {
+    handEyeStart(sel);
+    if (planar_) {
+      std::vector<int> used;
+      for (std::size_t f = 0; f < state_.frames.size(); ++f)
+        if (sel.frame_used[f]) used.push_back(static_cast<int>(f));
+      const int moved = smoothStartWithOdometry(&state_, used, odometry_, secondsToNs(options_.max_odometry_gap_s),
+                                                kSmoothingWindowS, options_.planar_z_m);
+      say(std::to_string(moved) + " frame starts smoothed along the odometry");
+      rejectBehindCamera(sel);
+    }
+    sel = select(true);
+  }
 
   const bool map_priors = options_.map_prior_sigma_m > 0.0 && options_.map_prior_sigma_rad > 0.0;
   if (options_.refine_map && !map_priors) {
@@ -382,14 +351,32 @@ CalibrationResult Calibrator::run() {
   // The full problem, then the outlier rounds. With outliers still in, the
   // robust loss makes the last digits slow to come: the solves before a
   // change of the outlier set stop at 1e-5 of the cost, the final one at 1e-8.
+  // The initial extrinsics may be centimetres and degrees off: every
+  // sighting then starts far out in the robust loss's linear part, where
+  // Gauss-Newton steps are short. So the first solve uses a scale as large
+  // as the typical initial residual, the next ones the configured scale.
   outlier_.assign(obs_.size(), false);
-  std::unique_ptr<CalibrationProblem> problem =
-      solveStage("solve", true, sel.active, sel.links, planar_, kCoarseTolerance);
+  std::vector<double> initial_rms;
+  for (int oi : sel.active) initial_rms.push_back(observationRms(rig_, map_, state_, obs_[oi]));
+  std::nth_element(initial_rms.begin(), initial_rms.begin() + initial_rms.size() / 2, initial_rms.end());
+  const double wide_scale_px = std::max(options_.loss_scale_px, initial_rms[initial_rms.size() / 2]);
+  std::unique_ptr<CalibrationProblem> problem;
+  if (wide_scale_px > 2.0 * options_.loss_scale_px && options_.loss != RobustLoss::kNone)
+    problem = solveStage("solve (wide loss)", true, sel.active, sel.links, planar_, kCoarseTolerance, wide_scale_px);
+  problem = solveStage("solve", true, sel.active, sel.links, planar_, kCoarseTolerance);
+  // Pixels against odometry and priors: from here on the sightings are
+  // weighted by the corner noise that the inliers' residuals show.
+  auto reweight = [&]() {
+    pixel_sigma_px_ = estimatePixelSigma(sel);
+    say("corner noise estimated from the residuals: " + std::to_string(pixel_sigma_px_).substr(0, 5) + " px");
+  };
   for (int round = 0; round < options_.outlier_rounds && updateOutliers(sel); ++round) {
     sel = select(true);
     for (std::size_t c = 0; c < observable_.size(); ++c) observable_[c] = observable_[c] && sel.camera_observable[c];
+    reweight();
     problem = solveStage("re-solve", true, sel.active, sel.links, planar_, kCoarseTolerance);
   }
+  reweight();
   problem = solveStage("final", true, sel.active, sel.links, planar_, kFineTolerance);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     if (!outlier_[oi]) continue;
@@ -402,129 +389,13 @@ CalibrationResult Calibrator::run() {
   return result_;
 }
 
-void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* problem) {
-  const std::size_t n_cameras = rig_.cameras.size();
-  // Residuals over the used sightings, after, and before: the initial rig
-  // (and map) through the refined frame poses, i.e. how far the initial
-  // extrinsics are from explaining the calibrated trajectory.
-  State before = state_;
-  for (std::size_t c = 0; c < rig_.cameras.size(); ++c) before.cameras[c] = toQuatPose(rig_.cameras[c].T_base_camera);
-  for (std::size_t t = 0; t < map_.size(); ++t) before.tags[t] = toQuatPose(map_.tags()[t].T_map_tag);
-  std::vector<double> sq_before(n_cameras, 0.0), sq_after(n_cameras, 0.0);
-  std::vector<int> used(n_cameras, 0);
-  double sum_after = 0.0;
-  for (int oi : sel.active) {
-    const Observation& o = obs_[oi];
-    const double b = std::min(observationRms(rig_, map_, before, o), 1000.0);
-    const double a = observationRms(rig_, map_, state_, o);
-    sq_before[o.camera] += b * b;
-    sq_after[o.camera] += a * a;
-    sum_after += 4.0 * a * a;
-    ++used[o.camera];
-  }
-  const int corners = 4 * static_cast<int>(sel.active.size());
-  const int dof = std::max(1, 2 * corners - problem->tangentParameterCount());
-  result_.pixel_sigma_px = std::sqrt(sum_after / dof);
+}  // namespace visualloc::calib
 
-  ExtrinsicCovariance cov;
-  if (options_.compute_covariance) {
-    if (options_.progress) {
-      CalibrationProgress p;
-      p.stage = "covariance";
-      p.elapsed_s = std::chrono::duration<double>(Clock::now() - start_).count();
-      p.message = "computing the covariance of the extrinsics (ceres::Covariance, SPARSE_QR)";
-      options_.progress(p);
-    }
-    cov = computeExtrinsicCovariance(problem, &state_, std::max(1, options_.num_threads));
-    if (cov.rank_deficient) result_.warnings.push_back(cov.message);
-  }
-  const double var_px = result_.pixel_sigma_px * result_.pixel_sigma_px;
-
-  std::vector<int> rejected(n_cameras, 0);
-  for (const RejectedSighting& r : result_.rejected) {
-    const int c = rig_.indexOf(r.camera);
-    if (c >= 0) ++rejected[c];
-  }
-  double all_before = 0.0, all_after = 0.0;
-  int all_used = 0;
-  for (std::size_t c = 0; c < n_cameras; ++c) {
-    CameraCalibration cc;
-    cc.name = rig_.cameras[c].name;
-    cc.fixed = fixed_[c];
-    cc.T_base_camera_initial = rig_.cameras[c].T_base_camera;
-    const bool estimated = problem->cameraEstimated(static_cast<int>(c));
-    cc.observable = cc.fixed || estimated;
-    cc.T_base_camera = estimated ? fromQuatPose(state_.cameras[c]) : cc.T_base_camera_initial;
-    cc.dpos_m = (cc.T_base_camera.translation() - cc.T_base_camera_initial.translation()).norm();
-    cc.drot_rad = rotationAngleBetween(cc.T_base_camera_initial.linear(), cc.T_base_camera.linear());
-    cc.sightings_used = used[c];
-    cc.sightings_rejected = rejected[c];
-    cc.rms_before_px = used[c] ? std::sqrt(sq_before[c] / used[c]) : 0.0;
-    cc.rms_after_px = used[c] ? std::sqrt(sq_after[c] / used[c]) : 0.0;
-    all_before += sq_before[c];
-    all_after += sq_after[c];
-    all_used += used[c];
-    if (!cc.fixed && !estimated) {
-      cc.observable = false;
-      result_.warnings.push_back("camera " + cc.name +
-                                 ": not observable from these data (no usable sighting shares a frame with a fixed "
-                                 "camera, and no odometry): left at its initial extrinsics");
-    }
-    if (estimated && cov.computed) {
-      cc.has_stddev = true;
-      cc.stddev = (cov.covariance[c].diagonal() * var_px).cwiseSqrt();
-      const auto weak = weakDegreesOfFreedom(cc.stddev, options_.unobservable_stddev_m, options_.unobservable_stddev_rad);
-      if (!weak.empty()) {
-        std::string names;
-        for (const auto& w : weak) names += (names.empty() ? "" : ", ") + w;
-        cc.observable = false;
-        result_.warnings.push_back("camera " + cc.name + ": " + names +
-                                   " (base frame) poorly observable from these data (std dev above " +
-                                   std::to_string(options_.unobservable_stddev_m * 1000.0).substr(0, 4) + " mm / " +
-                                   std::to_string(options_.unobservable_stddev_rad * 180.0 / M_PI).substr(0, 4) +
-                                   " deg)");
-      }
-    } else if (estimated && cov.rank_deficient && cov.weak_prior_computed) {
-      const Eigen::Matrix<double, 6, 1> sd = (cov.with_weak_prior[c].diagonal() * var_px).cwiseSqrt();
-      const auto weak = weakDegreesOfFreedom(sd, options_.unobservable_stddev_m, options_.unobservable_stddev_rad);
-      if (!weak.empty()) {
-        std::string names;
-        for (const auto& w : weak) names += (names.empty() ? "" : ", ") + w;
-        cc.observable = false;
-        result_.warnings.push_back("camera " + cc.name + ": " + names +
-                                   " (base frame) not observable from these data (rank-deficient Jacobian); "
-                                   "their values are arbitrary: hold the camera fixed, add odometry or the planar "
-                                   "prior, or record more varied motion");
-      }
-    }
-    result_.cameras.push_back(cc);
-    if (estimated) result_.rig.cameras[c].T_base_camera = cc.T_base_camera;
-  }
-  result_.rms_before_px = all_used ? std::sqrt(all_before / all_used) : 0.0;
-  result_.rms_after_px = all_used ? std::sqrt(all_after / all_used) : 0.0;
-  if (options_.refine_map)
-    for (std::size_t t = 0; t < map_.size(); ++t) result_.map.setPose(t, fromQuatPose(state_.tags[t]));
-
-  for (std::size_t f = 0; f < state_.frames.size(); ++f)
-    if (sel.frame_used[f]) result_.frame_poses.push_back({state_.frames[f].stamp_ns, fromFramePose(state_.frames[f].pose)});
-  result_.frames_used = sel.frames_used;
-  result_.frames_uninformative = sel.frames_uninformative;
-  result_.frames_dropped = result_.frames_total - result_.frames_used - result_.frames_uninformative;
-  result_.sightings_used = static_cast<int>(sel.active.size());
-  result_.sightings_rejected = static_cast<int>(result_.rejected.size());
-  result_.sightings_unused = result_.sightings_total - result_.sightings_used - result_.sightings_rejected;
-  result_.odometry_links = static_cast<int>(sel.links.size());
-  result_.odometry_scale = state_.odometry_bias[0];
-  result_.odometry_yaw_drift_rad_per_m = state_.odometry_bias[1];
-  result_.odometry_yaw_scale = state_.odometry_bias[2];
-  result_.solve_time_s = std::chrono::duration<double>(Clock::now() - start_).count();
-}
-
-}  // namespace
+namespace visualloc {
 
 CalibrationResult calibrateExtrinsics(const TagMap& map, const Rig& rig, const std::vector<Sighting>& sightings,
                                       const std::vector<StampedPose>& odometry, const CalibrationOptions& options) {
-  Calibrator calibrator(map, rig, sightings, odometry, options);
+  calib::Calibrator calibrator(map, rig, sightings, odometry, options);
   return calibrator.run();
 }
 

@@ -7,6 +7,9 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
+
+#include <Eigen/SVD>
 #include <sys/stat.h>
 
 #include "calibration/calibration_test_scene.h"
@@ -23,6 +26,24 @@ constexpr double kDeg = M_PI / 180.0;
 
 double positionError(const Pose3& a, const Pose3& b) { return (a.translation() - b.translation()).norm(); }
 double rotationError(const Pose3& a, const Pose3& b) { return rotationAngleBetween(a.linear(), b.linear()); }
+
+// The rigid transform T minimising sum |T a_i - b_i|^2 (Kabsch).
+Pose3 rigidAlignment(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ca += a[i] / a.size();
+    cb += b[i] / b.size();
+  }
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) H += (a[i] - ca) * (b[i] - cb).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  Pose3 T = Pose3::Identity();
+  T.linear() = svd.matrixV() * D * svd.matrixU().transpose();
+  T.translation() = cb - T.linear() * ca;
+  return T;
+}
 
 const CameraCalibration& cameraNamed(const CalibrationResult& r, const std::string& name) {
   for (const auto& c : r.cameras)
@@ -202,17 +223,21 @@ TEST(ExtrinsicCalibrationSim, RefinesTheMapWithoutLosingTheGauge) {
   opt.refine_map = true;
   const CalibrationResult r = calibrateExtrinsics(surveyed, s.initial, s.sightings, {}, opt);
   EXPECT_TRUE(r.map_anchor.empty());  // the survey's priors hold the gauge
-  double worst_other = 0.0;
+  // The priors (5 cm per tag) hold the map frame only to ~5 cm / sqrt(tags):
+  // compare tag centres after the best rigid alignment onto the truth.
+  std::vector<Eigen::Vector3d> refined_centres, true_centres;
   for (const MapTag& t : s.map.tags()) {
     const MapTag* refined = r.map.find(t.family, t.id);
     ASSERT_TRUE(refined);
-    const double e = positionError(refined->T_map_tag, t.T_map_tag);
-    if (t.id == 3 || t.id == 8 || t.id == 20)
-      EXPECT_LT(e, 0.01) << "moved tag " << t.id;  // was 30 mm off
-    else
-      worst_other = std::max(worst_other, e);
+    refined_centres.push_back(refined->T_map_tag.translation());
+    true_centres.push_back(t.T_map_tag.translation());
   }
-  EXPECT_LT(worst_other, 0.01);
+  const Pose3 align = rigidAlignment(refined_centres, true_centres);
+  for (std::size_t i = 0; i < true_centres.size(); ++i) {
+    const int id = s.map.tags()[i].id;
+    const double e = (align * refined_centres[i] - true_centres[i]).norm();
+    EXPECT_LT(e, 0.01) << "tag " << id;  // the moved ones were 30 mm off; 5-7 m away, 0.2 px noise
+  }
   const CameraCalibration& right = cameraNamed(r, "right");
   EXPECT_LT(positionError(right.T_base_camera, s.truth.cameras[1].T_base_camera), 0.002);
   EXPECT_LT(rotationError(right.T_base_camera, s.truth.cameras[1].T_base_camera), 0.1 * kDeg);

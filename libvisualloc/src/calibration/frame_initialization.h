@@ -17,17 +17,8 @@ namespace visualloc::calib {
 std::vector<Frame> groupIntoFrames(const std::vector<Sighting>& sightings,
                                    std::vector<Observation>* observations, TimeNs tolerance_ns);
 
-// Both planar-ambiguity solutions T_camera_tag of one tag (OpenCV IPPE_SQUARE
-// on the undistorted corners), best first, with their RMS reprojection error
-// in raw pixels; empty when the corners are degenerate or the solve fails.
-struct TagPoseGuess {
-  Pose3 T_camera_tag = Pose3::Identity();
-  double rms_px = 0.0;
-};
-std::vector<TagPoseGuess> tagPoseGuesses(const CameraModel& camera, const TagCornersPx& corners_px,
-                                         double tag_size_m);
-
-// Initial T_map_base of a frame from the per-tag poses, chained
+// Initial T_map_base of a frame from the per-tag poses (both IPPE solutions
+// of each tag, pose/tag_pose.h), chained
 // T_map_tag * inv(T_camera_tag) * inv(T_base_camera) through the current
 // extrinsics and map. When the frame holds sightings of a camera in
 // `trusted` (the fixed ones), only those propose and score; otherwise each
@@ -43,10 +34,42 @@ std::optional<Pose3> initialFramePose(const Rig& rig, const TagMap& map, const S
                                       const std::vector<bool>& trusted, double cap_px, double* rms_px,
                                       std::vector<int>* pool);
 
+// T_map_base refined on the observations `subset` (indices into
+// observations) with the state's extrinsics and map held, under a Cauchy
+// loss of scale loss_scale_px on each sighting (a wrong tag barely pulls).
+// Returns the start pose unchanged if a corner is behind its camera there.
+Pose3 refineFramePose(const Rig& rig, const TagMap& map, const State& state,
+                      const std::vector<Observation>& observations, const std::vector<int>& subset,
+                      const Pose3& T_map_base, double loss_scale_px);
+
+// The consensus pose of one frame: the per-tag poses of the 6 largest tags of
+// `subset` (both IPPE solutions, through the state's extrinsics) refined on the sightings it
+// agrees with (RMS <= threshold_px) and scored by the RMS over `subset` with
+// each sighting capped at threshold_px: inliers count, an outlier costs the
+// cap. Returns the best pose and its score; nullopt if no tag gives a pose.
+std::optional<Pose3> consensusFramePose(const Rig& rig, const TagMap& map, const State& state,
+                                        const std::vector<Observation>& observations,
+                                        const std::vector<int>& subset, double threshold_px, double* score);
+
+// Capped RMS of `subset` with the robot at T_map_base (consensusFramePose's score).
+double cappedRms(const Rig& rig, const TagMap& map, const State& state, const std::vector<Observation>& observations,
+                 const std::vector<int>& subset, const Pose3& T_map_base, double cap_px);
+
 // T_odom_base at `stamp`, interpolated between the two samples around it;
 // nullopt outside the log or across a gap longer than max_gap_ns.
 std::optional<Pose3> interpolateOdometry(const std::vector<StampedPose>& odometry, TimeNs stamp,
                                          TimeNs max_gap_ns);
+
+// With odometry and base_link on the floor: replaces the start pose of every
+// frame in `frames` (state indices, stamp order) that the odometry covers by
+// M * T_odom_base(t), where M = T_map_odom is the median, over the frames
+// within +-window_s, of (vision pose) * inv(T_odom_base) in x, y and yaw.
+// Single-frame vision poses (a lone far tag) scatter by decimetres, the
+// odometry drifts by millimetres over a few seconds: the smoothed starts
+// agree with the odometry links, so the joint solve starts consistent. The
+// result is planar (z = z_m, no roll or pitch). Returns the frames moved.
+int smoothStartWithOdometry(State* state, const std::vector<int>& frames, const std::vector<StampedPose>& odometry,
+                            TimeNs max_gap_ns, double window_s, double z_m);
 
 // Links between consecutive frames (stamp order) whose odometry could be
 // interpolated, with the noise of options.

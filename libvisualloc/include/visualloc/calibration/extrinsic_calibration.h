@@ -1,31 +1,45 @@
 // Extrinsic calibration of the rig from logged tag sightings (Ceres).
 //
 // The maths. Unknowns: T_base_camera of every camera that is not held fixed,
-// one robot pose T_map_base per frame, and with refine_map the tag poses
-// T_map_tag (one tag held fixed for the gauge). A frame is the set of
+// one robot pose T_map_base per frame, with odometry its systematic errors,
+// and with refine_map the tag poses T_map_tag. A frame is the set of
 // sightings with the same stamp (cameras that are not synchronised give one
 // frame per stamp). For corner k of a tag seen by camera c in frame f:
 //   p_camera = inv(T_base_camera_c) * inv(T_map_base_f) * T_map_tag * corner_k
 //   r = project_c(p_camera) - observed_px            (RAW pixels, 2 values)
 // through the camera's own distortion model, under a robust loss (Huber or
-// Cauchy, scale in px) on each sighting's four corners together. With
-// refine_map the tag poses are unknowns too, each with a prior around its
-// surveyed pose. With odometry (T_odom_base), frames i -> j are tied by
-// the odometry increment D = inv(T_odom_base(t_i)) * T_odom_base(t_j)
-// (interpolated at the stamps):
-//   r = Log(inv(D) * inv(T_map_base_i) * T_map_base_j) / sigma
-// sigma_t = min_sigma_m + sigma_per_m * |D.t|, sigma_r = min_sigma_rad +
-// sigma_rad_per_rad * |D.angle| + sigma_rad_per_m * |D.t|, D corrected for
-// the odometry's systematic errors (scale, yaw drift, yaw scale) estimated
-// with the rest. A planar prior
-// (base_link on the floor) adds per frame r = (z - z0, R02, R12) / sigma,
-// which is what makes the height, roll and pitch of the cameras observable
-// for a robot that only drives on the floor.
+// Cauchy, scale in px) on each sighting's four corners together, weighted by
+// 1 / sigma_px^2, sigma_px the corner noise estimated from the inliers'
+// residuals (so that pixels, odometry and priors weigh what they are worth).
+// With odometry (T_odom_base), frames i -> j are tied by the increment
+// D = inv(T_odom_base(t_i)) * T_odom_base(t_j) (interpolated at the stamps)
+// corrected for the odometry's scale, yaw drift and yaw scale (estimated):
+//   r = Log(inv(D_corrected) * inv(T_map_base_i) * T_map_base_j) / sigma
+// sigma_forward = min_sigma_m + sigma_per_m |D.t|, sigma_sideways =
+// min_lateral_sigma_m + lateral_sigma_per_m |D.t| (wheels do not slide),
+// sigma_r = min_sigma_rad + sigma_rad_per_rad |D.angle| + sigma_rad_per_m |D.t|.
+// A planar prior (base_link on the floor) adds per frame
+// r = (z - z0, R02, R12) / sigma: what makes the height, roll and pitch of the
+// cameras observable for a robot that only drives on the floor. With
+// refine_map each tag has a prior around its surveyed pose.
+//
+// What the data determine: the cameras' poses relative to each other come
+// from the sightings; where base_link sits among them comes from a fixed
+// camera, or else from the odometry (its centre of rotation: x from the
+// sideways constraint, y from the distance driven in turns) and the floor
+// (height, roll, pitch). Without odometry a camera is calibrated only
+// through frames it shares with a fixed camera.
+//
+// Start: frames from the best per-tag IPPE pose of the fixed (or each
+// frame's own) camera, refined per frame; with odometry, each camera's
+// extrinsic from its own motion against the odometry (hand-eye) and the
+// frames smoothed along the odometry. Outlier rounds restart a frame from
+// its consensus pose when a wrong tag has dragged it.
 //
 // Gauge: the map fixes the world frame (with refine_map, the priors on the
-// surveyed tag poses do, or one tag held fixed). The base frame is fixed by a camera held fixed, or by odometry /
-// the planar prior; without any of these the problem has no unique answer
-// and calibrateExtrinsics throws InputError.
+// surveyed tag poses do, or one tag held fixed). The base frame is fixed by a
+// camera held fixed, or by odometry / the planar prior; without any of these
+// the problem has no unique answer and calibrateExtrinsics throws InputError.
 //
 // Frames: pixels with the centre of pixel (0,0) at (0,0); transforms T_a_b
 // map b into a; covariances ordered (x, y, z, rot_x, rot_y, rot_z) with the
@@ -96,11 +110,16 @@ struct CalibrationOptions {
   // Odometry noise (used when odometry is given). Odometry is interpolated at
   // the frame stamps; an increment across a gap between odometry samples
   // longer than max_odometry_gap_s (or outside the log) is not used.
-  double odom_sigma_per_m = 0.02;        // m of error per m travelled
-  double odom_min_sigma_m = 0.002;
+  double odom_sigma_per_m = 0.02;          // forward: m of error per m travelled
+  double odom_min_sigma_m = 0.001;         // forward floor (stamp jitter, interpolation)
+  // Sideways (and up): a wheeled base does not slide, so the lateral motion
+  // it reports is ~exact; this is what places base_link's origin (the
+  // centre of rotation) among the cameras.
+  double odom_lateral_sigma_per_m = 0.002;
+  double odom_min_lateral_sigma_m = 0.0002;
   double odom_sigma_rad_per_rad = 0.02;  // rad per rad turned
   double odom_sigma_rad_per_m = 0.005;   // rad per m travelled
-  double odom_min_sigma_rad = 0.002;
+  double odom_min_sigma_rad = 0.001;
   double max_odometry_gap_s = 0.5;
   // Estimate the systematic odometry errors with the extrinsics: translation
   // scale s, yaw drift b [rad/m], yaw scale k (t_C = s t_D, yaw_C = yaw_D +
@@ -151,9 +170,10 @@ struct CameraCalibration {
   Pose3 T_base_camera = Pose3::Identity();
   double dpos_m = 0.0;              // |t_refined - t_initial|
   double drot_rad = 0.0;            // angle of R_initial^T R_refined
-  // Standard deviations (x, y, z [m], rot_x, rot_y, rot_z [rad], base frame),
-  // scaled by the pixel noise estimated from the residuals. Valid when
-  // has_stddev (the covariance could be computed).
+  // Standard deviations (x, y, z [m], rot_x, rot_y, rot_z [rad], base frame)
+  // from the solver's covariance, the sightings weighted by the corner noise
+  // estimated from their residuals. Valid when has_stddev (the covariance
+  // could be computed).
   bool has_stddev = false;
   Eigen::Matrix<double, 6, 1> stddev = Eigen::Matrix<double, 6, 1>::Zero();
   int sightings_used = 0;
@@ -192,7 +212,7 @@ struct CalibrationResult {
 
   double rms_before_px = 0.0;    // over all used sightings, as per camera
   double rms_after_px = 0.0;
-  double pixel_sigma_px = 0.0;   // noise estimated from the final residuals
+  double pixel_sigma_px = 0.0;   // corner noise estimated from the residuals (weights the sightings)
   int iterations = 0;            // Ceres iterations, all stages
   bool converged = false;        // last solve reported convergence
   double solve_time_s = 0.0;     // wall time of the whole calibration

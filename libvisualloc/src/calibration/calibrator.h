@@ -1,0 +1,83 @@
+// Internal: the steps of one extrinsic calibration run, as one class whose
+// methods are split over extrinsic_calibration.cc (set-up, initialisation,
+// solves), calibration_outliers.cc (outlier rounds, pixel noise) and
+// calibration_result.cc (figures, covariance, warnings).
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "calibration/calibration_problem.h"
+#include "calibration/calibration_state.h"
+#include "calibration/frame_selection.h"
+#include "visualloc/calibration/extrinsic_calibration.h"
+
+namespace visualloc::calib {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kCoarseTolerance = 1e-5;  // Ceres function_tolerance of the intermediate solves
+constexpr double kFineTolerance = 1e-8;    // and of the final one
+constexpr double kSmoothingWindowS = 2.0;  // frame starts: vision medians over +-2 s of odometry
+constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner noise
+
+inline std::string tagName(const std::string& family, int id) { return family + ":" + std::to_string(id); }
+
+class Calibrator {
+ public:
+  Calibrator(const TagMap& map, const Rig& rig, const std::vector<Sighting>& sightings,
+             const std::vector<StampedPose>& odometry, const CalibrationOptions& options)
+      : map_(map), rig_(rig), sightings_(sightings), odometry_(odometry), options_(options) {}
+
+  CalibrationResult run();
+
+ private:
+  void say(const std::string& message) const {
+    if (!options_.progress) return;
+    CalibrationProgress p;
+    p.stage = "setup";
+    p.message = message;
+    p.elapsed_s = std::chrono::duration<double>(Clock::now() - start_).count();
+    options_.progress(p);
+  }
+  void reject(std::size_t sighting, const std::string& reason, double rms_px = 0.0) {
+    const Sighting& s = sightings_[sighting];
+    result_.rejected.push_back({sighting, s.stamp_ns, s.camera, s.family, s.tag_id, reason, rms_px});
+  }
+  void resolveSightings();
+  void initialiseFrames();
+  void handEyeStart(const FrameSelection& sel);
+  void rejectBehindCamera(const FrameSelection& sel);
+  double estimatePixelSigma(const FrameSelection& sel) const;
+  bool updateOutliers(const FrameSelection& sel);
+  FrameSelection select(bool throw_if_too_few);
+  std::unique_ptr<CalibrationProblem> solveStage(const std::string& stage, bool estimate, const std::vector<int>& active,
+                                                 const std::vector<OdometryLink>& links, bool planar,
+                                                 double function_tolerance = 1e-8, double loss_scale_px = 0.0);
+  void fillResult(const FrameSelection& sel, CalibrationProblem* final_problem);
+
+  const TagMap& map_;
+  const Rig& rig_;
+  const std::vector<Sighting>& sightings_;
+  const std::vector<StampedPose>& odometry_;
+  const CalibrationOptions& options_;
+  const Clock::time_point start_ = Clock::now();
+
+  CalibrationResult result_;
+  std::vector<bool> fixed_;
+  bool planar_ = false;
+  int anchor_tag_ = -1;
+  std::vector<Observation> obs_;
+  std::vector<bool> alive_;    // false: rejected before solving (bad row, frame dropped)
+  std::vector<bool> outlier_;  // rejected by its residual (may be readmitted)
+  std::vector<double> outlier_rms_;
+  double outlier_threshold_px_ = 0.0;
+  std::vector<bool> in_problem_;  // alive and not an outlier
+  State state_;
+  std::vector<bool> observable_;
+  std::vector<int> frame_pool_camera_;  // the one camera that placed each frame, or -1
+  double pixel_sigma_px_ = 1.0;         // corner noise the sightings are weighted with
+};
+
+}  // namespace visualloc::calib
