@@ -170,7 +170,7 @@ void CameraViewDisplay::setRig(const visualloc::Rig& rig, const std::string& sou
   rig_source_ = source;
   for (const visualloc::RigCamera& c : rig_->cameras) {
     CameraState s;
-    s.visual.reset(new CameraViewVisual(scene_manager_, base_node_, c.name));
+    s.visual.reset(new CameraViewVisual(scene_manager_, base_node_, scene_node_, c.name));
     cameras_.push_back(std::move(s));
   }
   for (std::size_t i = 0; i < cameras_.size(); ++i) draw(i, false);
@@ -220,6 +220,7 @@ void CameraViewDisplay::onDetections(const visualloc::ImageDetections::ConstPtr&
   if (msg->tags.empty()) return;
   CameraState& s = cameras_[i];
   s.last_tags = ros::Time::now();
+  s.image_stamp = msg->header.stamp;
   s.rays = raysOf(rig_->cameras[i], *msg);
   draw(i, true);
 }
@@ -265,6 +266,14 @@ void CameraViewDisplay::update(float, float) {
     const CameraState& s = cameras_[i];
     const bool highlighted = !s.last_tags.isZero() && (now - s.last_tags).toSec() <= hold_s;
     if ((highlighted ? 1 : 0) != s.highlighted) draw(i, highlighted);
+    if (!highlighted) continue;
+    Ogre::Vector3 p_then;
+    Ogre::Quaternion q_then;
+    if (context_->getFrameManager()->getTransform(rig_->base_frame, s.image_stamp, p_then, q_then)) {
+      s.visual->setRaysBasePose(p_then, q_then);
+    } else {
+      s.visual->setRaysBasePose(position, orientation);  // tf no longer (or not yet) has that stamp
+    }
   }
 }
 

@@ -5,7 +5,9 @@
 // the field of view of its camera model. A camera whose latest image held tags
 // (~detections) is highlighted for Highlight Time, with a ray to each tag:
 // to the tag's solved pose T_camera_tag, or, when the node could not solve it,
-// along the ray through the tag's centre pixel to distance_m.
+// along the ray through the tag's centre pixel to distance_m. Rays are drawn
+// from where the camera was at the image's stamp (tf), falling back to the
+// latest pose when tf no longer has that time.
 #pragma once
 
 #include <memory>
@@ -59,7 +61,8 @@ class CameraViewDisplay : public rviz::Display {
   struct CameraState {
     std::unique_ptr<CameraViewVisual> visual;
     ros::Time last_tags;                       // arrival of its latest image with tags
-    std::vector<CameraViewVisual::Ray> rays;   // to the tags of that image
+    ros::Time image_stamp;                     // that image's stamp
+    std::vector<CameraViewVisual::Ray> rays;   // to the tags of that image, base frame
     int highlighted = -1;                      // drawn state: -1 not drawn yet, 0 idle, 1 highlighted
   };
 

@@ -16,9 +16,11 @@ namespace {
 int g_visual_count = 0;  // unique Ogre names (GUI thread only)
 }  // namespace
 
-CameraViewVisual::CameraViewVisual(Ogre::SceneManager* scene_manager, Ogre::SceneNode* parent_node,
-                                   const std::string& name)
-    : scene_manager_(scene_manager), node_(parent_node->createChildSceneNode()) {
+CameraViewVisual::CameraViewVisual(Ogre::SceneManager* scene_manager, Ogre::SceneNode* frustum_parent,
+                                   Ogre::SceneNode* rays_parent, const std::string& name)
+    : scene_manager_(scene_manager),
+      node_(frustum_parent->createChildSceneNode()),
+      rays_node_(rays_parent->createChildSceneNode()) {
   const std::string id = "visualloc_camera_view_" + std::to_string(g_visual_count++);
   // Faces: unlit, vertex-coloured, translucent, visible from both sides, and
   // not writing depth so that what is behind them still shows.
@@ -34,7 +36,7 @@ CameraViewVisual::CameraViewVisual(Ogre::SceneManager* scene_manager, Ogre::Scen
   node_->attachObject(faces_);
 
   edges_.reset(new rviz::BillboardLine(scene_manager_, node_));
-  rays_.reset(new rviz::BillboardLine(scene_manager_, node_));
+  rays_.reset(new rviz::BillboardLine(scene_manager_, rays_node_));
 
   label_node_ = node_->createChildSceneNode();
   label_.reset(new rviz::MovableText(name));
@@ -53,6 +55,12 @@ CameraViewVisual::~CameraViewVisual() {
   scene_manager_->destroyManualObject(faces_);
   Ogre::MaterialManager::getSingleton().remove(face_material_);
   scene_manager_->destroySceneNode(node_);
+  scene_manager_->destroySceneNode(rays_node_);
+}
+
+void CameraViewVisual::setRaysBasePose(const Ogre::Vector3& position, const Ogre::Quaternion& orientation) {
+  rays_node_->setPosition(position);
+  rays_node_->setOrientation(orientation);
 }
 
 void CameraViewVisual::setFrustum(const visualloc::ViewFrustum& frustum_base, const Ogre::ColourValue& color,

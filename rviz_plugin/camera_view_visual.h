@@ -1,7 +1,9 @@
 // One camera of the rig in the 3-D view: its view pyramid (translucent faces
 // and edges) and the rays to the tags it currently sees. Geometry from the
 // core (visualloc/viz/view_geometry.h), in the rig's base frame; this class
-// only draws.
+// only draws. The rays hang under their own node, which the display places
+// where the base frame was when the image was taken (the pyramid follows the
+// robot now), so that a ray ends on the tag it saw even while the robot moves.
 #pragma once
 
 #include <memory>
@@ -10,6 +12,8 @@
 
 #include <OgreColourValue.h>
 #include <OgreMaterial.h>
+#include <OgreQuaternion.h>
+#include <OgreVector3.h>
 
 #include "visualloc/viz/view_geometry.h"
 
@@ -32,9 +36,11 @@ class CameraViewVisual {
     bool accepted = false;        // used by the localizer
   };
 
-  // Adds the camera under parent_node (whose frame is the rig's base frame).
-  // Both pointers are not owned and outlive this.
-  CameraViewVisual(Ogre::SceneManager* scene_manager, Ogre::SceneNode* parent_node, const std::string& name);
+  // Adds the pyramid under frustum_parent (the rig's base frame now) and the
+  // rays under a node of their own, child of rays_parent (the fixed frame).
+  // The pointers are not owned and outlive this.
+  CameraViewVisual(Ogre::SceneManager* scene_manager, Ogre::SceneNode* frustum_parent,
+                   Ogre::SceneNode* rays_parent, const std::string& name);
   ~CameraViewVisual();
   CameraViewVisual(const CameraViewVisual&) = delete;
   CameraViewVisual& operator=(const CameraViewVisual&) = delete;
@@ -45,12 +51,15 @@ class CameraViewVisual {
                   float line_width_m);
   void setRays(const std::vector<Ray>& rays, const Ogre::ColourValue& used, const Ogre::ColourValue& rejected,
                float line_width_m);
+  // Pose of the base frame, in the fixed frame, at the stamp of the rays' image.
+  void setRaysBasePose(const Ogre::Vector3& position, const Ogre::Quaternion& orientation);
 
  private:
   void drawFaces(const Ogre::ColourValue& color);
 
   Ogre::SceneManager* scene_manager_;
   Ogre::SceneNode* node_;
+  Ogre::SceneNode* rays_node_;
   Ogre::SceneNode* label_node_;
   visualloc::ViewFrustum frustum_;
   Ogre::ManualObject* faces_ = nullptr;

@@ -20,7 +20,7 @@ void DisplayStatus::remove(const std::string& name) {
 
 void DisplayStatus::clear() {
   entries_.clear();
-  logged_level_ = -1;
+  logged_.clear();
 }
 
 rviz::StatusProperty::Level DisplayStatus::overall() const {
@@ -32,15 +32,18 @@ rviz::StatusProperty::Level DisplayStatus::overall() const {
 }
 
 void DisplayStatus::logIfLevelChanged() {
+  if (entries_.empty()) return;
   const rviz::StatusProperty::Level level = overall();
-  if (static_cast<int>(level) == logged_level_ || entries_.empty()) return;
-  logged_level_ = static_cast<int>(level);
-  std::string details;
+  // Ok: every entry; otherwise only the entries at the worst level.
+  std::string details, key = std::to_string(static_cast<int>(level));
   for (const auto& e : entries_) {
     if (level != rviz::StatusProperty::Ok && e.second.level != level) continue;
     if (!details.empty()) details += "; ";
     details += e.first + ": " + e.second.text;
+    if (level != rviz::StatusProperty::Ok) key += "|" + e.first;
   }
+  if (key == logged_) return;
+  logged_ = key;
   const std::string name = display_->getName().toStdString();
   switch (level) {
     case rviz::StatusProperty::Ok:

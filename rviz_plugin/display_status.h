@@ -1,6 +1,6 @@
 // The statuses of one display, and a console line each time the display as a
-// whole changes level, so that a log (tests, a headless run) shows when it
-// becomes Ok and why it is not:
+// whole changes level or, while not Ok, the entries that make it so change,
+// so that a log (tests, a headless run) shows when it becomes Ok and why not:
 //   visualloc_rviz: TagMapDisplay "Tags": status Ok (Map: 24 tags from /visualloc_node/tag_map; ...)
 // Call from the GUI thread only (the displays' callbacks run there).
 #pragma once
@@ -40,7 +40,7 @@ class DisplayStatus {
   rviz::Display* display_;
   std::string class_name_;
   std::map<std::string, Entry> entries_;
-  int logged_level_ = -1;
+  std::string logged_;  // level and worst entries of the last line logged
 };
 
 }  // namespace visualloc_rviz

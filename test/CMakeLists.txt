@@ -34,3 +34,14 @@ foreach(_t warehouse_loop bad_input)
   target_link_libraries(ros_${_t}_test ${catkin_LIBRARIES})
   add_dependencies(ros_${_t}_test visualloc_node visualloc_sim_node visualloc ${PROJECT_NAME}_generate_messages_cpp)
 endforeach()
+
+# rviz plugin (issue 7): the simulated robot + localizer + rviz on config/demo.rviz,
+# headless under Xvfb; checks plugin loading, display statuses and the screenshot's
+# colours, and saves the screenshot (default: <repo>/build/screenshots/demo_rviz.png).
+set(VISUALLOC_SCREENSHOT_DIR "${PROJECT_SOURCE_DIR}/build/screenshots" CACHE PATH
+    "Where the rviz test saves its screenshot")
+add_test(NAME rviz_demo
+  COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh ${CMAKE_CURRENT_SOURCE_DIR}/rviz_demo_test.sh
+          --screenshot ${VISUALLOC_SCREENSHOT_DIR}/demo_rviz.png
+          --logs ${CMAKE_CURRENT_BINARY_DIR}/rviz_demo_logs)
+set_tests_properties(rviz_demo PROPERTIES TIMEOUT 480 SKIP_RETURN_CODE 77)
