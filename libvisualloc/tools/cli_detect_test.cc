@@ -333,10 +333,11 @@ TEST(CliBench, DetectPrintsATableAndAJsonLastLine) {
   EXPECT_GT(j["apriltag_ms_d1"].as<double>(), 0.0);
 }
 
-TEST(CliBench, LocalizeIsNotBuiltYetAndBadUsageFails) {
-  CliRun r = runCli("bench localize /tmp");
+TEST(CliBench, LocalizeOfANonDatasetAndBadUsageFail) {
+  // A folder that is no dataset: the error names the file it lacks.
+  CliRun r = runCli("bench localize '" + tmpDir() + "'");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find("not built yet"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("map.yaml"), std::string::npos) << r.err;
   EXPECT_EQ(runCli("bench").exit_code, 2);
   EXPECT_EQ(runCli("bench frobnicate").exit_code, 2);
   EXPECT_EQ(runCli("bench detect").exit_code, 2);
