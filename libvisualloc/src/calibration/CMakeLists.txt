@@ -10,3 +10,8 @@ target_sources(visualloc_core PRIVATE
   calibration_covariance.cc
   calibration_report.cc)
 visualloc_add_test(extrinsic_calibration_test extrinsic_calibration_test.cc)
+# The CLI end to end (runs the built `visualloc`: simulate, calibrate).
+visualloc_add_test(calibrate_cli_test calibrate_cli_test.cc)
+if(TARGET calibrate_cli_test)
+  add_dependencies(calibrate_cli_test visualloc)
+endif()

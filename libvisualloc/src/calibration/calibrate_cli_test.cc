@@ -1,0 +1,301 @@
+// `visualloc calibrate` end to end, as a user runs it: on the real data sets
+// (against their published calibrations), on datasets written by
+// `visualloc simulate` with the rig perturbed by 5 cm / 5 deg (against the
+// simulator's truth), and on bad logs (clear errors or reported rejections).
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "calibration/calibration_test_scene.h"
+#include "visualloc/io/atomic_file.h"
+#include "visualloc/io/csv_files.h"
+#include "visualloc/io/yaml_files.h"
+
+namespace visualloc {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kDeg = M_PI / 180.0;
+
+std::string tmpDir(const std::string& name) {
+  const fs::path p = fs::path(VISUALLOC_TEST_TMP) / ("calibrate_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+  std::string json() const {  // the last line of stdout
+    std::string s = out;
+    while (!s.empty() && s.back() == '\n') s.pop_back();
+    return s.substr(s.rfind('\n') == std::string::npos ? 0 : s.rfind('\n') + 1);
+  }
+};
+
+CliRun run(const std::string& args) {
+  static int n = 0;
+  const std::string err_path = std::string(VISUALLOC_TEST_TMP) + "/calibrate_stderr_" + std::to_string(n++) + ".txt";
+  const std::string cmd = std::string(VISUALLOC_CLI) + " " + args + " 2>" + err_path;
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::size_t k = fread(buf, 1, sizeof(buf), p)) r.out.append(buf, k);
+  const int rc = pclose(p);
+  r.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::ifstream e(err_path);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+// The number after "key": in `json`, searching from `after` (a nested
+// object's key) when given. NaN when absent.
+double jsonNumber(const std::string& json, const std::string& key, const std::string& after = "") {
+  std::size_t from = 0;
+  if (!after.empty()) {
+    from = json.find("\"" + after + "\":");
+    if (from == std::string::npos) return std::nan("");
+  }
+  const std::size_t at = json.find("\"" + key + "\":", from);
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(json.c_str() + at + key.size() + 3, nullptr);
+}
+
+// The i-th number of the array "key":[...] inside the object "after".
+double jsonArrayItem(const std::string& json, const std::string& after, const std::string& key, int i) {
+  const std::size_t obj = json.find("\"" + after + "\":");
+  std::size_t at = json.find("\"" + key + "\":[", obj);
+  if (obj == std::string::npos || at == std::string::npos) return std::nan("");
+  at += key.size() + 4;
+  for (int k = 0; k < i; ++k) at = json.find(',', at) + 1;
+  return std::strtod(json.c_str() + at, nullptr);
+}
+
+double positionError(const Pose3& a, const Pose3& b) { return (a.translation() - b.translation()).norm(); }
+double rotationError(const Pose3& a, const Pose3& b) { return rotationAngleBetween(a.linear(), b.linear()); }
+bool isDir(const std::string& p) { return fs::is_directory(p); }
+
+// ---- real data ----------------------------------------------------------------
+
+void checkRealData(const std::string& name) {
+  const std::string dir = std::string(VISUALLOC_SHARED_DATA) + "/" + name;
+  if (!isDir(dir)) GTEST_SKIP() << "real data not available: " << dir;
+  const std::string tmp = tmpDir(name);
+  const CliRun r = run("calibrate " + dir + " --out " + tmp + "/rig_refined.yaml --fix cam0 --report " + tmp +
+                    "/report.md");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Rig refined = loadRig(tmp + "/rig_refined.yaml");
+  const Rig expected = loadRig(dir + "/expected_rig.yaml");
+  const Pose3& got = refined.cameras[refined.indexOf("cam1")].T_base_camera;
+  const Pose3& want = expected.cameras[expected.indexOf("cam1")].T_base_camera;
+  EXPECT_LT(positionError(got, want), 0.005);
+  EXPECT_LT(rotationError(got, want), 0.25 * kDeg);
+  const std::string json = r.json();
+  EXPECT_LT(jsonNumber(json, "rms_after_px"), 0.5) << json;
+  EXPECT_GT(jsonNumber(json, "rms_before_px"), 5.0) << json;
+  // The JSON line and the written rig agree; cam0 stayed where it was.
+  EXPECT_NEAR(jsonArrayItem(json, "cam1", "position", 0), got.translation().x(), 1e-6);
+  EXPECT_NEAR(jsonArrayItem(json, "cam1", "position", 2), got.translation().z(), 1e-6);
+  EXPECT_TRUE(refined.cameras[0].T_base_camera.isApprox(loadRig(dir + "/rig.yaml").cameras[0].T_base_camera));
+  EXPECT_GT(jsonArrayItem(json, "cam1", "std_pos_mm", 0), 0.0);  // the covariance: present and positive
+  const std::string report = readWholeFile(tmp + "/report.md");
+  EXPECT_NE(report.find("| cam1 | estimated"), std::string::npos);
+  EXPECT_NE(r.out.find("solve time:"), std::string::npos);
+  std::printf("[ %s ] cam1 %.2f mm, %.3f deg from the expected rig; RMS %.3f -> %.3f px; solve %.2f s\n",
+              name.c_str(), positionError(got, want) * 1e3, rotationError(got, want) / kDeg,
+              jsonNumber(json, "rms_before_px"), jsonNumber(json, "rms_after_px"), jsonNumber(json, "solve_time_s"));
+}
+
+TEST(CalibrateCli, TagslamStereo) { checkRealData("tagslam-stereo"); }
+TEST(CalibrateCli, EurocStereoGrid) { checkRealData("euroc-stereo-grid"); }
+
+// ---- simulated ----------------------------------------------------------------
+
+// A dataset folder `dir` that shares `sim`'s map, sightings and odometry
+// (links) and holds `rig` as its rig.yaml.
+void datasetWithRig(const std::string& sim, const std::string& dir, const Rig& rig) {
+  for (const char* f : {"map.yaml", "sightings.csv", "odometry.csv"}) fs::create_symlink(fs::absolute(sim) / f, fs::path(dir) / f);
+  saveRig(rig, dir + "/rig.yaml");
+}
+
+void simulate(const std::string& scenario, const std::string& out) {
+  const CliRun s = run("simulate --scenario " + scenario + " --out " + out + " --force");
+  ASSERT_EQ(s.code, 0) << s.err;
+}
+
+TEST(CalibrateCli, SimulatedWarehouseWithOdometry) {
+  const std::string tmp = tmpDir("sim_odometry");
+  simulate("warehouse_loop", tmp + "/sim");  // unsynchronised cameras, noisy AGV odometry
+  const Rig truth = loadRig(tmp + "/sim/rig.yaml");
+
+  // (a) left held at its true mount, right 5 cm / 5 deg off.
+  Rig initial = truth;
+  initial.cameras[1].T_base_camera = calib_test::perturbed(truth.cameras[1].T_base_camera, 0.05, 5 * kDeg, 41);
+  fs::create_directories(tmp + "/a");
+  datasetWithRig(tmp + "/sim", tmp + "/a", initial);
+  CliRun r = run("calibrate " + tmp + "/a --out " + tmp + "/a_rig.yaml --fix left");
+  ASSERT_EQ(r.code, 0) << r.err;
+  Rig refined = loadRig(tmp + "/a_rig.yaml");
+  EXPECT_LT(positionError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera), 0.002);
+  EXPECT_LT(rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera), 0.1 * kDeg);
+  EXPECT_GT(jsonNumber(r.json(), "odometry_links"), 1000.0);
+  EXPECT_LT(jsonNumber(r.json(), "rms_after_px"), 0.4);
+  std::printf("[ with odometry, left fixed ] right %.2f mm, %.4f deg\n",
+              positionError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) * 1e3,
+              rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) / kDeg);
+
+  // (b) both 5 cm / 5 deg off, none fixed: the odometry and the floor place
+  // base_link. Where its origin sits among the cameras is only as good as
+  // the odometry (1 cm/sqrt(m) of noise here, no turn on the spot): the
+  // positions are asserted against the covariance the tool reports, the
+  // rotations against the 0.1 deg.
+  initial.cameras[0].T_base_camera = calib_test::perturbed(truth.cameras[0].T_base_camera, 0.05, 5 * kDeg, 42);
+  fs::create_directories(tmp + "/b");
+  datasetWithRig(tmp + "/sim", tmp + "/b", initial);
+  r = run("calibrate " + tmp + "/b --out " + tmp + "/b_rig.yaml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  refined = loadRig(tmp + "/b_rig.yaml");
+  const std::string json = r.json();
+  for (int c = 0; c < 2; ++c) {
+    const std::string name = truth.cameras[c].name;
+    const Pose3& got = refined.cameras[c].T_base_camera;
+    const Pose3& want = truth.cameras[c].T_base_camera;
+    EXPECT_LT(rotationError(got, want), 0.1 * kDeg) << name;
+    const Eigen::Vector3d e = got.translation() - want.translation();
+    Eigen::Vector3d sd;
+    for (int i = 0; i < 3; ++i) {
+      sd[i] = jsonArrayItem(json, name, "std_pos_mm", i) * 1e-3;
+      EXPECT_GT(sd[i], 0.0) << name;
+      EXPECT_LT(std::abs(e[i]), 3.0 * sd[i] + 0.0005) << name << " axis " << i;
+    }
+    std::printf("[ with odometry, none fixed ] %s off by %.2f/%.2f/%.2f mm (std %.2f/%.2f/%.2f mm), %.4f deg\n",
+                name.c_str(), e.x() * 1e3, e.y() * 1e3, e.z() * 1e3, sd.x() * 1e3, sd.y() * 1e3, sd.z() * 1e3,
+                rotationError(got, want) / kDeg);
+  }
+  std::printf("[ with odometry, none fixed ] solve %.2f s\n", jsonNumber(json, "solve_time_s"));
+}
+
+TEST(CalibrateCli, SimulatedSynchronisedWithoutOdometry) {
+  const std::string tmp = tmpDir("sim_no_odometry");
+  // warehouse_loop with both cameras triggered together, eight laps.
+  {
+    std::ofstream f(tmp + "/synchronised.yaml");
+    f << "extends: warehouse_loop\ndescription: synchronised cameras, eight laps\nroute:\n  laps: 8\n"
+         "rates:\n  camera_phase_ms:\n    - {camera: left, phase_ms: 0}\n    - {camera: right, phase_ms: 0}\n";
+  }
+  simulate(tmp + "/synchronised.yaml", tmp + "/sim");
+  const Rig truth = loadRig(tmp + "/sim/rig.yaml");
+  Rig initial = truth;
+  initial.cameras[1].T_base_camera = calib_test::perturbed(truth.cameras[1].T_base_camera, 0.05, 5 * kDeg, 43);
+  fs::create_directories(tmp + "/a");
+  datasetWithRig(tmp + "/sim", tmp + "/a", initial);
+  const CliRun r = run("calibrate " + tmp + "/a --out " + tmp + "/rig.yaml --fix left --no-odometry");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Rig refined = loadRig(tmp + "/rig.yaml");
+  EXPECT_LT(positionError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera), 0.002);
+  EXPECT_LT(rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera), 0.1 * kDeg);
+  EXPECT_EQ(jsonNumber(r.json(), "odometry_links"), 0.0);
+  std::printf("[ without odometry, left fixed ] right %.2f mm, %.4f deg\n",
+              positionError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) * 1e3,
+              rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) / kDeg);
+}
+
+// ---- bad input -----------------------------------------------------------------
+
+// A small synchronised dataset from the test scene, perturbed right camera.
+std::string smallDataset(const std::string& name) {
+  const std::string dir = tmpDir(name);
+  const TagMap map = calib_test::sceneMap();
+  Rig rig = calib_test::sceneRig();
+  rig.cameras[1].T_base_camera = calib_test::perturbed(rig.cameras[1].T_base_camera, 0.05, 5 * kDeg, 44);
+  saveTagMap(map, dir + "/map.yaml");
+  saveRig(rig, dir + "/rig.yaml");
+  calib_test::SceneOptions o;
+  o.duration_s = 30.0;
+  writeSightingsCsv(dir + "/sightings.csv", calib_test::sceneSightings(map, calib_test::sceneRig(), o));
+  return dir;
+}
+
+void appendLine(const std::string& path, const std::string& line) {
+  std::ofstream f(path, std::ios::app);
+  f << line << "\n";
+}
+
+TEST(CalibrateCli, RejectsBadRowsAndReportsThem) {
+  const std::string dir = smallDataset("bad_rows");
+  const std::vector<Sighting> good = readSightingsCsv(dir + "/sightings.csv");
+  const Sighting& s = good.back();
+  std::ostringstream row;
+  row.precision(10);
+  row << s.stamp_ns << ",%s,tag36h11,%d";
+  for (const auto& c : s.corners_px) row << "," << c.x() << "," << c.y();
+  char line[512];
+  std::snprintf(line, sizeof(line), row.str().c_str(), "rear", s.tag_id);  // a camera not in the rig
+  appendLine(dir + "/sightings.csv", line);
+  std::snprintf(line, sizeof(line), row.str().c_str(), "left", 999);  // a tag not in the map
+  appendLine(dir + "/sightings.csv", line);
+  const CliRun r = run("calibrate " + dir + " --out " + dir + "/out.yaml --fix left");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(jsonNumber(r.json(), "sightings_rejected", "sightings_total"), 2.0) << r.json();
+  EXPECT_NE(r.out.find("camera 'rear' is not in the rig"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tag tag36h11:999 is not in the map"), std::string::npos) << r.out;
+}
+
+TEST(CalibrateCli, ClearErrorsOnLogsItCannotUse) {
+  const std::string dir = smallDataset("errors");
+  const std::string rig_before = readWholeFile(dir + "/rig.yaml");
+  // No camera fixed and no odometry: no unique answer.
+  CliRun r = run("calibrate " + dir + " --out " + dir + "/out.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--fix"), std::string::npos) << r.err;
+  // A fixed camera that is not in the rig.
+  r = run("calibrate " + dir + " --out " + dir + "/out.yaml --fix front");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("'front'"), std::string::npos) << r.err;
+  // Never the dataset's own rig.yaml, not even with --force; an existing
+  // output only with --force.
+  r = run("calibrate " + dir + " --out " + dir + "/rig.yaml --fix left --force");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("never overwritten"), std::string::npos) << r.err;
+  EXPECT_EQ(readWholeFile(dir + "/rig.yaml"), rig_before);
+  { std::ofstream(dir + "/exists.yaml") << "x\n"; }
+  r = run("calibrate " + dir + " --out " + dir + "/exists.yaml --fix left");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+  EXPECT_EQ(run("calibrate " + dir + " --out " + dir + "/exists.yaml --fix left --force").code, 0);
+  // Too few frames.
+  const std::vector<Sighting> all = readSightingsCsv(dir + "/sightings.csv");
+  writeSightingsCsv(dir + "/sightings.csv", std::vector<Sighting>(all.begin(), all.begin() + 3));
+  r = run("calibrate " + dir + " --out " + dir + "/few.yaml --fix left");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("too few usable frames"), std::string::npos) << r.err;
+  EXPECT_FALSE(fileExists(dir + "/few.yaml"));
+  // A corrupt row: the error names the file and the line.
+  writeSightingsCsv(dir + "/sightings.csv", all);
+  appendLine(dir + "/sightings.csv", "1000,left,tag36h11,3,1,2,3,four,5,6,7,8");
+  r = run("calibrate " + dir + " --out " + dir + "/corrupt.yaml --fix left");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("sightings.csv:" + std::to_string(all.size() + 2)), std::string::npos) << r.err;
+  // Usage errors and help.
+  EXPECT_EQ(run("calibrate " + dir + "/missing --out x.yaml --fix left").code, 2);
+  EXPECT_EQ(run("calibrate " + dir + " --fix left").code, 2);  // no --out
+  EXPECT_EQ(run("calibrate " + dir + " --out y.yaml --loss l2").code, 2);
+  const CliRun help = run("calibrate --help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("--refine-map"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace visualloc
