@@ -37,10 +37,11 @@ struct LocalizerOptions {
   // The published pose (ekf) follows the filter, but a correction (tags
   // seen again after a long stretch) is spread out at no more than this
   // speed instead of jumping; the part not yet applied is added to the
-  // reported covariance. Relocalization and the operator's pose apply at
-  // once. <= 0: publish the filter state as it is.
+  // reported covariance. The first fix, the operator's pose and large
+  // relocalizations apply at once. <= 0: publish the filter state as it is.
   double max_correction_speed_mps = 0.5;
   double max_correction_rate_rad_s = 0.1;
+  double max_smoothed_relocalization_m = 1.0;  // larger relocalizations apply at once
   DetectorOptions detector;
   JointPoseOptions measurement;
   EkfOptions ekf;

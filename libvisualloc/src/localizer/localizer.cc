@@ -65,6 +65,7 @@ struct Localizer::Impl {
   Pose2 published_odom;
   long published_resets = -1;  // relocalizations + operator poses when last snapped
   long operator_poses = 0;
+  long published_operator = 0;
   TimeNs published_stamp = 0;
   bool converged = false, converged_before = false;  // sigma_xy < kConvergedSigmaM since the last reset
   LocalizerStatus status;
@@ -111,13 +112,22 @@ void Localizer::publish(TimeNs stamp_ns, const Pose2& odom) {
   }
   const long resets = m.ekf.relocalizations() + m.operator_poses;
   const double dt = m.published ? std::max(0.0, nsToSeconds(stamp_ns - m.published_stamp)) : 0.0;
-  // Not yet localized since the last reset (an operator's rough pose): a
-  // correction is the first fix, not a jump, and is taken at once too.
-  if (resets != m.published_resets) m.converged = false;
+  // A relocalization by less than max_smoothed_relocalization_m (the filter
+  // drifted further than it believed, in a long stretch without tags) is a
+  // correction like any other; a larger one (kidnapped robot) and the
+  // operator's pose are taken at once.
+  bool snap = !m.published || options_.max_correction_speed_mps <= 0 || m.operator_poses != m.published_operator;
+  if (!snap && resets != m.published_resets) {
+    const Pose2 carried = compose(*m.published, between(m.published_odom, odom));
+    snap = std::hypot(carried.x - s->x.x, carried.y - s->x.y) > options_.max_smoothed_relocalization_m ||
+           !m.converged_before;
+  }
+  // Not yet localized (an operator's rough pose, a start): the first fix is
+  // taken at once too.
+  if (snap) m.converged = false;
   if (std::sqrt(std::max(s->P(0, 0), s->P(1, 1))) < kConvergedSigmaM) m.converged = true;
-  if (!m.published || resets != m.published_resets || !m.converged_before ||
-      options_.max_correction_speed_mps <= 0) {
-    m.published = s->x;  // first fix, relocalization, operator pose: at once
+  if (snap || !m.converged_before) {
+    m.published = s->x;
   } else {
     // Where the last published pose is now by odometry, and the filter's correction of it.
     const Pose2 carried = compose(*m.published, between(m.published_odom, odom));
@@ -130,6 +140,7 @@ void Localizer::publish(TimeNs stamp_ns, const Pose2& odom) {
     m.published = compose(carried, d);
   }
   m.converged_before = m.converged;
+  m.published_operator = m.operator_poses;
   m.published_odom = odom;
   m.published_stamp = stamp_ns;
   m.published_resets = resets;
