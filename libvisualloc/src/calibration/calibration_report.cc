@@ -35,8 +35,8 @@ std::string calibrationReportMarkdown(const CalibrationResult& r, const std::str
   std::ostringstream md;
   md << "# " << title << "\n\n";
   md << "Residual RMS over the used sightings: **" << fmt("%.3f", r.rms_before_px) << " px** with the initial rig "
-     << "(frame poses optimised for it), **" << fmt("%.3f", r.rms_after_px) << " px** after calibration. "
-     << "Pixel noise estimated from the residuals: " << fmt("%.3f", r.pixel_sigma_px) << " px.\n\n";
+     << "(through the calibrated frame poses), **" << fmt("%.3f", r.rms_after_px) << " px** after calibration. "
+     << "Corner noise estimated from the residuals: " << fmt("%.3f", r.pixel_sigma_px) << " px per coordinate.\n\n";
 
   md << "## Cameras\n\n";
   md << "| camera | status | RMS before [px] | RMS after [px] | change [mm] | change [deg] | sightings used | "
@@ -47,8 +47,9 @@ std::string calibrationReportMarkdown(const CalibrationResult& r, const std::str
        << fmt("%.3f", c.rms_after_px) << " | " << fmt("%.2f", c.dpos_m * 1000.0) << " | "
        << fmt("%.3f", c.drot_rad * kDeg) << " | " << c.sightings_used << " | " << c.sightings_rejected << " |\n";
   }
-  md << "\nStandard deviations from the solver's covariance (ceres::Covariance at the optimum, scaled by the "
-        "estimated pixel noise), translation in mm and rotation in deg about the base frame's axes:\n\n";
+  md << "\nStandard deviations from the solver's covariance (ceres::Covariance at the optimum, the sightings "
+        "weighted by the estimated corner noise), translation in mm and rotation in deg about the base frame's "
+        "axes:\n\n";
   md << "| camera | x | y | z | rot x | rot y | rot z |\n|---|---|---|---|---|---|---|\n";
   for (const CameraCalibration& c : r.cameras) {
     md << "| " << c.name << " |";
@@ -90,7 +91,8 @@ std::string calibrationReportMarkdown(const CalibrationResult& r, const std::str
     std::map<std::string, int> by_reason;
     for (const RejectedSighting& s : r.rejected) by_reason[s.reason.rfind("outlier", 0) == 0 ? "outlier" : s.reason]++;
     for (const auto& [reason, n] : by_reason) md << "- " << n << " x " << reason << "\n";
-    md << "\n| row | stamp_ns | camera | tag | reason |\n|---|---|---|---|---|\n";
+    md << "\n(row: the line of sightings.csv, whose header is line 1)\n\n";
+    md << "| row | stamp_ns | camera | tag | reason |\n|---|---|---|---|---|\n";
     const std::size_t kMaxRows = 200;
     for (std::size_t i = 0; i < r.rejected.size() && i < kMaxRows; ++i) {
       const RejectedSighting& s = r.rejected[i];
