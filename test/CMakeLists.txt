@@ -34,6 +34,9 @@ foreach(_t warehouse_loop bad_input)
   target_link_libraries(ros_${_t}_test ${catkin_LIBRARIES})
   add_dependencies(ros_${_t}_test visualloc_node visualloc_sim_node visualloc ${PROJECT_NAME}_generate_messages_cpp)
 endforeach()
+target_link_libraries(ros_warehouse_loop_test visualloc_core)
+# The same end-to-end checks with odometry from tf and intrinsics from CameraInfo.
+add_rostest(alternative_inputs.test DEPENDENCIES ros_warehouse_loop_test)
 
 # rviz plugin (issue 7): the simulated robot + localizer + rviz on config/demo.rviz,
 # headless under Xvfb; checks plugin loading, display statuses and the screenshot's

@@ -6,7 +6,12 @@
 //  - once localized (from the first tags seen), every estimate on ~odometry is
 //    within 5 cm of the ground truth;
 //  - ~pose carries a positive covariance in ROS order, ~detections report
-//    accepted tags from both cameras, diagnostics end OK.
+//    accepted tags from both cameras, diagnostics end OK;
+//  - ~log_sightings writes every tag seen meanwhile, in stamp order, in a
+//    file the core's sightings reader accepts;
+//  - ~debug_image/left is published (only) once subscribed.
+// Also run (alternative_inputs.test) with odometry from tf and intrinsics
+// from CameraInfo.
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -17,7 +22,11 @@
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/SetBool.h>
 #include <visualloc/ImageDetections.h>
+
+#include "visualloc/io/csv_files.h"
 
 #include "ros_test_support.h"
 
@@ -31,6 +40,8 @@ struct Recorded {
   std::vector<geometry_msgs::PoseWithCovarianceStamped> poses;
   std::map<std::string, int> accepted_tags_by_camera;
   std::map<std::string, int> images_by_camera;
+  bool logging = false;
+  long tags_while_logging = 0;
 };
 
 TEST(WarehouseLoop, LocalizesWithinFiveCentimetresOfTruth) {
@@ -57,12 +68,44 @@ TEST(WarehouseLoop, LocalizesWithinFiveCentimetresOfTruth) {
       "visualloc/detections", 100, [&](const visualloc::ImageDetectionsConstPtr& m) {
         std::lock_guard<std::mutex> lock(rec.mutex);
         ++rec.images_by_camera[m->camera];
+        if (rec.logging) rec.tags_while_logging += static_cast<long>(m->tags.size());
         for (const auto& t : m->tags) rec.accepted_tags_by_camera[m->camera] += t.accepted ? 1 : 0;
       });
 
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_timeout_s);
+  // Sightings logging from the first estimate on, for half the run.
+  ASSERT_TRUE(ros::service::waitForService("visualloc/log_sightings", ros::Duration(wall_timeout_s)));
+  while (ros::ok() && truth.span_s() < 5.0 && ros::WallTime::now() < deadline) ros::WallDuration(0.2).sleep();
+  std_srvs::SetBool log;
+  log.request.data = true;
+  ASSERT_TRUE(ros::service::call("visualloc/log_sightings", log));
+  ASSERT_TRUE(log.response.success) << log.response.message;
+  const std::string sightings_path = log.response.message;
+  {
+    std::lock_guard<std::mutex> lock(rec.mutex);
+    rec.logging = true;
+  }
+  bool logging = true;
+  int debug_images = 0;
+  std::string debug_encoding;
+  ros::Subscriber debug;
   while (ros::ok() && truth.span_s() < play_s - 1.0 && ros::WallTime::now() < deadline) {
     ros::WallDuration(0.5).sleep();
+    if (logging && truth.span_s() > 0.5 * play_s) {
+      {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        rec.logging = false;
+      }
+      ros::WallDuration(0.3).sleep();  // images in flight
+      log.request.data = false;
+      ASSERT_TRUE(ros::service::call("visualloc/log_sightings", log));
+      logging = false;
+      debug = nh.subscribe<sensor_msgs::Image>("visualloc/debug_image/left", 2, [&](const sensor_msgs::ImageConstPtr& m) {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        ++debug_images;
+        debug_encoding = m->encoding + " " + std::to_string(m->width) + "x" + std::to_string(m->height);
+      });
+    }
   }
   ros::WallDuration(1.0).sleep();  // the last estimates
   ASSERT_GE(truth.span_s(), play_s - 1.0) << "the simulated robot did not play " << play_s
@@ -137,6 +180,21 @@ TEST(WarehouseLoop, LocalizesWithinFiveCentimetresOfTruth) {
   }
   std::printf("images processed: left %d, right %d; accepted tags: left %d, right %d\n", rec.images_by_camera["left"],
               rec.images_by_camera["right"], rec.accepted_tags_by_camera["left"], rec.accepted_tags_by_camera["right"]);
+
+  // The sightings log: sorted, readable by the core, one row per tag seen
+  // while logging (but the images in flight at start and stop).
+  std::vector<visualloc::Sighting> rows;
+  ASSERT_NO_THROW(rows = visualloc::readSightingsCsv(sightings_path)) << sightings_path;
+  std::printf("sightings: %zu rows in %s; %ld tags reported meanwhile\n", rows.size(), sightings_path.c_str(),
+              rec.tags_while_logging);
+  EXPECT_GT(rows.size(), 100u);
+  EXPECT_NEAR(static_cast<double>(rows.size()), static_cast<double>(rec.tags_while_logging),
+              0.05 * rec.tags_while_logging + 10);
+  for (const auto& r : rows) EXPECT_TRUE(r.camera == "left" || r.camera == "right") << r.camera;
+
+  // The debug image, once subscribed.
+  EXPECT_GT(debug_images, 5) << "~debug_image/left not published while subscribed";
+  EXPECT_EQ(debug_encoding, "bgr8 640x480");
 
   // Diagnostics end healthy.
   const auto loc = diagnostics.of("visualloc: localizer");

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <unistd.h>
+
 #include <geometry_msgs/TransformStamped.h>
 #include <std_msgs/String.h>
 
@@ -34,6 +36,15 @@ visualloc::Rig selectCameras(const visualloc::Rig& rig, const std::vector<std::s
     out.cameras.push_back(*c);
   }
   return out;
+}
+
+// A relative path is relative to the node's working directory (ROS_HOME
+// under roslaunch); made absolute so that the service can say where it is.
+std::string absolutePath(const std::string& path) {
+  if (path.empty() || path[0] == '/') return path;
+  char buf[4096];
+  if (!getcwd(buf, sizeof(buf))) return path;
+  return std::string(buf) + "/" + path;
 }
 
 // Waits (wall time) until every file exists; the loaders then report what is
@@ -406,7 +417,7 @@ void Node::onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr&
 bool Node::onLogSightings(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
   if (req.data) {
     try {
-      const std::string path = sightings_.start(options_.sightings_file);
+      const std::string path = sightings_.start(absolutePath(options_.sightings_file));
       res.success = true;
       res.message = path;
       ROS_INFO("visualloc: logging sightings to %s", path.c_str());
@@ -513,7 +524,7 @@ void Node::reset(const std::string& why) {
   if (sightings_.active()) {  // stamps restart: a new file keeps each one sorted
     sightings_.stop();
     try {
-      ROS_INFO("visualloc: sightings continue in %s", sightings_.start(options_.sightings_file).c_str());
+      ROS_INFO("visualloc: sightings continue in %s", sightings_.start(absolutePath(options_.sightings_file)).c_str());
     } catch (const std::exception& e) {
       ROS_ERROR("visualloc: cannot continue logging sightings: %s", e.what());
     }

@@ -1,5 +1,6 @@
 // visualloc_node: runs the localizer node until shutdown. Exits 1, with the
 // reason on the console, when the parameters or the map / rig files are bad.
+#include <cstdio>
 #include <exception>
 #include <memory>
 
@@ -8,6 +9,7 @@
 #include "node.h"
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // log lines appear at once under roslaunch
   ros::init(argc, argv, "visualloc");
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<visualloc_ros::Node> node;

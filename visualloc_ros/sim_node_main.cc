@@ -1,5 +1,6 @@
 // visualloc_sim_node: plays a dataset (or a simulated scenario) into ROS.
 // Exits 1 with the reason when the parameters or the dataset are bad.
+#include <cstdio>
 #include <exception>
 #include <memory>
 
@@ -8,6 +9,7 @@
 #include "sim_node.h"
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // log lines appear at once under roslaunch
   ros::init(argc, argv, "visualloc_sim");
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<visualloc_ros::SimNode> node;
