@@ -334,8 +334,11 @@ TEST(CliBench, DetectPrintsATableAndAJsonLastLine) {
 }
 
 TEST(CliBench, LocalizeOfANonDatasetAndBadUsageFail) {
-  // A folder that is no dataset: the error names the file it lacks.
-  CliRun r = runCli("bench localize '" + tmpDir() + "'");
+  // An empty folder is no dataset: the error names the file it lacks.
+  const std::string empty = tmpDir() + "/not_a_dataset";
+  std::filesystem::remove_all(empty);
+  std::filesystem::create_directories(empty);
+  CliRun r = runCli("bench localize '" + empty + "'");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("map.yaml"), std::string::npos) << r.err;
   EXPECT_EQ(runCli("bench").exit_code, 2);
