@@ -132,6 +132,9 @@ guided_detection:
   min_margin_px: 24.0        # ...at least this [px]...
   position_margin_m: 0.15    # ...and this much pose error / motion at the tag's depth [m]
   max_sigma_m: 0.3           # a pose less certain than this (1 sigma) searches whole frames [m]
+  retry_full_frame_s: 0.25   # expected tags not found: whole frame, at most this often [s]
+  min_tag_px: 12.0           # tags projecting smaller cannot be decoded: not searched [px]
+  # (tags beyond measurement/max_range_m are not searched either)
 
 measurement:  # the joint robot pose from all tags of one image (pose/joint_pose.h)
   pixel_sigma_px: 0.3        # corner noise, 1 sigma [px] (libapriltag at 640x480: 0.2-0.3)

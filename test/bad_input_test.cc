@@ -206,22 +206,33 @@ TEST(BadInput, NodeSurvivesReportsAndRecovers) {
 
   // Recovered: accurate again after the camera came back (lap 0, t 17-29 s)
   // and after the time jump (lap 1, from 8 s on).
-  auto worst = [&](int lap, double from_s, double to_s, int* n) {
+  auto worst = [&](int lap, double from_s, double to_s, int* n, double* at_s) {
     double w = 0.0;
     *n = 0;
     for (const Estimate& e : estimates) {
       if (e.lap != lap || e.robot_t < from_s || e.robot_t > to_s) continue;
       const std::optional<Planar> t = truth.at(e.stamp);
       if (!t) continue;
-      w = std::max(w, std::hypot(e.x - t->x, e.y - t->y));
+      const double err = std::hypot(e.x - t->x, e.y - t->y);
+      if (err > w) {
+        w = err;
+        *at_s = e.robot_t;
+      }
       ++*n;
     }
     return w;
   };
   int n0 = 0, n1 = 0;
-  const double w0 = worst(0, 17.0, 29.0, &n0), w1 = worst(1, 8.0, 22.0, &n1);
-  std::printf("max error after the camera resumed: %.4f m (%d estimates); after the time jump: %.4f m (%d)\n", w0,
-              n0, w1, n1);
+  double at0 = 0.0, at1 = 0.0;
+  const double w0 = worst(0, 17.0, 29.0, &n0, &at0), w1 = worst(1, 8.0, 22.0, &n1, &at1);
+  std::printf("max error after the camera resumed: %.4f m at t = %.1f s (%d estimates); after the time jump: "
+              "%.4f m at t = %.1f s (%d)\n", w0, at0, n0, w1, at1, n1);
+  for (const Estimate& e : estimates) {  // the error over time, for the log
+    const std::optional<Planar> t = truth.at(e.stamp);
+    if (t && static_cast<int>(e.robot_t * 50) % 50 == 0) {
+      std::printf("  lap %d t %5.1f s error %.4f m\n", e.lap, e.robot_t, std::hypot(e.x - t->x, e.y - t->y));
+    }
+  }
   EXPECT_GT(n0, 100);
   EXPECT_GT(n1, 100) << "not re-localized after the time jump";
   EXPECT_LE(w0, 0.05);

@@ -37,6 +37,8 @@ void setRequired(const std::string& ns) {
   ros::param::set(ns + "/rig_file", "/tmp/r.yaml");
 }
 
+double defaultMaxRangeM() { return visualloc::JointPoseOptions().max_range_m; }
+
 TEST(NodeOptions, ShippedConfigHoldsTheDefaults) {
   NodeOptions o;
   ASSERT_NO_THROW(o = loadNodeOptions(ros::NodeHandle("~")));
@@ -73,6 +75,9 @@ TEST(NodeOptions, ShippedConfigHoldsTheDefaults) {
   EXPECT_EQ(o.guided.min_margin_px, d.guided.min_margin_px);
   EXPECT_EQ(o.guided.position_margin_m, d.guided.position_margin_m);
   EXPECT_EQ(o.guided.max_sigma_m, d.guided.max_sigma_m);
+  EXPECT_EQ(o.guided.retry_full_frame_s, d.guided.retry_full_frame_s);
+  EXPECT_EQ(o.guided.min_tag_px, d.guided.min_tag_px);
+  EXPECT_EQ(o.guided.max_range_m, defaultMaxRangeM());
 
   const visualloc::LocalizerOptions& l = o.localizer;
   const visualloc::LocalizerOptions dl;

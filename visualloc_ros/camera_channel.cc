@@ -95,9 +95,11 @@ std::vector<visualloc::TagDetection> CameraChannel::detect(const visualloc::Imag
                                                            const visualloc::CameraModel& model, bool* full_frame) {
   const GuidedDetectionOptions& g = config_.guided;
   *full_frame = true;
-  if (g.enabled && !force_full_frame_) {
+  if (g.enabled) {
+    const double since_full_s = visualloc::nsToSeconds(stamp_ns - last_full_frame_ns_);
     const bool due = last_full_frame_ns_ == 0 || stamp_ns < last_full_frame_ns_ ||
-                     visualloc::nsToSeconds(stamp_ns - last_full_frame_ns_) >= g.full_frame_period_s;
+                     since_full_s >= g.full_frame_period_s ||
+                     (force_full_frame_ && since_full_s >= g.retry_full_frame_s);
     const std::optional<Prior> prior = due ? std::nullopt : prior_();
     if (prior && prior->sigma_m <= g.max_sigma_m) *full_frame = false;
     if (!*full_frame) {

@@ -48,7 +48,7 @@ std::vector<PixelRegion> predictTagRegions(const visualloc::TagMap& map, const v
     const double size = tag.size_m > 0.0 ? tag.size_m : map.default_size_m;
     const visualloc::Pose3 T_camera_tag = T_camera_map * tag.T_map_tag;
     const Eigen::Vector3d centre = T_camera_tag.translation();
-    if (centre.z() < 0.1) continue;  // behind or at the camera
+    if (centre.z() < 0.1 || centre.norm() > o.max_range_m) continue;  // behind the camera, too far
     // The face (tag +z) must point towards the camera: normal . (camera - tag) > 0.
     const Eigen::Vector3d normal = T_camera_tag.linear().col(2);
     if (normal.dot(-centre.normalized()) < 0.05) continue;
@@ -66,6 +66,7 @@ std::vector<PixelRegion> predictTagRegions(const visualloc::TagMap& map, const v
     // Margin: the tag's own size (so a tag that moved by a fraction of itself
     // stays inside), the pose uncertainty seen at the tag's depth, a floor.
     const double extent = std::max(x1 - x0, y1 - y0);
+    if (extent < o.min_tag_px) continue;
     const double margin = std::max({o.min_margin_px, o.margin_fraction * extent, fx * o.position_margin_m / centre.z()});
     const int rx0 = static_cast<int>(std::floor(std::max(0.0, x0 - margin)));
     const int ry0 = static_cast<int>(std::floor(std::max(0.0, y0 - margin)));

@@ -30,6 +30,9 @@ struct GuidedDetectionOptions {
   double min_margin_px = 24.0;       // ...and at least this
   double position_margin_m = 0.15;   // pose uncertainty + motion covered by the margin [m]
   double max_sigma_m = 0.3;          // a less certain pose (1 sigma) searches the whole frame
+  double retry_full_frame_s = 0.25;  // expected tags not found: whole frame, but not more often than this
+  double min_tag_px = 12.0;          // tags projecting smaller than this cannot be decoded: not searched
+  double max_range_m = 15.0;         // nor those farther (the measurement does not use them)
 };
 
 struct PixelRegion {
@@ -39,8 +42,9 @@ struct PixelRegion {
 
 // The regions where the mapped tags should appear in a camera at
 // T_map_camera, clipped to the image, merged where they overlap. Tags behind
-// the camera, seen edge-on or from behind, or projecting outside the image
-// give none.
+// the camera, seen edge-on or from behind, farther than max_range_m, smaller
+// than min_tag_px or projecting outside the image give none. Occlusion (racks,
+// columns) is not known here: an occluded tag's region is searched in vain.
 std::vector<PixelRegion> predictTagRegions(const visualloc::TagMap& map, const visualloc::CameraModel& camera,
                                            const visualloc::Pose3& T_map_camera,
                                            const GuidedDetectionOptions& options);

@@ -26,6 +26,10 @@ void loadGuided(StrictParams& p, GuidedDetectionOptions* g) {
   p.get("guided_detection/min_margin_px", &g->min_margin_px);
   p.get("guided_detection/position_margin_m", &g->position_margin_m);
   p.get("guided_detection/max_sigma_m", &g->max_sigma_m);
+  p.get("guided_detection/retry_full_frame_s", &g->retry_full_frame_s);
+  p.get("guided_detection/min_tag_px", &g->min_tag_px);
+  p.nonNegative("guided_detection/retry_full_frame_s", g->retry_full_frame_s);
+  p.nonNegative("guided_detection/min_tag_px", g->min_tag_px);
   p.nonNegative("guided_detection/full_frame_period_s", g->full_frame_period_s);
   p.nonNegative("guided_detection/margin_fraction", g->margin_fraction);
   p.nonNegative("guided_detection/min_margin_px", g->min_margin_px);
@@ -180,6 +184,7 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
   loadDetector(p, &o.localizer.detector);
   loadGuided(p, &o.guided);
   loadMeasurement(p, &o.localizer.measurement);
+  o.guided.max_range_m = o.localizer.measurement.max_range_m;
   loadEkf(p, &o.localizer.ekf);
   loadSeed(p, &o.localizer.seed);
 
