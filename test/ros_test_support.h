@@ -34,8 +34,9 @@ inline double wrap(double a) {
   return a;
 }
 
-// Ground truth T_map_base from the sim node's `ground_truth` topic. A stamp
-// going back (the sim looped) starts a new record.
+// Ground truth T_map_base from the sim node's `ground_truth` topic. When the
+// sim loops, stamps go back and repeat with the same poses: they overwrite
+// (restarts() counts the loops).
 class GroundTruth {
  public:
   explicit GroundTruth(ros::NodeHandle& nh) : sub_(nh.subscribe("ground_truth", 1000, &GroundTruth::onPose, this)) {}
@@ -58,7 +59,7 @@ class GroundTruth {
     p.yaw = wrap(lo->second.yaw + s * wrap(hi->second.yaw - lo->second.yaw));
     return p;
   }
-  // Robot time covered [s] since the first sample (of the current record).
+  // Robot time covered [s] by the samples so far.
   double span_s() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return poses_.empty() ? 0.0 : (poses_.rbegin()->first - poses_.begin()->first).toSec();
@@ -71,15 +72,14 @@ class GroundTruth {
  private:
   void onPose(const geometry_msgs::PoseStamped& m) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!poses_.empty() && m.header.stamp < poses_.rbegin()->first) {
-      poses_.clear();
-      ++restarts_;
-    }
+    if (!last_.isZero() && m.header.stamp < last_) ++restarts_;
+    last_ = m.header.stamp;
     const auto& q = m.pose.orientation;
     poses_[m.header.stamp] = Planar{m.pose.position.x, m.pose.position.y, yawOfQuaternion(q.x, q.y, q.z, q.w)};
   }
   mutable std::mutex mutex_;
   std::map<ros::Time, Planar> poses_;
+  ros::Time last_;
   int restarts_ = 0;
   ros::Subscriber sub_;
 };
