@@ -13,7 +13,7 @@
 
 namespace visualloc_ros {
 
-CameraChannel::CameraChannel(const CameraChannelConfig& config, ros::NodeHandle& nh, ros::NodeHandle& pnh,
+CameraChannel::CameraChannel(const CameraChannelConfig& config, ros::NodeHandle& nh,
                              image_transport::ImageTransport& it, image_transport::ImageTransport& private_it,
                              const visualloc::TagMap& map, ros::Publisher* detections_pub,
                              SightingsLog* sightings, Fuse fuse, Generation generation, GetPrior prior,
@@ -29,7 +29,6 @@ CameraChannel::CameraChannel(const CameraChannelConfig& config, ros::NodeHandle&
       health_(config.name, camera_timeout_s),
       detector_(config.detector),
       model_(config.model) {
-  (void)pnh;
   debug_pub_ = private_it.advertise("debug_image/" + config_.name, 1);
   worker_ = std::make_unique<LatestWorker<Item>>([this](const Item& item) { process(item); });
   image_sub_ = it.subscribe(config_.name + "/image_raw", static_cast<uint32_t>(config_.queue_size),

@@ -64,10 +64,12 @@ class CameraChannel {
   // Called once per CameraInfo that changes the intrinsics (ROS callback thread).
   using OnIntrinsics = std::function<void(int camera_index, const visualloc::CameraIntrinsics&)>;
 
-  // Throws visualloc::InputError when the detector options are invalid.
-  CameraChannel(const CameraChannelConfig& config, ros::NodeHandle& nh, ros::NodeHandle& pnh,
-                image_transport::ImageTransport& it, image_transport::ImageTransport& private_it,
-                const visualloc::TagMap& map, ros::Publisher* detections_pub, SightingsLog* sightings,
+  // Subscribes through `it` (<name>/image_raw) and `nh` (<name>/camera_info),
+  // advertises ~debug_image/<name> through `private_it`. `map`,
+  // `detections_pub` and `sightings` must outlive the channel. Throws
+  // visualloc::InputError when the detector options are invalid.
+  CameraChannel(const CameraChannelConfig& config, ros::NodeHandle& nh, image_transport::ImageTransport& it,
+                image_transport::ImageTransport& private_it, const visualloc::TagMap& map, ros::Publisher* detections_pub, SightingsLog* sightings,
                 Fuse fuse, Generation generation, GetPrior prior, OnIntrinsics on_intrinsics,
                 double camera_timeout_s);
   ~CameraChannel();

@@ -136,7 +136,7 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
     c.queue_size = options_.image_queue_size;
     c.use_camera_info = options_.use_camera_info;
     cameras_.push_back(std::make_unique<CameraChannel>(
-        c, nh_, pnh_, it_, private_it_, map_, &detections_pub_, &sightings_,
+        c, nh_, it_, private_it_, map_, &detections_pub_, &sightings_,
         [this](long g, visualloc::TimeNs t, int ci, const std::vector<visualloc::TagDetection>& d,
                std::string* why) { return fuse(g, t, ci, d, why); },
         [this] {
