@@ -1,5 +1,5 @@
 // visualloc bench detect IMAGE... [--repeat N] [--family F]...
-// visualloc bench localize DIR [--from-sightings]
+// visualloc bench localize DIR [--from-sightings] [--map-size N]   (bench_localize.cc)
 //
 // bench detect: milliseconds per frame of our TagDetector next to
 // libapriltag called directly with the same settings (families, quad_decimate,
@@ -22,9 +22,6 @@
 #include <apriltag/apriltag.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include <map>
-#include "visualloc/dataset_replay.h"
-#include "visualloc/io/dataset.h"
 #include "cli_args.h"
 #include "commands.h"
 #include "detection/apriltag_families.h"
@@ -170,58 +167,13 @@ int runBenchDetect(int argc, char** argv) {
   return 0;
 }
 
-// ---------------------------------------------------------------------------
-// `visualloc bench localize DIR [--from-sightings]`: per-stage cost of the
-// localizer over a dataset (detect, measure, fuse), in thread CPU time per
-// image (so that a loaded machine changes it little), grouped by the number
-// of tags in the image.
-int runBenchLocalize(int argc, char** argv) {
-  Args args("visualloc bench localize DIR [--from-sightings]",
-            {{"from-sightings", false, false, "time the sightings, not the images (no detection)"}}, argc, argv);
-  if (args.help()) {
-    std::printf("%s", args.helpText().c_str());
-    return 0;
-  }
-  if (args.positional().size() != 1) throw CliError("expects one dataset folder (see --help)");
-  const Dataset ds = loadDataset(args.positional()[0]);
-  LocalizerOptions options;
-  ReplayOptions replay;
-  replay.use_images = !args.has("from-sightings");
-  const ReplayResult r = replayDataset(ds, options, replay);
-  struct Bucket {
-    long n = 0;
-    double detect = 0, measure = 0, fuse = 0;
-  };
-  std::map<int, Bucket> by_tags;  // 0, 1, 2, 3, 4 (= 4 or more)
-  for (std::size_t i = 0; i < r.detect_ms.size(); ++i) {
-    Bucket& b = by_tags[std::min(r.tags_per_image[i], 4)];
-    ++b.n;
-    b.detect += r.detect_ms[i];
-    b.measure += r.measure_ms[i];
-    b.fuse += r.fuse_ms[i];
-  }
-  std::printf("per image, thread CPU time, %s\n", replay.use_images && ds.hasImages() ? "from images" : "from sightings");
-  std::printf("  %-6s %8s %11s %12s %9s %16s\n", "tags", "images", "detect ms", "measure ms", "fuse ms",
-              "measure+fuse ms");
-  JsonObject json;
-  for (const auto& [tags, b] : by_tags) {
-    if (b.n == 0) continue;
-    std::printf("  %-6s %8ld %11.3f %12.4f %9.4f %16.4f\n", (std::to_string(tags) + (tags == 4 ? "+" : "")).c_str(),
-                b.n, b.detect / b.n, b.measure / b.n, b.fuse / b.n, (b.measure + b.fuse) / b.n);
-    json.add("measure_fuse_ms_" + std::to_string(tags) + "tags", (b.measure + b.fuse) / b.n);
-    if (tags == 0 || replay.use_images) json.add("detect_ms_" + std::to_string(tags) + "tags", b.detect / b.n);
-  }
-  std::printf("%s\n", json.str().c_str());
-  return 0;
-}
-// ---------------------------------------------------------------------------
 
 }  // namespace
 
 int runBench(int argc, char** argv) {
   const char* usage =
       "usage: visualloc bench detect IMAGE... [--repeat N] [--family F]...\n"
-      "       visualloc bench localize DIR\n";
+      "       visualloc bench localize DIR [--from-sightings] [--map-size N]\n";
   if (argc < 2) throw CliError(std::string("expects a benchmark: detect or localize\n") + usage);
   const std::string what = argv[1];
   if (what == "--help" || what == "-h") {

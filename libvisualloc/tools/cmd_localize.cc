@@ -1,4 +1,4 @@
-// visualloc localize DIR [--fusion ekf|seed|odometry] --out estimates.csv
+// visualloc localize DIR [--fusion ekf|seed|odometry] --out estimates.csv [--detection guided|full|d2]
 //   [--sightings-out sightings.csv] [--timing timing.csv] [--from-sightings] [--sightings F]
 //   [--pixel-sigma PX] [--image-latency-ms MS] [--force]
 // Runs the localizer over a dataset folder (design.md) and writes
@@ -38,6 +38,9 @@ int runLocalize(int argc, char** argv) {
              {"timing", true, false, "per-image stage times (detect, measure, fuse) as CSV", "FILE"},
              {"from-sightings", false, false, "use sightings.csv even when the dataset has images"},
              {"sightings", true, false, "use this sightings file instead (e.g. another run's --sightings-out)", "FILE"},
+             {"detection", true, false,
+              "guided (default: full resolution around the predicted tags, whole frames on a schedule) | "
+              "full (whole frames, decimate 1) | d2 (whole frames, decimate 2)", "MODE"},
              {"pixel-sigma", true, false, "corner noise of the measurement model, px (default 0.3)", "PX"},
              {"image-latency-ms", true, false, "how late images arrive after their stamp (default 40)", "MS"},
              {"force", false, false, "replace existing output files"}},
@@ -56,6 +59,8 @@ int runLocalize(int argc, char** argv) {
   LocalizerOptions options;
   if (!parseFusionMode(args.get("fusion", "ekf"), &options.mode))
     throw CliError("--fusion must be ekf, seed or odometry, got '" + args.get("fusion") + "'");
+  if (!parseDetectionMode(args.get("detection", "guided"), &options.detection))
+    throw CliError("--detection must be guided, full or d2, got '" + args.get("detection") + "'");
   options.measurement.pixel_sigma_px = args.getDouble("pixel-sigma", options.measurement.pixel_sigma_px);
   if (!(options.measurement.pixel_sigma_px > 0)) throw CliError("--pixel-sigma must be > 0");
   ReplayOptions replay;
@@ -73,8 +78,9 @@ int runLocalize(int argc, char** argv) {
   if (ds.sightings.empty() && !ds.hasImages())
     throw CliError("dataset " + ds.dir + " has neither sightings.csv nor frames.csv");
   std::fprintf(stderr, "localize: %s, %zu odometry samples, %s, fusion %s\n", ds.dir.c_str(), ds.odometry.size(),
-               replay.use_images && ds.hasImages() ? (std::to_string(ds.frames.size()) + " images").c_str()
-                                                   : (std::to_string(ds.sightings.size()) + " sightings").c_str(),
+               replay.use_images && ds.hasImages()
+                   ? (std::to_string(ds.frames.size()) + " images, detection " + detectionModeName(options.detection)).c_str()
+                   : (std::to_string(ds.sightings.size()) + " sightings").c_str(),
                fusionModeName(options.mode));
   long images = 0;
   const long total = static_cast<long>(replay.use_images && ds.hasImages() ? ds.frames.size() : 0);

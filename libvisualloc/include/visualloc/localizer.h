@@ -19,6 +19,7 @@
 #include "visualloc/core/covariance.h"
 #include "visualloc/core/image_view.h"
 #include "visualloc/core/time.h"
+#include "visualloc/detection/guided_detector.h"
 #include "visualloc/detection/tag_detector.h"
 #include "visualloc/fusion/ekf_filter.h"
 #include "visualloc/fusion/seed_fusion.h"
@@ -43,6 +44,13 @@ struct LocalizerOptions {
   double max_correction_rate_rad_s = 0.1;
   double max_smoothed_relocalization_m = 1.0;  // larger relocalizations apply at once
   DetectorOptions detector;
+  // addImage: whole frames (full: at detector.decimate; d2: at decimate 2) or
+  // guided (detection/guided_detector.h) by the filter's prediction at the
+  // image stamp. Guided needs the ekf's covariance: in seed and odometry
+  // modes it searches whole frames. guided.max_range_m is replaced by
+  // measurement.max_range_m (tags farther are not used anyway).
+  DetectionMode detection = DetectionMode::kGuided;
+  GuidedDetectionOptions guided;
   JointPoseOptions measurement;
   EkfOptions ekf;
   SeedOptions seed;
@@ -71,6 +79,10 @@ struct ImageReport {
   Pose2 measurement;
   Cov3 measurement_covariance = Cov3::Zero();
   double detect_ms = 0.0, measure_ms = 0.0, fuse_ms = 0.0;  // thread CPU time per stage
+  // addImage: what the detector searched (guided: the regions' share of the pixels).
+  bool full_frame = true;
+  double searched_fraction = 1.0;
+  std::string search;  // why this search: GuidedFrameInfo::why, or "full" / "d2"
 };
 
 struct Estimate {
@@ -107,6 +119,9 @@ class Localizer {
 
   // Nullopt while lost (no estimate written before the localizer has one).
   std::optional<Estimate> estimate() const;
+  // The filter's pose at stamp_ns (an image's) with its uncertainty, for a
+  // guided search; nullopt while lost and in seed / odometry modes (no covariance).
+  std::optional<GuidedPrior> predict(TimeNs stamp_ns) const;
   LocalizerStatus status() const;
 
   const TagMap& map() const { return map_; }

@@ -1,7 +1,8 @@
 # detection: libapriltag behind TagDetector (corners in our pixel convention),
 # and a small renderer of tags with known poses for the tests.
-target_sources(visualloc_core PRIVATE tag_detector.cc synthetic_tag_image.cc)
+target_sources(visualloc_core PRIVATE tag_detector.cc guided_detector.cc synthetic_tag_image.cc)
 visualloc_add_test(tag_detector_test tag_detector_test.cc)
+visualloc_add_test(guided_detector_test guided_detector_test.cc)
 if(TARGET tag_detector_test)
   # The real-data test's tolerance depends on the libapriltag release (see there).
   string(REPLACE "." ";" _apriltag_version_list "${apriltag_VERSION}.0.0")

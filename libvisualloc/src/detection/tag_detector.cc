@@ -125,6 +125,13 @@ std::vector<TagDetection> TagDetector::detect(const ImageView& image) const {
 
 std::vector<TagDetection> TagDetector::detect(const ImageView& image, int roi_x, int roi_y, int roi_w,
                                               int roi_h) const {
+  std::vector<TagDetection> out;
+  detectAppend(image, roi_x, roi_y, roi_w, roi_h, &out);
+  return out;
+}
+
+void TagDetector::detectAppend(const ImageView& image, int roi_x, int roi_y, int roi_w, int roi_h,
+                               std::vector<TagDetection>* out_ptr) const {
   checkImage(image);
   if (roi_w <= 0 || roi_h <= 0)
     throw InputError("", 0, "roi",
@@ -135,7 +142,7 @@ std::vector<TagDetection> TagDetector::detect(const ImageView& image, int roi_x,
   int y0 = static_cast<int>(std::clamp<long long>(roi_y, 0, image.height));
   const int x1 = static_cast<int>(std::clamp<long long>(static_cast<long long>(roi_x) + roi_w, 0, image.width));
   const int y1 = static_cast<int>(std::clamp<long long>(static_cast<long long>(roi_y) + roi_h, 0, image.height));
-  if (x1 - x0 < 8 || y1 - y0 < 8) return {};
+  if (x1 - x0 < 8 || y1 - y0 < 8) return;
   // Widen the region's origin down to libapriltag's tile grid (4 x 4 pixels of
   // the decimated image), so that a tag inside it is thresholded, and so
   // detected, exactly as in a full-image detection.
@@ -162,8 +169,9 @@ std::vector<TagDetection> TagDetector::detect(const ImageView& image, int roi_x,
   zarray_t* dets = apriltag_detector_detect(impl_->td, &im);
   if (!dets) throw std::runtime_error("libapriltag: apriltag_detector_detect failed");
   const std::unique_ptr<zarray_t, void (*)(zarray_t*)> free_dets(dets, apriltag_detections_destroy);
-  std::vector<TagDetection> out;
-  out.reserve(static_cast<std::size_t>(zarray_size(dets)));
+  std::vector<TagDetection>& out = *out_ptr;
+  const std::size_t first = out.size();
+  out.reserve(first + static_cast<std::size_t>(zarray_size(dets)));
   for (int i = 0; i < zarray_size(dets); ++i) {
     apriltag_detection_t* det = nullptr;
     zarray_get(dets, i, &det);
@@ -183,11 +191,10 @@ std::vector<TagDetection> TagDetector::detect(const ImageView& image, int roi_x,
   auto familyRank = [this](const std::string& name) {
     return std::find(options_.families.begin(), options_.families.end(), name) - options_.families.begin();
   };
-  std::sort(out.begin(), out.end(), [&](const TagDetection& a, const TagDetection& b) {
+  std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(), [&](const TagDetection& a, const TagDetection& b) {
     return std::make_tuple(familyRank(a.family), a.id, a.center_px.y(), a.center_px.x()) <
            std::make_tuple(familyRank(b.family), b.id, b.center_px.y(), b.center_px.x());
   });
-  return out;
 }
 
 }  // namespace visualloc

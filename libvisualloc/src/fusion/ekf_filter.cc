@@ -290,6 +290,12 @@ std::optional<EkfState> EkfFilter::current() const {
   return std::nullopt;
 }
 
+std::optional<Pose2> EkfFilter::poseAt(TimeNs stamp_ns) const {
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it)
+    if (it->state_valid) return compose(it->after.x, between(it->odom, odometryAt(stamp_ns)));
+  return std::nullopt;
+}
+
 std::optional<Pose2> EkfFilter::currentOdometry() const {
   for (auto it = history_.rbegin(); it != history_.rend(); ++it)
     if (it->kind == Event::kOdometry) return it->odom;

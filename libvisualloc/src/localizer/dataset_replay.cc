@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <memory>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -28,8 +29,15 @@ struct ImageGroup {
 }  // namespace
 
 ReplayResult replayDataset(const Dataset& ds, const LocalizerOptions& options, const ReplayOptions& replay) {
-  ReplayResult out;
-  Localizer localizer(ds.map, ds.rig, options);
+  return replayDataset(ds, std::vector<ReplayVariant>{ReplayVariant{options, nullptr}}, replay).front();
+}
+
+std::vector<ReplayResult> replayDataset(const Dataset& ds, const std::vector<ReplayVariant>& variants,
+                                        const ReplayOptions& replay) {
+  std::vector<ReplayResult> outs(variants.size());
+  std::vector<std::unique_ptr<Localizer>> localizers;
+  for (const ReplayVariant& v : variants)
+    localizers.push_back(std::make_unique<Localizer>(v.map ? *v.map : ds.map, ds.rig, v.options));
 
   // Group the inputs per image.
   std::vector<ImageGroup> images;
@@ -78,46 +86,58 @@ ReplayResult replayDataset(const Dataset& ds, const LocalizerOptions& options, c
     return a.arrival_ns != b.arrival_ns ? a.arrival_ns < b.arrival_ns : a.kind < b.kind;
   });
 
-  if (ds.initial_pose) {
-    const EkfOptions& e = options.ekf;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    if (!ds.initial_pose) break;
+    const EkfOptions& e = variants[v].options.ekf;
     const Cov3 P = Eigen::Vector3d(e.init_sigma_m * e.init_sigma_m, e.init_sigma_m * e.init_sigma_m,
                                    e.init_sigma_rad * e.init_sigma_rad)
                        .asDiagonal();
-    localizer.setPose(ds.initial_pose->stamp_ns, toPose2(ds.initial_pose->pose), P);
+    localizers[v]->setPose(ds.initial_pose->stamp_ns, toPose2(ds.initial_pose->pose), P);
   }
 
   cv::Mat image;
   for (const Arrival& a : arrivals) {
     if (a.kind == 0) {
-      localizer.addOdometry(a.stamp_ns, ds.odometry[a.index].pose);
-      if (const auto est = localizer.estimate()) {
-        out.estimates.push_back(StampedPose{est->stamp_ns, est->T_map_base});
-        out.covariances.push_back(est->covariance);
-        out.tags_used.push_back(est->tags_used);
+      for (std::size_t v = 0; v < variants.size(); ++v) {
+        ReplayResult& out = outs[v];
+        localizers[v]->addOdometry(a.stamp_ns, ds.odometry[a.index].pose);
+        if (const auto est = localizers[v]->estimate()) {
+          out.estimates.push_back(StampedPose{est->stamp_ns, est->T_map_base});
+          out.covariances.push_back(est->covariance);
+          out.tags_used.push_back(est->tags_used);
+        }
       }
       continue;
     }
     const ImageGroup& g = images[a.index];
-    ImageReport report;
+    ImageView view;
     if (from_images) {
       const std::string path = ds.dir + "/" + g.path;
       image = cv::imread(path, cv::IMREAD_GRAYSCALE);
       if (image.empty()) throw InputError(path, 0, "", "cannot read the image");
-      ImageView view{image.cols, image.rows, 1, static_cast<int>(image.step), image.data};
-      report = localizer.addImage(g.stamp_ns, g.camera, view);
-    } else {
-      report = localizer.addDetections(g.stamp_ns, g.camera, g.detections);
+      view = ImageView{image.cols, image.rows, 1, static_cast<int>(image.step), image.data};
     }
-    for (const auto& t : report.tags)
-      out.detected.push_back(Sighting{g.stamp_ns, ds.rig.cameras[g.camera].name, t.family, t.id, t.corners_px});
-    out.detect_ms.push_back(report.detect_ms);
-    out.measure_ms.push_back(report.measure_ms);
-    out.fuse_ms.push_back(report.fuse_ms);
-    out.tags_per_image.push_back(static_cast<int>(report.tags.size()));
-    if (replay.on_image) replay.on_image(report);
+    // Each image goes first to another variant in turn (none always has the warm cache).
+    for (std::size_t k = 0; k < variants.size(); ++k) {
+      const std::size_t v = (k + a.index) % variants.size();
+      ReplayResult& out = outs[v];
+      const ImageReport report = from_images ? localizers[v]->addImage(g.stamp_ns, g.camera, view)
+                                             : localizers[v]->addDetections(g.stamp_ns, g.camera, g.detections);
+      for (const auto& t : report.tags)
+        out.detected.push_back(Sighting{g.stamp_ns, ds.rig.cameras[g.camera].name, t.family, t.id, t.corners_px});
+      out.detect_ms.push_back(report.detect_ms);
+      out.measure_ms.push_back(report.measure_ms);
+      out.fuse_ms.push_back(report.fuse_ms);
+      out.tags_per_image.push_back(static_cast<int>(report.tags.size()));
+      out.image_stamps.push_back(g.stamp_ns);
+      out.image_cameras.push_back(g.camera);
+      out.searched_fraction.push_back(from_images ? report.searched_fraction : 0.0);
+      if (from_images) ++out.searches[report.search];
+      if (v == 0 && replay.on_image) replay.on_image(report);
+    }
   }
-  out.status = localizer.status();
-  return out;
+  for (std::size_t v = 0; v < variants.size(); ++v) outs[v].status = localizers[v]->status();
+  return outs;
 }
 
 }  // namespace visualloc

@@ -54,7 +54,8 @@ constexpr double kSuspiciousShare = 0.3;
 struct Localizer::Impl {
   EkfFilter ekf;
   SeedFusion seed;
-  std::vector<std::unique_ptr<TagDetector>> detectors;  // one per camera, made on first use
+  std::vector<std::unique_ptr<TagDetector>> detectors;  // one per camera, made on first use (full, d2)
+  std::vector<std::unique_ptr<GuidedDetector>> guided;  // likewise (guided)
   // odometry mode: start pose and the odometry there
   std::optional<Pose2> odom_start_map, odom_start_odom;
   std::optional<Pose2> last_odom;
@@ -80,6 +81,22 @@ Localizer::Localizer(TagMap map, Rig rig, const LocalizerOptions& options)
   if (rig_.cameras.empty()) throw InputError("the rig has no cameras");
   if (!(options_.measurement.pixel_sigma_px > 0)) throw InputError("measurement pixel sigma must be > 0");
   impl_->detectors.resize(rig_.cameras.size());
+  impl_->guided.resize(rig_.cameras.size());
+  options_.guided.max_range_m = options_.measurement.max_range_m;
+  if (options_.detection == DetectionMode::kGuided)  // the options' errors now, not at the first image
+    (void)GuidedDetector(map_, options_.detector, options_.guided);
+}
+
+std::optional<GuidedPrior> Localizer::predict(TimeNs stamp_ns) const {
+  if (options_.mode != FusionMode::kEkf) return std::nullopt;
+  const auto s = impl_->ekf.current();
+  const auto pose = impl_->ekf.poseAt(stamp_ns);
+  if (!s || !pose) return std::nullopt;
+  GuidedPrior p;
+  p.T_map_base = toPose3(*pose);
+  p.sigma_m = std::sqrt(std::max(0.0, s->P(0, 0) + s->P(1, 1)));
+  p.sigma_yaw_rad = std::sqrt(std::max(0.0, s->P(2, 2)));
+  return p;
 }
 
 Localizer::~Localizer() = default;
@@ -176,19 +193,39 @@ ImageReport Localizer::addImage(TimeNs stamp_ns, int camera_index, const ImageVi
                      "x" + std::to_string(cam.height());
     return report;
   }
-  auto& detector = impl_->detectors[camera_index];
-  if (!detector) detector = std::make_unique<TagDetector>(options_.detector);
-  std::vector<TagDetection> detections;
   const double t0 = threadCpuMs();
+  GuidedFrameInfo info;
+  info.full_frame = true;
+  info.searched_fraction = 1.0;
+  std::vector<TagDetection> whole;
+  const std::vector<TagDetection>* detections = &whole;
   try {
-    detections = detector->detect(image);
+    if (options_.detection == DetectionMode::kGuided && options_.mode == FusionMode::kEkf) {
+      auto& guided = impl_->guided[camera_index];
+      if (!guided) guided = std::make_unique<GuidedDetector>(map_, options_.detector, options_.guided);
+      detections = &guided->detect(image, stamp_ns, cam, rig_.cameras[camera_index].T_base_camera,
+                                   predict(stamp_ns), &info);
+    } else {
+      auto& detector = impl_->detectors[camera_index];
+      if (!detector) {
+        DetectorOptions o = options_.detector;
+        if (options_.detection == DetectionMode::kDecimate2) o.decimate = 2.0f;
+        detector = std::make_unique<TagDetector>(o);
+      }
+      detector->detectAppend(image, 0, 0, image.width, image.height, &whole);
+    }
   } catch (const InputError& e) {
     report.outcome = std::string("bad image: ") + e.what();
     return report;
   }
   const double detect_ms = msSince(t0);
-  report = addDetections(stamp_ns, camera_index, detections);
+  report = addDetections(stamp_ns, camera_index, *detections);
   report.detect_ms = detect_ms;
+  report.full_frame = info.full_frame;
+  report.searched_fraction = info.searched_fraction;
+  report.search = options_.detection == DetectionMode::kGuided && options_.mode == FusionMode::kEkf
+                      ? info.why
+                      : detectionModeName(options_.detection);
   return report;
 }
 

@@ -71,6 +71,10 @@ class TagDetector {
   // image (as above) or roi_w / roi_h <= 0.
   std::vector<TagDetection> detect(const ImageView& image, int roi_x, int roi_y, int roi_w,
                                    int roi_h) const;
+  // The same, appending to *out (which keeps its capacity between calls):
+  // the appended detections are sorted among themselves.
+  void detectAppend(const ImageView& image, int roi_x, int roi_y, int roi_w, int roi_h,
+                    std::vector<TagDetection>* out) const;
 
   const DetectorOptions& options() const { return options_; }
 

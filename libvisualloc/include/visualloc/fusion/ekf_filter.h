@@ -101,6 +101,10 @@ class EkfFilter {
   bool initialized() const { return initialized_; }
   // The state at the newest odometry stamp (nullopt while lost).
   std::optional<EkfState> current() const;
+  // The pose at stamp_ns by the newest state and the odometry between its
+  // stamp and stamp_ns (interpolated in the history; held at its ends, so a
+  // stamp newer than the newest odometry gets the newest pose). Nullopt while lost.
+  std::optional<Pose2> poseAt(TimeNs stamp_ns) const;
   // The odometry pose at the newest stamp (for T_map_odom).
   std::optional<Pose2> currentOdometry() const;
 

@@ -1,0 +1,296 @@
+// GuidedDetector: regions of interest from the predicted pose, and the
+// schedule of whole-frame searches (see the header).
+#include "visualloc/detection/guided_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <tuple>
+
+#include "visualloc/core/error.h"
+#include "visualloc/core/tag_geometry.h"
+
+namespace visualloc {
+namespace {
+
+bool overlap(const PixelRegion& a, const PixelRegion& b) {
+  return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
+}
+
+PixelRegion unite(const PixelRegion& a, const PixelRegion& b) {
+  const int x0 = std::min(a.x, b.x), y0 = std::min(a.y, b.y);
+  const int x1 = std::max(a.x + a.w, b.x + b.w), y1 = std::max(a.y + a.h, b.y + b.h);
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
+// The pixel box [x0, x1) x [y0, y1) grown by margin_px, clipped to the image;
+// false when what is left is a sliver (< 8 px, libapriltag's minimum).
+bool clippedRegion(double x0, double y0, double x1, double y1, double margin_px, int width, int height,
+                   PixelRegion* r) {
+  if (x1 < 0 || y1 < 0 || x0 >= width || y0 >= height) return false;  // off the image
+  const int rx0 = static_cast<int>(std::floor(std::max(0.0, x0 - margin_px)));
+  const int ry0 = static_cast<int>(std::floor(std::max(0.0, y0 - margin_px)));
+  const int rx1 = static_cast<int>(std::ceil(std::min<double>(width, x1 + margin_px)));
+  const int ry1 = static_cast<int>(std::ceil(std::min<double>(height, y1 + margin_px)));
+  if (rx1 - rx0 < 8 || ry1 - ry0 < 8) return false;
+  *r = {rx0, ry0, rx1 - rx0, ry1 - ry0};
+  return true;
+}
+
+void validate(const GuidedDetectionOptions& o) {
+  auto check = [](bool ok, const std::string& key, const std::string& msg) {
+    if (!ok) throw InputError("", 0, "guided_detection." + key, msg);
+  };
+  auto nonNegative = [&](double v, const char* key) {
+    check(std::isfinite(v) && v >= 0.0, key, "must be finite and >= 0, got " + std::to_string(v));
+  };
+  nonNegative(o.full_frame_period_s, "full_frame_period_s");
+  nonNegative(o.margin_fraction, "margin_fraction");
+  nonNegative(o.min_margin_px, "min_margin_px");
+  nonNegative(o.position_margin_m, "position_margin_m");
+  nonNegative(o.n_sigma, "n_sigma");
+  nonNegative(o.retry_full_frame_s, "retry_full_frame_s");
+  nonNegative(o.min_tag_px, "min_tag_px");
+  nonNegative(o.sweep_period_s, "sweep_period_s");
+  check(std::isfinite(o.max_sigma_m) && o.max_sigma_m > 0.0, "max_sigma_m",
+        "must be finite and > 0, got " + std::to_string(o.max_sigma_m));
+  check(std::isfinite(o.max_range_m) && o.max_range_m > 0.0, "max_range_m",
+        "must be finite and > 0, got " + std::to_string(o.max_range_m));
+}
+
+DetectorOptions decimated(DetectorOptions o, float decimate) {
+  o.decimate = decimate;
+  return o;
+}
+
+}  // namespace
+
+bool parseDetectionMode(const std::string& name, DetectionMode* mode) {
+  if (name == "full") *mode = DetectionMode::kFull;
+  else if (name == "d2") *mode = DetectionMode::kDecimate2;
+  else if (name == "guided") *mode = DetectionMode::kGuided;
+  else return false;
+  return true;
+}
+
+const char* detectionModeName(DetectionMode m) {
+  switch (m) {
+    case DetectionMode::kFull: return "full";
+    case DetectionMode::kDecimate2: return "d2";
+    case DetectionMode::kGuided: return "guided";
+  }
+  return "full";
+}
+
+void mergeOverlapping(std::vector<PixelRegion>* regions) {
+  std::vector<PixelRegion>& r = *regions;
+  bool merged = true;
+  while (merged) {  // a handful of regions per frame: the quadratic scan is cheap
+    merged = false;
+    for (std::size_t i = 0; i < r.size() && !merged; ++i) {
+      for (std::size_t j = i + 1; j < r.size(); ++j) {
+        if (overlap(r[i], r[j])) {
+          r[i] = unite(r[i], r[j]);
+          r.erase(r.begin() + static_cast<std::ptrdiff_t>(j));
+          merged = true;
+          break;
+        }
+      }
+    }
+  }
+}
+
+TagGrid::TagGrid(const TagMap& map, double cell_m) : cell_m_(cell_m) {
+  if (!(std::isfinite(cell_m) && cell_m > 0.0)) throw InputError("tag grid cell must be > 0 m");
+  const auto& tags = map.tags();
+  for (std::size_t i = 0; i < tags.size(); ++i) {
+    const Eigen::Vector3d p = tags[i].T_map_tag.translation();
+    const auto cx = static_cast<std::int64_t>(std::floor(p.x() / cell_m_));
+    const auto cy = static_cast<std::int64_t>(std::floor(p.y() / cell_m_));
+    cells_[key(cx, cy)].push_back(i);
+  }
+}
+
+void TagGrid::query(double x, double y, double radius_m, std::vector<std::size_t>* out) const {
+  out->clear();
+  const auto cx0 = static_cast<std::int64_t>(std::floor((x - radius_m) / cell_m_));
+  const auto cx1 = static_cast<std::int64_t>(std::floor((x + radius_m) / cell_m_));
+  const auto cy0 = static_cast<std::int64_t>(std::floor((y - radius_m) / cell_m_));
+  const auto cy1 = static_cast<std::int64_t>(std::floor((y + radius_m) / cell_m_));
+  for (std::int64_t cx = cx0; cx <= cx1; ++cx) {
+    for (std::int64_t cy = cy0; cy <= cy1; ++cy) {
+      // The cell's nearest point to (x, y) must be within the radius.
+      const double nx = std::clamp(x, cx * cell_m_, (cx + 1) * cell_m_);
+      const double ny = std::clamp(y, cy * cell_m_, (cy + 1) * cell_m_);
+      if (std::hypot(nx - x, ny - y) > radius_m) continue;
+      const auto it = cells_.find(key(cx, cy));
+      if (it != cells_.end()) out->insert(out->end(), it->second.begin(), it->second.end());
+    }
+  }
+}
+
+void predictTagRegions(const TagMap& map, const TagGrid* grid, const CameraModel& camera,
+                       const Pose3& T_map_camera, double sigma_m, double sigma_yaw_rad,
+                       const GuidedDetectionOptions& o, std::vector<std::size_t>* candidates,
+                       std::vector<PixelRegion>* regions) {
+  regions->clear();
+  const auto& tags = map.tags();
+  const Pose3 T_camera_map = T_map_camera.inverse();
+  const double fx = camera.intrinsics().fx;
+  // The image moves by about fx * dyaw px for a heading error dyaw, at any depth.
+  const double yaw_margin_px = fx * o.n_sigma * std::max(0.0, sigma_yaw_rad);
+  const double position_m = o.position_margin_m + o.n_sigma * std::max(0.0, sigma_m);
+  if (grid) {
+    const Eigen::Vector3d c = T_map_camera.translation();
+    grid->query(c.x(), c.y(), o.max_range_m, candidates);
+  }
+  const std::size_t n = grid ? candidates->size() : tags.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const MapTag& tag = tags[grid ? (*candidates)[i] : i];
+    const double size = tag.size_m > 0.0 ? tag.size_m : map.default_size_m;
+    const Pose3 T_camera_tag = T_camera_map * tag.T_map_tag;
+    const Eigen::Vector3d centre = T_camera_tag.translation();
+    if (centre.z() < 0.1 || centre.norm() > o.max_range_m) continue;  // behind the camera, too far
+    // The face (tag +z) must point towards the camera: normal . (camera - tag) > 0.
+    const Eigen::Vector3d normal = T_camera_tag.linear().col(2);
+    if (normal.dot(-centre.normalized()) < 0.05) continue;
+    double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+    bool ok = true;
+    for (int k = 0; k < kTagCorners && ok; ++k) {
+      Eigen::Vector2d px;
+      ok = camera.project(T_camera_tag * tagCornerInTag(k, size), &px);
+      x0 = std::min(x0, px.x());
+      y0 = std::min(y0, px.y());
+      x1 = std::max(x1, px.x());
+      y1 = std::max(y1, px.y());
+    }
+    if (!ok) continue;
+    const double extent = std::max(x1 - x0, y1 - y0);
+    if (extent < o.min_tag_px) continue;
+    // Margin: the tag's own size (a tag that moved by a fraction of itself
+    // stays inside), the pose's uncertainty at the tag's depth, a floor.
+    const double margin =
+        std::max({o.min_margin_px, o.margin_fraction * extent, fx * position_m / centre.z() + yaw_margin_px});
+    PixelRegion r;
+    if (clippedRegion(x0, y0, x1, y1, margin, camera.width(), camera.height(), &r)) regions->push_back(r);
+  }
+  mergeOverlapping(regions);
+}
+
+std::vector<PixelRegion> predictTagRegions(const TagMap& map, const CameraModel& camera, const Pose3& T_map_camera,
+                                           const GuidedDetectionOptions& options, double sigma_m,
+                                           double sigma_yaw_rad) {
+  std::vector<PixelRegion> regions;
+  predictTagRegions(map, nullptr, camera, T_map_camera, sigma_m, sigma_yaw_rad, options, nullptr, &regions);
+  return regions;
+}
+
+GuidedDetector::GuidedDetector(const TagMap& map, const DetectorOptions& detector,
+                               const GuidedDetectionOptions& guided)
+    : map_(map),
+      options_((validate(guided), guided)),
+      grid_(map),
+      full_(detector),
+      sweep_(decimated(detector, 2.0f)) {}
+
+void GuidedDetector::reset() {
+  last_found_ = 0;
+  have_full_ = false;
+  have_sweep_ = false;
+  retry_ = true;
+}
+
+void GuidedDetector::sortAndDedupe() {
+  const auto& families = full_.options().families;
+  auto rank = [&](const std::string& f) { return std::find(families.begin(), families.end(), f) - families.begin(); };
+  std::sort(out_.begin(), out_.end(), [&](const TagDetection& a, const TagDetection& b) {
+    return std::make_tuple(rank(a.family), a.id, a.center_px.y(), a.center_px.x()) <
+           std::make_tuple(rank(b.family), b.id, b.center_px.y(), b.center_px.x());
+  });
+  // Regions moved onto libapriltag's tile grid may overlap by a few pixels:
+  // a tag found twice (same family and id, same centre) is kept once.
+  auto same = [](const TagDetection& a, const TagDetection& b) {
+    return a.family == b.family && a.id == b.id && (a.center_px - b.center_px).norm() < 2.0;
+  };
+  out_.erase(std::unique(out_.begin(), out_.end(), same), out_.end());
+}
+
+const std::vector<TagDetection>& GuidedDetector::detect(const ImageView& image, TimeNs stamp_ns,
+                                                        const CameraModel& camera, const Pose3& T_base_camera,
+                                                        const std::optional<GuidedPrior>& prior,
+                                                        GuidedFrameInfo* info) {
+  GuidedFrameInfo local;
+  GuidedFrameInfo& f = info ? *info : local;
+  f = GuidedFrameInfo{};
+  out_.clear();
+  const double inf = std::numeric_limits<double>::infinity();
+  const double since_full_s = have_full_ && stamp_ns >= last_full_ns_ ? nsToSeconds(stamp_ns - last_full_ns_) : inf;
+  const char* full_why = nullptr;
+  if (!options_.enabled) full_why = "disabled";
+  else if (!prior) full_why = "lost";
+  else if (!(prior->sigma_m <= options_.max_sigma_m)) full_why = "uncertain";
+  else if (since_full_s >= options_.full_frame_period_s) full_why = "period";
+  else if (retry_ && since_full_s >= options_.retry_full_frame_s) full_why = "retry";
+  if (full_why) {
+    full_.detectAppend(image, 0, 0, image.width, image.height, &out_);
+    have_full_ = true;
+    last_full_ns_ = stamp_ns;
+    retry_ = false;
+    last_found_ = out_.size();
+    f.full_frame = true;
+    f.searched_fraction = 1.0;
+    f.why = full_why;
+    return out_;
+  }
+  f.why = "guided";
+  predictTagRegions(map_, &grid_, camera, prior->T_map_base * T_base_camera, prior->sigma_m, prior->sigma_yaw_rad,
+                    options_, &candidates_, &regions_);
+  const bool predicted = !regions_.empty();
+
+  const double since_sweep_s =
+      have_sweep_ && stamp_ns >= last_sweep_ns_ ? nsToSeconds(stamp_ns - last_sweep_ns_) : inf;
+  if (options_.sweep_period_s > 0.0 && since_sweep_s >= options_.sweep_period_s) {
+    // What the prediction misses, at decimate 2; each tag found outside the
+    // regions gets a region of its own (searched at full resolution below).
+    scratch_.clear();
+    sweep_.detectAppend(image, 0, 0, image.width, image.height, &scratch_);
+    have_sweep_ = true;
+    last_sweep_ns_ = stamp_ns;
+    f.sweep = true;
+    const std::size_t predicted_regions = regions_.size();
+    for (const TagDetection& d : scratch_) {
+      double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+      for (const auto& p : d.corners_px) {
+        x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y());
+        x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
+      }
+      bool inside = false;
+      for (std::size_t k = 0; k < predicted_regions && !inside; ++k) {
+        const PixelRegion& r = regions_[k];
+        inside = x0 >= r.x && y0 >= r.y && x1 < r.x + r.w && y1 < r.y + r.h;
+      }
+      if (inside) continue;
+      const double margin = std::max(options_.min_margin_px, options_.margin_fraction * std::max(x1 - x0, y1 - y0));
+      PixelRegion r;
+      if (clippedRegion(x0, y0, x1, y1, margin, image.width, image.height, &r)) regions_.push_back(r);
+    }
+    mergeOverlapping(&regions_);
+  }
+
+  long area = 0;
+  for (const PixelRegion& r : regions_) {
+    full_.detectAppend(image, r.x, r.y, r.w, r.h, &out_);
+    area += r.area();
+  }
+  sortAndDedupe();
+  f.regions = static_cast<int>(regions_.size());
+  f.searched_fraction = static_cast<double>(area) / (static_cast<double>(image.width) * image.height);
+  // Tags were found in this camera's previous image, and none now where they
+  // are predicted: the prediction may be wrong; search whole soon. (A lone
+  // far or occluded tag that is predicted but never found does not count.)
+  if (predicted && out_.empty() && last_found_ > 0) retry_ = true;
+  last_found_ = out_.size();
+  return out_;
+}
+
+}  // namespace visualloc
