@@ -122,15 +122,18 @@ detector:
   max_hamming: 1
 
 guided_detection:
-  # The detector searches only where the mapped tags should appear, from the
-  # current estimate (about 10x less CPU than whole frames), and the whole
-  # frame periodically and whenever lost, uncertain, or the expected tags
-  # were not found (unmapped ids, moved tags, a wrong pose).
+  # The detector searches, at full resolution, only where the mapped tags
+  # should appear by the filter's pose at the image stamp and its covariance
+  # (detection/guided_detector.h), and the whole frame periodically and
+  # whenever lost, uncertain, or the expected tags were not found (unmapped
+  # ids, moved tags, a wrong pose).
   enabled: true
   full_frame_period_s: 1.0   # each camera's whole frame at least this often [s]
   margin_fraction: 0.5       # search margin around a predicted tag, fraction of its size...
   min_margin_px: 24.0        # ...at least this [px]...
-  position_margin_m: 0.15    # ...and this much pose error / motion at the tag's depth [m]
+  position_margin_m: 0.15    # ...and this much pose error / motion at the tag's depth [m]...
+  n_sigma: 3.0               # ...plus this many sigmas of the pose's position and heading
+  sweep_period_s: 0.0        # > 0: a decimate-2 whole-frame pass this often finds unpredicted tags [s]
   max_sigma_m: 0.3           # a pose less certain than this (1 sigma) searches whole frames [m]
   retry_full_frame_s: 0.25   # expected tags not found: whole frame, at most this often [s]
   min_tag_px: 12.0           # tags projecting smaller cannot be decoded: not searched [px]

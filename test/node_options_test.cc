@@ -69,15 +69,17 @@ TEST(NodeOptions, ShippedConfigHoldsTheDefaults) {
   EXPECT_EQ(o.sightings_flush_s, d.sightings_flush_s);
   EXPECT_EQ(o.debug_axis_fraction, d.debug_axis_fraction);
 
-  EXPECT_EQ(o.guided.enabled, d.guided.enabled);
-  EXPECT_EQ(o.guided.full_frame_period_s, d.guided.full_frame_period_s);
-  EXPECT_EQ(o.guided.margin_fraction, d.guided.margin_fraction);
-  EXPECT_EQ(o.guided.min_margin_px, d.guided.min_margin_px);
-  EXPECT_EQ(o.guided.position_margin_m, d.guided.position_margin_m);
-  EXPECT_EQ(o.guided.max_sigma_m, d.guided.max_sigma_m);
-  EXPECT_EQ(o.guided.retry_full_frame_s, d.guided.retry_full_frame_s);
-  EXPECT_EQ(o.guided.min_tag_px, d.guided.min_tag_px);
-  EXPECT_EQ(o.guided.max_range_m, defaultMaxRangeM());
+  EXPECT_EQ(o.localizer.guided.enabled, d.localizer.guided.enabled);
+  EXPECT_EQ(o.localizer.guided.full_frame_period_s, d.localizer.guided.full_frame_period_s);
+  EXPECT_EQ(o.localizer.guided.margin_fraction, d.localizer.guided.margin_fraction);
+  EXPECT_EQ(o.localizer.guided.min_margin_px, d.localizer.guided.min_margin_px);
+  EXPECT_EQ(o.localizer.guided.position_margin_m, d.localizer.guided.position_margin_m);
+  EXPECT_EQ(o.localizer.guided.max_sigma_m, d.localizer.guided.max_sigma_m);
+  EXPECT_EQ(o.localizer.guided.retry_full_frame_s, d.localizer.guided.retry_full_frame_s);
+  EXPECT_EQ(o.localizer.guided.min_tag_px, d.localizer.guided.min_tag_px);
+  EXPECT_EQ(o.localizer.guided.n_sigma, d.localizer.guided.n_sigma);
+  EXPECT_EQ(o.localizer.guided.sweep_period_s, d.localizer.guided.sweep_period_s);
+  EXPECT_EQ(o.localizer.guided.max_range_m, defaultMaxRangeM());
 
   const visualloc::LocalizerOptions& l = o.localizer;
   const visualloc::LocalizerOptions dl;

@@ -9,7 +9,6 @@ set(VISUALLOC_ROS_LIB_SOURCES
   node_diagnostics.cc
   sightings_log.cc
   debug_image.cc
-  guided_detection.cc
   camera_channel.cc
   node.cc)
 

@@ -27,7 +27,7 @@ CameraChannel::CameraChannel(const CameraChannelConfig& config, ros::NodeHandle&
       prior_(std::move(prior)),
       on_intrinsics_(std::move(on_intrinsics)),
       health_(config.name, camera_timeout_s),
-      detector_(config.detector),
+      detector_(map, config.detector, config.guided),
       model_(config.model) {
   debug_pub_ = private_it.advertise("debug_image/" + config_.name, 1);
   worker_ = std::make_unique<LatestWorker<Item>>([this](const Item& item) { process(item); });
@@ -89,34 +89,17 @@ double threadCpuSeconds() {
 }
 }  // namespace
 
-std::vector<visualloc::TagDetection> CameraChannel::detect(const visualloc::ImageView& view,
-                                                           visualloc::TimeNs stamp_ns,
-                                                           const visualloc::CameraModel& model, bool* full_frame) {
-  const GuidedDetectionOptions& g = config_.guided;
-  *full_frame = true;
-  if (g.enabled) {
-    const double since_full_s = visualloc::nsToSeconds(stamp_ns - last_full_frame_ns_);
-    const bool due = last_full_frame_ns_ == 0 || stamp_ns < last_full_frame_ns_ ||
-                     since_full_s >= g.full_frame_period_s ||
-                     (force_full_frame_ && since_full_s >= g.retry_full_frame_s);
-    const std::optional<Prior> prior = due ? std::nullopt : prior_();
-    if (prior && prior->sigma_m <= g.max_sigma_m) *full_frame = false;
-    if (!*full_frame) {
-      const std::vector<PixelRegion> regions =
-          predictTagRegions(map_, model, prior->T_map_base * config_.T_base_camera, g);
-      std::vector<visualloc::TagDetection> out;
-      for (const PixelRegion& r : regions) {
-        std::vector<visualloc::TagDetection> d = detector_.detect(view, r.x, r.y, r.w, r.h);
-        out.insert(out.end(), d.begin(), d.end());
-      }
-      // Expected tags not found: the prediction may be wrong; search the next image whole.
-      if (!regions.empty() && out.empty()) force_full_frame_ = true;
-      return out;
-    }
-  }
-  force_full_frame_ = false;
-  last_full_frame_ns_ = stamp_ns;
-  return detector_.detect(view);
+const std::vector<visualloc::TagDetection>& CameraChannel::detect(const visualloc::ImageView& view,
+                                                                  visualloc::TimeNs stamp_ns,
+                                                                  const visualloc::CameraModel& model,
+                                                                  bool* full_frame) {
+  const std::optional<visualloc::GuidedPrior> prior =
+      config_.guided.enabled ? prior_(stamp_ns) : std::optional<visualloc::GuidedPrior>();
+  visualloc::GuidedFrameInfo info;
+  const std::vector<visualloc::TagDetection>& out =
+      detector_.detect(view, stamp_ns, model, config_.T_base_camera, prior, &info);
+  *full_frame = info.full_frame;
+  return out;
 }
 
 void CameraChannel::process(const Item& item) {
@@ -148,11 +131,10 @@ void CameraChannel::process(const Item& item) {
     health_.badImage(ros::Time::now(), error);
     report.outcome = "bad_image: " + error;
   } else {
-    std::vector<visualloc::TagDetection> detections;
     try {
       const visualloc::ImageView view{grey.cols, grey.rows, 1, static_cast<int>(grey.step), grey.data};
       const auto td = std::chrono::steady_clock::now();
-      detections = detect(view, stamp_ns, model, &full_frame);
+      const std::vector<visualloc::TagDetection>& detections = detect(view, stamp_ns, model, &full_frame);
       report.detect_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - td).count();
       std::string why;
       std::optional<visualloc::ImageReport> fused =

@@ -20,11 +20,11 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 
-#include "guided_detection.h"
 #include "latest_worker.h"
 #include "node_diagnostics.h"
 #include "sightings_log.h"
 #include "visualloc/camera/camera_model.h"
+#include "visualloc/detection/guided_detector.h"
 #include "visualloc/detection/tag_detector.h"
 #include "visualloc/localizer.h"
 #include "visualloc/map/tag_map.h"
@@ -38,7 +38,7 @@ struct CameraChannelConfig {
   visualloc::CameraModel model; // from the rig (replaced by CameraInfo when use_camera_info)
   visualloc::Pose3 T_base_camera = visualloc::Pose3::Identity();
   visualloc::DetectorOptions detector;
-  GuidedDetectionOptions guided;
+  visualloc::GuidedDetectionOptions guided;
   double axis_fraction = 0.5;   // debug image axes
   int queue_size = 1;
   bool use_camera_info = false;
@@ -54,20 +54,16 @@ class CameraChannel {
       long generation, visualloc::TimeNs stamp_ns, int camera_index,
       const std::vector<visualloc::TagDetection>& detections, std::string* why)>;
   using Generation = std::function<long()>;
-  // The current pose estimate for the guided search: T_map_base and its
-  // 1-sigma position uncertainty [m]; nullopt while lost.
-  struct Prior {
-    visualloc::Pose3 T_map_base;
-    double sigma_m = 0.0;
-  };
-  using GetPrior = std::function<std::optional<Prior>()>;
+  // The pose estimate at an image stamp for the guided search, with its
+  // 1-sigma uncertainty; nullopt while lost.
+  using GetPrior = std::function<std::optional<visualloc::GuidedPrior>(visualloc::TimeNs stamp_ns)>;
   // Called once per CameraInfo that changes the intrinsics (ROS callback thread).
   using OnIntrinsics = std::function<void(int camera_index, const visualloc::CameraIntrinsics&)>;
 
   // Subscribes through `it` (<name>/image_raw) and `nh` (<name>/camera_info),
   // advertises ~debug_image/<name> through `private_it`. `map`,
   // `detections_pub` and `sightings` must outlive the channel. Throws
-  // visualloc::InputError when the detector options are invalid.
+  // visualloc::InputError when the detector or guided-search options are invalid.
   CameraChannel(const CameraChannelConfig& config, ros::NodeHandle& nh, image_transport::ImageTransport& it,
                 image_transport::ImageTransport& private_it, const visualloc::TagMap& map, ros::Publisher* detections_pub, SightingsLog* sightings,
                 Fuse fuse, Generation generation, GetPrior prior, OnIntrinsics on_intrinsics,
@@ -89,8 +85,9 @@ class CameraChannel {
   void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& msg);
   void process(const Item& item);
   // Detects in the whole image or in the regions where the mapped tags are
-  // expected (worker thread); *full_frame tells which.
-  std::vector<visualloc::TagDetection> detect(const visualloc::ImageView& view, visualloc::TimeNs stamp_ns,
+  // expected (worker thread; the core's GuidedDetector and its schedule);
+  // *full_frame tells which. Valid until the next call.
+  const std::vector<visualloc::TagDetection>& detect(const visualloc::ImageView& view, visualloc::TimeNs stamp_ns,
                                               const visualloc::CameraModel& model, bool* full_frame);
   void publishDebug(const sensor_msgs::Image& msg, const cv::Mat& grey, const visualloc::ImageReport& report);
 
@@ -103,9 +100,7 @@ class CameraChannel {
   GetPrior prior_;
   OnIntrinsics on_intrinsics_;
   CameraHealth health_;
-  visualloc::TagDetector detector_;   // used by the worker thread only
-  visualloc::TimeNs last_full_frame_ns_ = 0;  // worker thread only
-  bool force_full_frame_ = true;              // worker thread only
+  visualloc::GuidedDetector detector_;  // used by the worker thread only
   std::mutex model_mutex_;
   visualloc::CameraModel model_;
   std::optional<visualloc::CameraIntrinsics> last_info_;

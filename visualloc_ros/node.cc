@@ -131,7 +131,7 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
     c.model = rig_.cameras[i].model;
     c.T_base_camera = rig_.cameras[i].T_base_camera;
     c.detector = options_.localizer.detector;
-    c.guided = options_.guided;
+    c.guided = options_.localizer.guided;
     c.axis_fraction = options_.debug_axis_fraction;
     c.queue_size = options_.image_queue_size;
     c.use_camera_info = options_.use_camera_info;
@@ -143,11 +143,14 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
           std::lock_guard<std::mutex> lock(localizer_mutex_);
           return generation_;
         },
-        [this]() -> std::optional<CameraChannel::Prior> {
+        [this](visualloc::TimeNs stamp_ns) -> std::optional<visualloc::GuidedPrior> {
           std::lock_guard<std::mutex> lock(localizer_mutex_);
+          // The filter's pose at the image stamp (ekf); seed / odometry: the estimate, nominal sigma.
+          if (localizer_)
+            if (auto p = localizer_->predict(stamp_ns)) return p;
           if (!estimate_) return std::nullopt;
           const visualloc::Cov3 c = publishedCovariance(*estimate_);
-          return CameraChannel::Prior{estimate_->T_map_base, std::sqrt(c(0, 0) + c(1, 1))};
+          return visualloc::GuidedPrior{estimate_->T_map_base, std::sqrt(c(0, 0) + c(1, 1)), std::sqrt(c(2, 2))};
         },
         [this](int ci, const visualloc::CameraIntrinsics& k) { onIntrinsics(ci, k); },
         options_.camera_timeout_s));

@@ -19,7 +19,7 @@ void loadDetector(StrictParams& p, visualloc::DetectorOptions* d) {
   // The ranges are checked by the core's TagDetector when the node builds it.
 }
 
-void loadGuided(StrictParams& p, GuidedDetectionOptions* g) {
+void loadGuided(StrictParams& p, visualloc::GuidedDetectionOptions* g) {
   p.get("guided_detection/enabled", &g->enabled);
   p.get("guided_detection/full_frame_period_s", &g->full_frame_period_s);
   p.get("guided_detection/margin_fraction", &g->margin_fraction);
@@ -28,6 +28,10 @@ void loadGuided(StrictParams& p, GuidedDetectionOptions* g) {
   p.get("guided_detection/max_sigma_m", &g->max_sigma_m);
   p.get("guided_detection/retry_full_frame_s", &g->retry_full_frame_s);
   p.get("guided_detection/min_tag_px", &g->min_tag_px);
+  p.get("guided_detection/n_sigma", &g->n_sigma);
+  p.get("guided_detection/sweep_period_s", &g->sweep_period_s);
+  p.nonNegative("guided_detection/n_sigma", g->n_sigma);
+  p.nonNegative("guided_detection/sweep_period_s", g->sweep_period_s);
   p.nonNegative("guided_detection/retry_full_frame_s", g->retry_full_frame_s);
   p.nonNegative("guided_detection/min_tag_px", g->min_tag_px);
   p.nonNegative("guided_detection/full_frame_period_s", g->full_frame_period_s);
@@ -182,9 +186,9 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
   p.get("max_correction_speed_mps", &o.localizer.max_correction_speed_mps);
   p.get("max_correction_rate_rad_s", &o.localizer.max_correction_rate_rad_s);
   loadDetector(p, &o.localizer.detector);
-  loadGuided(p, &o.guided);
+  loadGuided(p, &o.localizer.guided);
   loadMeasurement(p, &o.localizer.measurement);
-  o.guided.max_range_m = o.localizer.measurement.max_range_m;
+  o.localizer.guided.max_range_m = o.localizer.measurement.max_range_m;
   loadEkf(p, &o.localizer.ekf);
   loadSeed(p, &o.localizer.seed);
 

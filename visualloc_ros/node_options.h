@@ -9,7 +9,6 @@
 
 #include <ros/node_handle.h>
 
-#include "guided_detection.h"
 #include "visualloc/localizer.h"
 
 namespace visualloc_ros {
@@ -60,7 +59,9 @@ struct NodeOptions {
   // Debug image.
   double debug_axis_fraction = 0.5;  // drawn tag axes, as a fraction of the tag size
 
-  GuidedDetectionOptions guided;   // guided_detection/*
+  // guided_detection/* is localizer.guided (the cameras' guided search,
+  // detection/guided_detector.h); the node detects in its camera channels and
+  // gives the localizer detections, so localizer.detection is not used.
   visualloc::LocalizerOptions localizer;
 };
 
