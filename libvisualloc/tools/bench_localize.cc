@@ -276,7 +276,8 @@ int runBenchLocalize(int argc, char** argv) {
       std::string arr = "[";
       for (int b = 0; b < kBins; ++b) {
         const double rate = rates[v].visible[b] ? static_cast<double>(rates[v].found[b]) / rates[v].visible[b] : NAN;
-        std::printf(" %8.1f%%", 100.0 * rate);
+        if (std::isfinite(rate)) std::printf(" %8.1f%%", 100.0 * rate);
+        else std::printf(" %9s", "-");
         char buf[32];
         std::snprintf(buf, sizeof(buf), "%.4g", rate);
         arr += std::string(b ? "," : "") + (std::isfinite(rate) ? buf : "null");

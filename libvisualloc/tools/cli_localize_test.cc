@@ -213,11 +213,48 @@ TEST(LocalizeEndToEnd, SparseTagsBoundedDriftAndNoJump) {
   EXPECT_LT(worst_jump, 0.10);
 }
 
+// A number of the JSON object `json` (NaN when the key is absent or null).
+double jsonNumber(const std::string& json, const std::string& key) {
+  const std::string k = "\"" + key + "\":";
+  const std::size_t at = json.find(k);
+  if (at == std::string::npos) return NAN;
+  char* end = nullptr;
+  const char* start = json.c_str() + at + k.size();
+  const double v = std::strtod(start, &end);
+  return end == start ? NAN : v;
+}
+
+// `bench localize` on images: its figures are there and sane (their values
+// are the README's business, measured on a long run, not asserted here).
+TEST(BenchLocalize, ComparesTheDetectionModesInOneRun) {
+  const std::string dir = tmpDir("bench_images");
+  simulate("warehouse_loop", dir, "--images --duration 6 --threads 1");
+  if (HasFailure()) return;
+  std::string out;
+  ASSERT_EQ(run("bench localize " + dir + "/data --map-size 500", &out), 0) << out;
+  const std::string json = out.substr(out.rfind('{'));
+  std::printf("%s", out.c_str());
+  EXPECT_EQ(jsonNumber(json, "padded_map_tags"), 500.0) << json;
+  for (const std::string v : {"full", "d2", "guided", "guided_padded"}) {
+    EXPECT_GT(jsonNumber(json, v + "_detect_ms"), 0.0) << v << ": " << json;
+    EXPECT_GT(jsonNumber(json, v + "_cycle_ms"), jsonNumber(json, v + "_detect_ms")) << v;  // 2 cameras
+    const double kept = jsonNumber(json, v + "_kept");
+    EXPECT_GE(kept, 0.0) << v;
+    EXPECT_LE(kept, 1.0) << v;
+    EXPECT_NE(json.find("\"" + v + "_rate_by_2m\":["), std::string::npos) << v;
+  }
+  EXPECT_EQ(jsonNumber(json, "full_kept"), 1.0);
+  EXPECT_EQ(jsonNumber(json, "full_ratio"), 1.0);
+  EXPECT_NE(run("bench localize " + dir + "/data --map-size -1"), 0);
+  EXPECT_NE(run("bench localize " + dir + "/nowhere"), 0);
+}
+
 TEST(LocalizeEndToEnd, BadInputIsAClearError) {
   const std::string dir = tmpDir("bad");
   std::string out;
   EXPECT_EQ(run("localize " + dir + "/nowhere --out " + dir + "/e.csv", &out), 1);
   EXPECT_NE(run("localize " + dir + " --fusion kalman --out " + dir + "/e.csv"), 0);
+  EXPECT_NE(run("localize " + dir + " --detection everywhere --out " + dir + "/e.csv"), 0);
   EXPECT_NE(run("localize " + dir), 0);  // no --out
 }
 

@@ -37,7 +37,9 @@ bool clippedRegion(double x0, double y0, double x1, double y1, double margin_px,
   return true;
 }
 
-void validate(const GuidedDetectionOptions& o) {
+}  // namespace
+
+void validateGuidedOptions(const GuidedDetectionOptions& o) {
   auto check = [](bool ok, const std::string& key, const std::string& msg) {
     if (!ok) throw InputError("", 0, "guided_detection." + key, msg);
   };
@@ -57,13 +59,6 @@ void validate(const GuidedDetectionOptions& o) {
   check(std::isfinite(o.max_range_m) && o.max_range_m > 0.0, "max_range_m",
         "must be finite and > 0, got " + std::to_string(o.max_range_m));
 }
-
-DetectorOptions decimated(DetectorOptions o, float decimate) {
-  o.decimate = decimate;
-  return o;
-}
-
-}  // namespace
 
 bool parseDetectionMode(const std::string& name, DetectionMode* mode) {
   if (name == "full") *mode = DetectionMode::kFull;
@@ -188,10 +183,10 @@ std::vector<PixelRegion> predictTagRegions(const TagMap& map, const CameraModel&
 GuidedDetector::GuidedDetector(const TagMap& map, const DetectorOptions& detector,
                                const GuidedDetectionOptions& guided)
     : map_(map),
-      options_((validate(guided), guided)),
+      options_((validateGuidedOptions(guided), guided)),
       grid_(map),
-      full_(detector),
-      sweep_(decimated(detector, 2.0f)) {}
+      detector_options_(detector),
+      full_(detector) {}
 
 void GuidedDetector::reset() {
   last_found_ = 0;
@@ -253,7 +248,12 @@ const std::vector<TagDetection>& GuidedDetector::detect(const ImageView& image, 
     // What the prediction misses, at decimate 2; each tag found outside the
     // regions gets a region of its own (searched at full resolution below).
     scratch_.clear();
-    sweep_.detectAppend(image, 0, 0, image.width, image.height, &scratch_);
+    if (!sweep_) {
+      DetectorOptions o = detector_options_;
+      o.decimate = 2.0f;
+      sweep_ = std::make_unique<TagDetector>(o);
+    }
+    sweep_->detectAppend(image, 0, 0, image.width, image.height, &scratch_);
     have_sweep_ = true;
     last_sweep_ns_ = stamp_ns;
     f.sweep = true;

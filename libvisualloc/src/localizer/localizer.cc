@@ -83,8 +83,7 @@ Localizer::Localizer(TagMap map, Rig rig, const LocalizerOptions& options)
   impl_->detectors.resize(rig_.cameras.size());
   impl_->guided.resize(rig_.cameras.size());
   options_.guided.max_range_m = options_.measurement.max_range_m;
-  if (options_.detection == DetectionMode::kGuided)  // the options' errors now, not at the first image
-    (void)GuidedDetector(map_, options_.detector, options_.guided);
+  validateGuidedOptions(options_.guided);  // its errors now, not at the first image
 }
 
 std::optional<GuidedPrior> Localizer::predict(TimeNs stamp_ns) const {

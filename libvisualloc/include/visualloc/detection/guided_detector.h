@@ -34,6 +34,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -71,8 +72,9 @@ struct GuidedDetectionOptions {
   double max_range_m = 15.0;         // nor those farther (the measurement does not use them) [m]
   double sweep_period_s = 0.0;       // > 0: a decimate-2 whole-frame pass at least this often [s]
 };
-// Valid: every period, margin and size >= 0, max_sigma_m > 0, max_range_m > 0
-// (checked by GuidedDetector's constructor: InputError naming the key).
+// Valid: every period, margin and size >= 0, max_sigma_m > 0, max_range_m > 0.
+// Throws InputError naming the key (guided_detection.<key>) otherwise.
+void validateGuidedOptions(const GuidedDetectionOptions& options);
 
 // The prior a guided search starts from: the robot's pose at the image stamp
 // in the map, and its 1-sigma uncertainty.
@@ -159,8 +161,9 @@ class GuidedDetector {
   const TagMap& map_;
   GuidedDetectionOptions options_;
   TagGrid grid_;
-  TagDetector full_;    // full resolution
-  TagDetector sweep_;   // decimate 2
+  DetectorOptions detector_options_;
+  TagDetector full_;                     // full resolution
+  std::unique_ptr<TagDetector> sweep_;   // decimate 2, made on first use
   TimeNs last_full_ns_ = 0;
   TimeNs last_sweep_ns_ = 0;
   bool have_full_ = false, have_sweep_ = false;
