@@ -146,8 +146,10 @@ int runCalibrate(int argc, char** argv) {
           {"outlier-px", true, false, "outlier threshold floor, px RMS per sighting (default 3)", "PX"},
           {"planar", true, false, "planar prior (base_link on the floor): auto (with odometry) | on | off", "MODE"},
           {"no-odometry", false, false, "ignore DIR/odometry.csv"},
-          {"odom-sigma-per-m", true, false, "odometry translation noise, m per m travelled (default 0.02)", "X"},
-          {"odom-sigma-rad-per-rad", true, false, "odometry rotation noise, rad per rad turned (default 0.02)", "X"},
+          {"odom-sigma-per-sqrt-m", true, false,
+           "odometry distance noise (random walk), m after 1 m travelled (default 0.01)", "X"},
+          {"odom-sigma-rad-per-sqrt-rad", true, false,
+           "odometry heading noise (random walk), rad after turning 1 rad (default 0.01)", "X"},
           {"frame-tolerance-ns", true, false, "sightings this close in time form one frame (default 0)", "NS"},
           {"max-iterations", true, false, "Ceres iterations per solve (default 100)", "N"},
           {"threads", true, false, "Ceres threads (default 2)", "N"},
@@ -201,8 +203,8 @@ int runCalibrate(int argc, char** argv) {
     opt.planar_prior = PlanarPrior::kOff;
   else
     throw CliError("--planar must be auto, on or off, got '" + planar + "'");
-  opt.odom_sigma_per_m = args.getDouble("odom-sigma-per-m", opt.odom_sigma_per_m);
-  opt.odom_sigma_rad_per_rad = args.getDouble("odom-sigma-rad-per-rad", opt.odom_sigma_rad_per_rad);
+  opt.odom_sigma_per_sqrt_m = args.getDouble("odom-sigma-per-sqrt-m", opt.odom_sigma_per_sqrt_m);
+  opt.odom_sigma_rad_per_sqrt_rad = args.getDouble("odom-sigma-rad-per-sqrt-rad", opt.odom_sigma_rad_per_sqrt_rad);
   opt.frame_tolerance_ns = args.getInt("frame-tolerance-ns", 0);
   opt.max_iterations = static_cast<int>(args.getInt("max-iterations", opt.max_iterations));
   opt.num_threads = static_cast<int>(args.getInt("threads", opt.num_threads));

@@ -3,6 +3,7 @@ target_sources(visualloc_core PRIVATE
   extrinsic_calibration.cc
   frame_initialization.cc
   frame_selection.cc
+  odometry_links.cc
   handeye_initialization.cc
   calibration_outliers.cc
   calibration_result.cc

@@ -137,7 +137,7 @@ void simulate(const std::string& scenario, const std::string& out) {
 
 TEST(CalibrateCli, SimulatedWarehouseWithOdometry) {
   const std::string tmp = tmpDir("sim_odometry");
-  simulate("warehouse_loop", tmp + "/sim");  // unsynchronised cameras, noisy AGV odometry
+  simulate(getenv("CALIB_SCEN") ? getenv("CALIB_SCEN") : "warehouse_loop", tmp + "/sim");  // unsynchronised cameras, noisy AGV odometry
   const Rig truth = loadRig(tmp + "/sim/rig.yaml");
 
   // (a) left held at its true mount, right 5 cm / 5 deg off.

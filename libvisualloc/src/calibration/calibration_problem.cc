@@ -78,7 +78,7 @@ CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::v
 
   for (const OdometryLink& l : config_.links) {
     if (!frame_in_problem_[l.frame_i] || !frame_in_problem_[l.frame_j]) continue;
-    problem_->AddResidualBlock(OdometryCost::Create(l.increment, l.sigma_forward_m, l.sigma_lateral_m, l.sigma_rad), nullptr,
+    problem_->AddResidualBlock(OdometryCost::Create(l), nullptr,
                                state_->frames[l.frame_i].pose.x, state_->frames[l.frame_j].pose.x,
                                state_->odometry_bias);
     has_odometry_ = true;

@@ -83,14 +83,21 @@ struct Frame {
   FramePose pose;                 // T_map_base
 };
 
-// An odometry increment between two frames: D = T_base_i^-1 T_base_j.
+// An odometry increment between two frames: D = T_base_i^-1 T_base_j, kept
+// as the odometry's own steps between its samples (the first and last
+// interpolated at the frame stamps), so that the systematic errors can be
+// corrected step by step (OdometryCost), and with the noise of the composed
+// increment (odometry_links.h).
 struct OdometryLink {
   int frame_i = 0;
   int frame_j = 0;
-  Pose3 increment = Pose3::Identity();
-  double sigma_forward_m = 0.0;  // along base x of frame i
-  double sigma_lateral_m = 0.0;  // along base y and z (a wheeled base does not slide sideways)
-  double sigma_rad = 0.0;
+  Pose3 increment = Pose3::Identity();  // the composition of `steps`
+  std::vector<Pose3> steps;
+  // Planar error (x [m], y [m], yaw [rad], in frame j): r = sqrt_info * e,
+  // sqrt_info^T sqrt_info = the inverse of its covariance.
+  Eigen::Matrix3d sqrt_info = Eigen::Matrix3d::Identity();
+  double sigma_z_m = 1.0;       // out of the plane: height
+  double sigma_tilt_rad = 1.0;  // roll, pitch
 };
 
 struct State {

@@ -10,7 +10,9 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <vector>
 
+#include "calibration/calibration_state.h"
 #include "visualloc/camera/camera_model.h"
 #include "visualloc/core/tag_geometry.h"
 #include "visualloc/core/transform.h"
@@ -137,20 +139,23 @@ void correctOdometry(const T* bias, const Eigen::Matrix3d& R_D, const Eigen::Vec
   *t_C = bias[0] * (Rz(T(0.5) * d) * t_D.cast<T>());
 }
 
-// Odometry between frames i and j. The measured increment D is corrected for
-// the systematic errors of wheel odometry, bias = [s, b, k]: translation
-// scale s, yaw drift b [rad/m] and yaw scale k (wheel radius and wheelbase
-// errors of a differential drive), correctOdometry above.
-// Predicted increment P = inv(T_i) T_j; residual =
-//   [R_C^T (t_P - t_C) / (sigma_forward, sigma_lateral, sigma_lateral),
-//    Log(R_C^T R_P) / sigma_rad]   (6 values; x forward, y left, z up).
+// Odometry between frames i and j. Each odometry step D_m of the link
+// (OdometryLink::steps) is corrected for the systematic errors of wheel
+// odometry, bias = [s, b, k]: translation scale s, yaw drift b [rad/m] and
+// yaw scale k (wheel radius and wheelbase errors of a differential drive),
+// correctOdometry above; step by step, because a yaw error made turning on
+// the spot turns all that is driven after it. C = C_1 ... C_n.
+// Predicted increment P = inv(T_i) T_j; error e = [R_C^T (t_P - t_C),
+// Log(R_C^T R_P)] (P = C Exp(e), in frame j; x forward, y left, z up);
+// residual = [sqrt_info (e_x, e_y, e_yaw), e_z / sigma_z,
+// (e_roll, e_pitch) / sigma_tilt] (6 values).
 class OdometryCost {
  public:
-  OdometryCost(const Pose3& increment, double sigma_forward_m, double sigma_lateral_m, double sigma_rad)
-      : R_D_(increment.linear()), t_D_(increment.translation()), dist_m_(increment.translation().norm()),
-        yaw_rad_(yawOf(increment.linear())),
-        inv_sigma_m_(1.0 / sigma_forward_m, 1.0 / sigma_lateral_m, 1.0 / sigma_lateral_m),
-        inv_sigma_rad_(1.0 / sigma_rad) {}
+  explicit OdometryCost(const OdometryLink& link)
+      : sqrt_info_(link.sqrt_info), inv_sigma_z_(1.0 / link.sigma_z_m), inv_sigma_tilt_(1.0 / link.sigma_tilt_rad) {
+    for (const Pose3& d : link.steps)
+      steps_.push_back({d.linear(), d.translation(), d.translation().norm(), yawOf(d.linear())});
+  }
 
   template <typename T>
   bool operator()(const T* pose_i, const T* pose_j, const T* bias, T* r) const {
@@ -162,33 +167,45 @@ class OdometryCost {
     const V3 t_i(pose_i[3], pose_i[4], pose_i[5]), t_j(pose_j[3], pose_j[4], pose_j[5]);
     const M3 R_P = R_i.transpose() * R_j;
     const V3 t_P = R_i.transpose() * (t_j - t_i);
-    M3 R_C;
-    V3 t_C;
-    correctOdometry(bias, R_D_, t_D_, dist_m_, yaw_rad_, &R_C, &t_C);
+    M3 R_C = M3::Identity();
+    V3 t_C = V3::Zero();
+    for (const Step& step : steps_) {
+      M3 R_m;
+      V3 t_m;
+      correctOdometry(bias, step.R, step.t, step.dist_m, step.yaw_rad, &R_m, &t_m);
+      t_C += R_C * t_m;
+      R_C = R_C * R_m;
+    }
     const V3 e_t = R_C.transpose() * (t_P - t_C);
     const M3 E = R_C.transpose() * R_P;
     T e_r[3];
     ceres::RotationMatrixToAngleAxis(ceres::ColumnMajorAdapter3x3(E.data()), e_r);
-    for (int k = 0; k < 3; ++k) {
-      r[k] = e_t[k] * T(inv_sigma_m_[k]);
-      r[3 + k] = e_r[k] * T(inv_sigma_rad_);
-    }
+    const V3 e_planar(e_t[0], e_t[1], e_r[2]);
+    const V3 r_planar = sqrt_info_.cast<T>() * e_planar;
+    r[0] = r_planar[0];
+    r[1] = r_planar[1];
+    r[2] = r_planar[2];
+    r[3] = e_t[2] * T(inv_sigma_z_);
+    r[4] = e_r[0] * T(inv_sigma_tilt_);
+    r[5] = e_r[1] * T(inv_sigma_tilt_);
     return true;
   }
 
-  static ceres::CostFunction* Create(const Pose3& increment, double sigma_forward_m, double sigma_lateral_m,
-                                     double sigma_rad) {
-    return new ceres::AutoDiffCostFunction<OdometryCost, 6, 6, 6, 3>(
-        new OdometryCost(increment, sigma_forward_m, sigma_lateral_m, sigma_rad));
+  static ceres::CostFunction* Create(const OdometryLink& link) {
+    return new ceres::AutoDiffCostFunction<OdometryCost, 6, 6, 6, 3>(new OdometryCost(link));
   }
 
  private:
-  const Eigen::Matrix3d R_D_;
-  const Eigen::Vector3d t_D_;
-  const double dist_m_;
-  const double yaw_rad_;
-  const Eigen::Vector3d inv_sigma_m_;
-  const double inv_sigma_rad_;
+  struct Step {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d t;
+    double dist_m;
+    double yaw_rad;
+  };
+  std::vector<Step> steps_;
+  const Eigen::Matrix3d sqrt_info_;
+  const double inv_sigma_z_;
+  const double inv_sigma_tilt_;
 };
 
 // A weak prior on the odometry bias [s, b, k] around [1, 0, 1], so that it

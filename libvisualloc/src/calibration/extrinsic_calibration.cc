@@ -66,8 +66,8 @@ void checkOptions(const CalibrationOptions& o) {
   positive(o.planar_sigma_z_m, "planar_sigma_z_m");
   positive(o.planar_sigma_tilt_rad, "planar_sigma_tilt_rad");
   positive(o.max_odometry_gap_s, "max_odometry_gap_s");
-  if (o.odom_sigma_per_m < 0 || o.odom_lateral_sigma_per_m < 0 || o.odom_sigma_rad_per_rad < 0 ||
-      o.odom_sigma_rad_per_m < 0)
+  if (!(o.odom_sigma_per_sqrt_m >= 0) || !(o.odom_lateral_sigma_per_sqrt_m >= 0) ||
+      !(o.odom_sigma_rad_per_sqrt_rad >= 0) || !(o.odom_sigma_rad_per_sqrt_m >= 0))
     throw InputError("", 0, "odom_sigma", "odometry noise rates must be >= 0");
   if (o.frame_tolerance_ns < 0) throw InputError("", 0, "frame_tolerance_ns", "must be >= 0");
   if (o.max_iterations < 1) throw InputError("", 0, "max_iterations", "must be >= 1");

@@ -71,10 +71,4 @@ std::optional<Pose3> interpolateOdometry(const std::vector<StampedPose>& odometr
 int smoothStartWithOdometry(State* state, const std::vector<int>& frames, const std::vector<StampedPose>& odometry,
                             TimeNs max_gap_ns, double window_s, double z_m);
 
-// Links between consecutive frames (stamp order) whose odometry could be
-// interpolated, with the noise of options.
-std::vector<OdometryLink> buildOdometryLinks(const std::vector<Frame>& frames,
-                                             const std::vector<StampedPose>& odometry,
-                                             const CalibrationOptions& options);
-
 }  // namespace visualloc::calib

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "calibration/frame_initialization.h"
+#include "calibration/odometry_links.h"
 
 namespace visualloc::calib {
 

@@ -15,9 +15,9 @@
 // D = inv(T_odom_base(t_i)) * T_odom_base(t_j) (interpolated at the stamps)
 // corrected for the odometry's scale, yaw drift and yaw scale (estimated):
 //   r = Log(inv(D_corrected) * inv(T_map_base_i) * T_map_base_j) / sigma
-// sigma_forward = min_sigma_m + sigma_per_m |D.t|, sigma_sideways =
-// min_lateral_sigma_m + lateral_sigma_per_m |D.t| (wheels do not slide),
-// sigma_r = min_sigma_rad + sigma_rad_per_rad |D.angle| + sigma_rad_per_m |D.t|.
+// with a random walk's standard deviations (CalibrationOptions: variance
+// linear in the distance |D.t| and the angle |D.angle|; sideways small:
+// wheels do not slide).
 // A planar prior (base_link on the floor) adds per frame
 // r = (z - z0, R02, R12) / sigma: what makes the height, roll and pitch of the
 // cameras observable for a robot that only drives on the floor. With
@@ -107,19 +107,31 @@ struct CalibrationOptions {
   double outlier_k = 5.0;
   int outlier_rounds = 4;
 
-  // Odometry noise (used when odometry is given). Odometry is interpolated at
-  // the frame stamps; an increment across a gap between odometry samples
-  // longer than max_odometry_gap_s (or outside the log) is not used.
-  double odom_sigma_per_m = 0.02;          // forward: m of error per m travelled
-  double odom_min_sigma_m = 0.001;         // forward floor (stamp jitter, interpolation)
+  // Odometry noise (used when odometry is given), a random walk: the
+  // variance of an increment grows linearly with the distance travelled and
+  // the angle turned (wheel odometry integrates independent encoder errors),
+  // so each standard deviation is sqrt(floor^2 + rate^2 * amount):
+  //   forward  sqrt(min_sigma_m^2 + sigma_per_sqrt_m^2 |t|)
+  //   sideways sqrt(min_lateral_sigma_m^2 + lateral_sigma_per_sqrt_m^2 |t|)
+  //   rotation sqrt(min_sigma_rad^2 + sigma_rad_per_sqrt_rad^2 |angle|
+  //                 + sigma_rad_per_sqrt_m^2 |t|)
+  // The floors stand for the interpolation between odometry samples and
+  // stamp jitter; they are per increment (frame to frame), so they must stay
+  // small: n increments add up to sqrt(n) floors. The systematic errors
+  // (scale, yaw drift, yaw scale) are not noise: they are estimated (below).
+  // Odometry is interpolated at the frame stamps; an increment across a gap
+  // between odometry samples longer than max_odometry_gap_s (or outside the
+  // log) is not used.
+  double odom_sigma_per_sqrt_m = 0.01;     // forward: 1 cm after 1 m, 3 cm after 10 m
+  double odom_min_sigma_m = 0.0002;        // forward floor
   // Sideways (and up): a wheeled base does not slide, so the lateral motion
   // it reports is ~exact; this is what places base_link's origin (the
-  // centre of rotation) among the cameras.
-  double odom_lateral_sigma_per_m = 0.002;
-  double odom_min_lateral_sigma_m = 0.0002;
-  double odom_sigma_rad_per_rad = 0.02;  // rad per rad turned
-  double odom_sigma_rad_per_m = 0.005;   // rad per m travelled
-  double odom_min_sigma_rad = 0.001;
+  // centre of rotation) forward/back among the cameras.
+  double odom_lateral_sigma_per_sqrt_m = 0.001;
+  double odom_min_lateral_sigma_m = 0.0001;
+  double odom_sigma_rad_per_sqrt_rad = 0.01;  // rad after turning 1 rad (0.57 deg)
+  double odom_sigma_rad_per_sqrt_m = 0.002;   // rad after driving 1 m (0.11 deg)
+  double odom_min_sigma_rad = 0.0002;
   double max_odometry_gap_s = 0.5;
   // Estimate the systematic odometry errors with the extrinsics: translation
   // scale s, yaw drift b [rad/m], yaw scale k (t_C = s t_D, yaw_C = yaw_D +
