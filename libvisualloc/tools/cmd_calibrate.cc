@@ -162,7 +162,9 @@ int runCalibrate(int argc, char** argv) {
     std::printf("%s", args.helpText().c_str());
     std::printf(
         "Reads DIR/map.yaml, DIR/rig.yaml (the initial extrinsics), DIR/sightings.csv and, when present,\n"
-        "DIR/odometry.csv. Without odometry, hold at least one camera fixed (--fix). Prints the residual\n"
+        "DIR/odometry.csv. Without odometry, hold at least one camera fixed (--fix). With odometry and no\n"
+        "camera fixed, turn on the spot in view of tags: that is what places base_link among the cameras\n"
+        "sideways (README, \"Calibrating the camera extrinsics\"). Prints the residual\n"
         "RMS per camera before and after, the change and standard deviation of every extrinsic, the\n"
         "frames and sightings used and rejected, and warnings for degrees of freedom the data do not\n"
         "observe. The last line is one JSON object.\n");

@@ -135,56 +135,82 @@ void simulate(const std::string& scenario, const std::string& out) {
   ASSERT_EQ(s.code, 0) << s.err;
 }
 
-TEST(CalibrateCli, SimulatedWarehouseWithOdometry) {
-  const std::string tmp = tmpDir("sim_odometry");
-  simulate(getenv("CALIB_SCEN") ? getenv("CALIB_SCEN") : "warehouse_loop", tmp + "/sim");  // unsynchronised cameras, noisy AGV odometry
-  const Rig truth = loadRig(tmp + "/sim/rig.yaml");
+// Camera c of `refined` against the truth; prints and returns the position error.
+Eigen::Vector3d checkCamera(const Rig& refined, const Rig& truth, int c, const std::string& json,
+                            const std::string& label, double max_m, double max_rad) {
+  const std::string name = truth.cameras[c].name;
+  const Pose3& got = refined.cameras[c].T_base_camera;
+  const Pose3& want = truth.cameras[c].T_base_camera;
+  const Eigen::Vector3d e = got.translation() - want.translation();
+  EXPECT_LT(e.norm(), max_m) << label << ": " << name;
+  EXPECT_LT(rotationError(got, want), max_rad) << label << ": " << name;
+  // The reported standard deviations cover the error actually made.
+  Eigen::Vector3d sd;
+  for (int i = 0; i < 3; ++i) {
+    sd[i] = jsonArrayItem(json, name, "std_pos_mm", i) * 1e-3;
+    EXPECT_GT(sd[i], 0.0) << label << ": " << name;
+    EXPECT_LT(std::abs(e[i]), 3.0 * sd[i]) << label << ": " << name << " axis " << i;
+  }
+  std::printf("[ %s ] %s off by %.2f/%.2f/%.2f mm (|e| %.2f mm; std %.2f/%.2f/%.2f mm), %.4f deg\n", label.c_str(),
+              name.c_str(), e.x() * 1e3, e.y() * 1e3, e.z() * 1e3, e.norm() * 1e3, sd.x() * 1e3, sd.y() * 1e3,
+              sd.z() * 1e3, rotationError(got, want) / kDeg);
+  return e;
+}
 
-  // (a) left held at its true mount, right 5 cm / 5 deg off.
+TEST(CalibrateCli, SimulatedWarehouseWithOdometryOneCameraFixed) {
+  const std::string tmp = tmpDir("sim_odometry_fixed");
+  simulate("warehouse_loop", tmp + "/sim");  // three laps, unsynchronised cameras, noisy AGV odometry
+  const Rig truth = loadRig(tmp + "/sim/rig.yaml");
+  // Left held at its true mount, right 5 cm / 5 deg off.
   Rig initial = truth;
   initial.cameras[1].T_base_camera = calib_test::perturbed(truth.cameras[1].T_base_camera, 0.05, 5 * kDeg, 41);
   fs::create_directories(tmp + "/a");
   datasetWithRig(tmp + "/sim", tmp + "/a", initial);
-  CliRun r = run("calibrate " + tmp + "/a --out " + tmp + "/a_rig.yaml --fix left");
+  const CliRun r = run("calibrate " + tmp + "/a --out " + tmp + "/a_rig.yaml --fix left");
   ASSERT_EQ(r.code, 0) << r.err;
-  Rig refined = loadRig(tmp + "/a_rig.yaml");
-  EXPECT_LT(positionError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera), 0.002);
-  EXPECT_LT(rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera), 0.1 * kDeg);
+  checkCamera(loadRig(tmp + "/a_rig.yaml"), truth, 1, r.json(), "with odometry, left fixed", 0.002, 0.1 * kDeg);
   EXPECT_GT(jsonNumber(r.json(), "odometry_links"), 1000.0);
   EXPECT_LT(jsonNumber(r.json(), "rms_after_px"), 0.4);
-  std::printf("[ with odometry, left fixed ] right %.2f mm, %.4f deg\n",
-              positionError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) * 1e3,
-              rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) / kDeg);
+}
 
-  // (b) both 5 cm / 5 deg off, none fixed: the odometry and the floor place
-  // base_link. Where its origin sits among the cameras is only as good as
-  // the odometry (1 cm/sqrt(m) of noise here, no turn on the spot): the
-  // positions are asserted against the covariance the tool reports, the
-  // rotations against the 0.1 deg.
+TEST(CalibrateCli, SimulatedCalibrationDriveWithOdometryNoCameraFixed) {
+  // Both cameras 5 cm / 5 deg off, none fixed: the odometry and the floor
+  // place base_link. Its sideways position among the cameras comes from
+  // turns, exactly from turns on the spot (its origin stays put), so the
+  // drive is the one the README asks for: up and down an aisle with tags,
+  // turning on the spot at both ends (warehouse_uturn: 3 laps, 5 turns of
+  // 180 deg; 1 cm/sqrt(m) of odometry noise, 1.2 % scale and 1.5 % turn
+  // scale errors, 0.03 deg/m of yaw drift).
+  const std::string tmp = tmpDir("sim_odometry_free");
+  simulate("warehouse_uturn", tmp + "/sim");
+  const Rig truth = loadRig(tmp + "/sim/rig.yaml");
+  Rig initial = truth;
   initial.cameras[0].T_base_camera = calib_test::perturbed(truth.cameras[0].T_base_camera, 0.05, 5 * kDeg, 42);
+  initial.cameras[1].T_base_camera = calib_test::perturbed(truth.cameras[1].T_base_camera, 0.05, 5 * kDeg, 41);
   fs::create_directories(tmp + "/b");
   datasetWithRig(tmp + "/sim", tmp + "/b", initial);
-  r = run("calibrate " + tmp + "/b --out " + tmp + "/b_rig.yaml");
+  const CliRun r = run("calibrate " + tmp + "/b --out " + tmp + "/b_rig.yaml");
   ASSERT_EQ(r.code, 0) << r.err;
-  refined = loadRig(tmp + "/b_rig.yaml");
-  const std::string json = r.json();
-  for (int c = 0; c < 2; ++c) {
-    const std::string name = truth.cameras[c].name;
-    const Pose3& got = refined.cameras[c].T_base_camera;
-    const Pose3& want = truth.cameras[c].T_base_camera;
-    EXPECT_LT(rotationError(got, want), 0.1 * kDeg) << name;
-    const Eigen::Vector3d e = got.translation() - want.translation();
-    Eigen::Vector3d sd;
-    for (int i = 0; i < 3; ++i) {
-      sd[i] = jsonArrayItem(json, name, "std_pos_mm", i) * 1e-3;
-      EXPECT_GT(sd[i], 0.0) << name;
-      EXPECT_LT(std::abs(e[i]), 3.0 * sd[i] + 0.0005) << name << " axis " << i;
-    }
-    std::printf("[ with odometry, none fixed ] %s off by %.2f/%.2f/%.2f mm (std %.2f/%.2f/%.2f mm), %.4f deg\n",
-                name.c_str(), e.x() * 1e3, e.y() * 1e3, e.z() * 1e3, sd.x() * 1e3, sd.y() * 1e3, sd.z() * 1e3,
-                rotationError(got, want) / kDeg);
-  }
-  std::printf("[ with odometry, none fixed ] solve %.2f s\n", jsonNumber(json, "solve_time_s"));
+  const Rig refined = loadRig(tmp + "/b_rig.yaml");
+  for (int c = 0; c < 2; ++c)
+    checkCamera(refined, truth, c, r.json(), "calibration drive, with odometry, none fixed", 0.002, 0.1 * kDeg);
+  EXPECT_EQ(jsonNumber(r.json(), "warnings"), 0.0) << r.out;
+  EXPECT_LT(jsonNumber(r.json(), "rms_after_px"), 0.4);
+  std::printf("[ calibration drive, none fixed ] solve %.2f s\n", jsonNumber(r.json(), "solve_time_s"));
+
+  // The same from a drive without turns on the spot (warehouse_loop, its
+  // 90 deg corners on 1.5 m arcs): the sideways position rests on the
+  // distance driven in the arcs, i.e. on the odometry noise, and the
+  // reported standard deviation says so (several mm); it still covers the
+  // error made, which is all that is asserted here.
+  simulate("warehouse_loop", tmp + "/loop");
+  fs::create_directories(tmp + "/c");
+  datasetWithRig(tmp + "/loop", tmp + "/c", initial);
+  const CliRun loop = run("calibrate " + tmp + "/c --out " + tmp + "/c_rig.yaml");
+  ASSERT_EQ(loop.code, 0) << loop.err;
+  const Rig refined_loop = loadRig(tmp + "/c_rig.yaml");
+  for (int c = 0; c < 2; ++c)
+    checkCamera(refined_loop, truth, c, loop.json(), "loop, with odometry, none fixed", 0.02, 0.1 * kDeg);
 }
 
 TEST(CalibrateCli, SimulatedSynchronisedWithoutOdometry) {

@@ -12,12 +12,14 @@
 // 1 / sigma_px^2, sigma_px the corner noise estimated from the inliers'
 // residuals (so that pixels, odometry and priors weigh what they are worth).
 // With odometry (T_odom_base), frames i -> j are tied by the increment
-// D = inv(T_odom_base(t_i)) * T_odom_base(t_j) (interpolated at the stamps)
-// corrected for the odometry's scale, yaw drift and yaw scale (estimated):
-//   r = Log(inv(D_corrected) * inv(T_map_base_i) * T_map_base_j) / sigma
-// with a random walk's standard deviations (CalibrationOptions: variance
-// linear in the distance |D.t| and the angle |D.angle|; sideways small:
-// wheels do not slide).
+// D = inv(T_odom_base(t_i)) * T_odom_base(t_j) (interpolated at the stamps),
+// corrected step by step (the odometry's own samples) for its scale, yaw
+// drift and yaw scale (estimated; a yaw error made turning on the spot turns
+// what is driven after it):
+//   r = sqrt_info * Log(inv(D_corrected) * inv(T_map_base_i) * T_map_base_j)
+// with the covariance of a random walk (CalibrationOptions: variance linear
+// in distance and angle, per odometry step) propagated through the steps
+// (odometry_links.h); sideways small: wheels do not slide.
 // A planar prior (base_link on the floor) adds per frame
 // r = (z - z0, R02, R12) / sigma: what makes the height, roll and pitch of the
 // cameras observable for a robot that only drives on the floor. With
@@ -26,8 +28,10 @@
 // What the data determine: the cameras' poses relative to each other come
 // from the sightings; where base_link sits among them comes from a fixed
 // camera, or else from the odometry (its centre of rotation: x from the
-// sideways constraint, y from the distance driven in turns) and the floor
-// (height, roll, pitch). Without odometry a camera is calibrated only
+// sideways constraint in turns, y from turns too: exactly from turns on
+// the spot, where the origin stays put; from arcs only as well as the
+// odometry measures the distance driven in them) and the floor (height,
+// roll, pitch). Without odometry a camera is calibrated only
 // through frames it shares with a fixed camera.
 //
 // Start: frames from the best per-tag IPPE pose of the fixed (or each
