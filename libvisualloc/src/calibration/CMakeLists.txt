@@ -16,3 +16,5 @@ visualloc_add_test(calibrate_cli_test calibrate_cli_test.cc)
 if(TARGET calibrate_cli_test)
   add_dependencies(calibrate_cli_test visualloc)
 endif()
+# The odometry noise model against the simulated odometry (Monte Carlo).
+visualloc_add_test(calibration_odometry_links_test odometry_links_test.cc)

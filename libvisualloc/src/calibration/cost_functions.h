@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "calibration/calibration_state.h"
@@ -151,10 +152,28 @@ void correctOdometry(const T* bias, const Eigen::Matrix3d& R_D, const Eigen::Vec
 // (e_roll, e_pitch) / sigma_tilt] (6 values).
 class OdometryCost {
  public:
+  // Steps that together turn less than kMergeRad are corrected as one (the
+  // chord rule of correctOdometry is then exact to < 1e-5 of their length):
+  // a link between frames 1/30 s apart is one step, as cheap as the plain
+  // increment; a link across a turn on the spot keeps its turn apart from
+  // what is driven after it.
+  static constexpr double kMergeRad = 0.035;
+
   explicit OdometryCost(const OdometryLink& link)
       : sqrt_info_(link.sqrt_info), inv_sigma_z_(1.0 / link.sigma_z_m), inv_sigma_tilt_(1.0 / link.sigma_tilt_rad) {
-    for (const Pose3& d : link.steps)
-      steps_.push_back({d.linear(), d.translation(), d.translation().norm(), yawOf(d.linear())});
+    Pose3 merged = Pose3::Identity();
+    bool open = false;
+    for (const Pose3& d : link.steps) {
+      const Pose3 next = merged * d;
+      if (open && std::abs(yawOf(next.linear())) > kMergeRad) {
+        addStep(merged);
+        merged = d;
+      } else {
+        merged = next;
+      }
+      open = true;
+    }
+    if (open) addStep(merged);
   }
 
   template <typename T>
@@ -196,6 +215,10 @@ class OdometryCost {
   }
 
  private:
+  void addStep(const Pose3& d) {
+    steps_.push_back({d.linear(), d.translation(), d.translation().norm(), yawOf(d.linear())});
+  }
+
   struct Step {
     Eigen::Matrix3d R;
     Eigen::Vector3d t;
