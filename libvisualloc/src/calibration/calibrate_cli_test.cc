@@ -202,7 +202,7 @@ TEST(CalibrateCli, SimulatedCalibrationDriveWithOdometryNoCameraFixed) {
   // 90 deg corners on 1.5 m arcs): the sideways position rests on the
   // distance driven in the arcs, i.e. on the odometry noise, and the
   // reported standard deviation says so (several mm); it still covers the
-  // error made, which is all that is asserted here.
+  // error made.
   simulate("warehouse_loop", tmp + "/loop");
   fs::create_directories(tmp + "/c");
   datasetWithRig(tmp + "/loop", tmp + "/c", initial);
@@ -211,6 +211,8 @@ TEST(CalibrateCli, SimulatedCalibrationDriveWithOdometryNoCameraFixed) {
   const Rig refined_loop = loadRig(tmp + "/c_rig.yaml");
   for (int c = 0; c < 2; ++c)
     checkCamera(refined_loop, truth, c, loop.json(), "loop, with odometry, none fixed", 0.02, 0.1 * kDeg);
+  // ... and tells the user how to drive instead.
+  EXPECT_NE(loop.out.find("turn on the spot a few times"), std::string::npos) << loop.out;
 }
 
 TEST(CalibrateCli, SimulatedSynchronisedWithoutOdometry) {

@@ -99,6 +99,17 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
                                    "prior, or record more varied motion");
       }
     }
+    const bool none_fixed = std::find(fixed_.begin(), fixed_.end(), true) == fixed_.end();
+    if (none_fixed && cc.has_stddev && cc.observable &&
+        std::max(cc.stddev[0], cc.stddev[1]) > options_.drive_hint_stddev_m) {
+      std::ostringstream msg;
+      msg.precision(2);
+      msg << std::fixed << "camera " << cc.name << ": with no camera fixed its position on the robot is known to "
+          << cc.stddev[0] * 1e3 << " / " << cc.stddev[1] * 1e3
+          << " mm (1 sigma, x / y): few turns on the spot in view of tags; turn on the spot a few times where "
+             "tags are seen, or hold a camera fixed (--fix)";
+      result_.warnings.push_back(msg.str());
+    }
     result_.cameras.push_back(cc);
     if (estimated) result_.rig.cameras[c].T_base_camera = cc.T_base_camera;
   }

@@ -159,6 +159,10 @@ struct CalibrationOptions {
   // observable from the data.
   double unobservable_stddev_m = 0.02;
   double unobservable_stddev_rad = 0.0175;  // 1 deg
+  // With no camera fixed, a camera whose x or y (base frame) standard
+  // deviation exceeds this gets a warning that says how to drive: turns on
+  // the spot place base_link among the cameras (README).
+  double drive_hint_stddev_m = 0.002;
 
   int max_iterations = 100;
   int num_threads = 2;
