@@ -12,12 +12,14 @@
 // 1 / sigma_px^2, sigma_px the corner noise estimated from the inliers'
 // residuals (so that pixels, odometry and priors weigh what they are worth).
 // With odometry (T_odom_base), frames i -> j are tied by the increment
-// D = inv(T_odom_base(t_i)) * T_odom_base(t_j) (interpolated at the stamps)
-// corrected for the odometry's scale, yaw drift and yaw scale (estimated):
-//   r = Log(inv(D_corrected) * inv(T_map_base_i) * T_map_base_j) / sigma
-// sigma_forward = min_sigma_m + sigma_per_m |D.t|, sigma_sideways =
-// min_lateral_sigma_m + lateral_sigma_per_m |D.t| (wheels do not slide),
-// sigma_r = min_sigma_rad + sigma_rad_per_rad |D.angle| + sigma_rad_per_m |D.t|.
+// D = inv(T_odom_base(t_i)) * T_odom_base(t_j) (interpolated at the stamps),
+// corrected step by step (the odometry's own samples) for its scale, yaw
+// drift and yaw scale (estimated; a yaw error made turning on the spot turns
+// what is driven after it):
+//   r = sqrt_info * Log(inv(D_corrected) * inv(T_map_base_i) * T_map_base_j)
+// with the covariance of a random walk (CalibrationOptions: variance linear
+// in distance and angle, per odometry step) propagated through the steps
+// (odometry_links.h); sideways small: wheels do not slide.
 // A planar prior (base_link on the floor) adds per frame
 // r = (z - z0, R02, R12) / sigma: what makes the height, roll and pitch of the
 // cameras observable for a robot that only drives on the floor. With
@@ -26,8 +28,10 @@
 // What the data determine: the cameras' poses relative to each other come
 // from the sightings; where base_link sits among them comes from a fixed
 // camera, or else from the odometry (its centre of rotation: x from the
-// sideways constraint, y from the distance driven in turns) and the floor
-// (height, roll, pitch). Without odometry a camera is calibrated only
+// sideways constraint in turns, y from turns too: exactly from turns on
+// the spot, where the origin stays put; from arcs only as well as the
+// odometry measures the distance driven in them) and the floor (height,
+// roll, pitch). Without odometry a camera is calibrated only
 // through frames it shares with a fixed camera.
 //
 // Start: frames from the best per-tag IPPE pose of the fixed (or each
@@ -107,19 +111,31 @@ struct CalibrationOptions {
   double outlier_k = 5.0;
   int outlier_rounds = 4;
 
-  // Odometry noise (used when odometry is given). Odometry is interpolated at
-  // the frame stamps; an increment across a gap between odometry samples
-  // longer than max_odometry_gap_s (or outside the log) is not used.
-  double odom_sigma_per_m = 0.02;          // forward: m of error per m travelled
-  double odom_min_sigma_m = 0.001;         // forward floor (stamp jitter, interpolation)
+  // Odometry noise (used when odometry is given), a random walk: the
+  // variance of an increment grows linearly with the distance travelled and
+  // the angle turned (wheel odometry integrates independent encoder errors),
+  // so each standard deviation is sqrt(floor^2 + rate^2 * amount):
+  //   forward  sqrt(min_sigma_m^2 + sigma_per_sqrt_m^2 |t|)
+  //   sideways sqrt(min_lateral_sigma_m^2 + lateral_sigma_per_sqrt_m^2 |t|)
+  //   rotation sqrt(min_sigma_rad^2 + sigma_rad_per_sqrt_rad^2 |angle|
+  //                 + sigma_rad_per_sqrt_m^2 |t|)
+  // The floors stand for the interpolation between odometry samples and
+  // stamp jitter; they are per increment (frame to frame), so they must stay
+  // small: n increments add up to sqrt(n) floors. The systematic errors
+  // (scale, yaw drift, yaw scale) are not noise: they are estimated (below).
+  // Odometry is interpolated at the frame stamps; an increment across a gap
+  // between odometry samples longer than max_odometry_gap_s (or outside the
+  // log) is not used.
+  double odom_sigma_per_sqrt_m = 0.01;     // forward: 1 cm after 1 m, 3 cm after 10 m
+  double odom_min_sigma_m = 0.0002;        // forward floor
   // Sideways (and up): a wheeled base does not slide, so the lateral motion
   // it reports is ~exact; this is what places base_link's origin (the
-  // centre of rotation) among the cameras.
-  double odom_lateral_sigma_per_m = 0.002;
-  double odom_min_lateral_sigma_m = 0.0002;
-  double odom_sigma_rad_per_rad = 0.02;  // rad per rad turned
-  double odom_sigma_rad_per_m = 0.005;   // rad per m travelled
-  double odom_min_sigma_rad = 0.001;
+  // centre of rotation) forward/back among the cameras.
+  double odom_lateral_sigma_per_sqrt_m = 0.001;
+  double odom_min_lateral_sigma_m = 0.0001;
+  double odom_sigma_rad_per_sqrt_rad = 0.01;  // rad after turning 1 rad (0.57 deg)
+  double odom_sigma_rad_per_sqrt_m = 0.002;   // rad after driving 1 m (0.11 deg)
+  double odom_min_sigma_rad = 0.0002;
   double max_odometry_gap_s = 0.5;
   // Estimate the systematic odometry errors with the extrinsics: translation
   // scale s, yaw drift b [rad/m], yaw scale k (t_C = s t_D, yaw_C = yaw_D +
@@ -143,6 +159,10 @@ struct CalibrationOptions {
   // observable from the data.
   double unobservable_stddev_m = 0.02;
   double unobservable_stddev_rad = 0.0175;  // 1 deg
+  // With no camera fixed, a camera whose x or y (base frame) standard
+  // deviation exceeds this gets a warning that says how to drive: turns on
+  // the spot place base_link among the cameras (README).
+  double drive_hint_stddev_m = 0.002;
 
   int max_iterations = 100;
   int num_threads = 2;
