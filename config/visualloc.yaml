@@ -38,12 +38,25 @@ publish_camera_tf: true
 odom_source: topic
 # odom_tf_poll_hz: odom_source tf: how often tf is polled [Hz].
 odom_tf_poll_hz: 50.0
-# odom_timeout_s: no odometry for longer than this [s, ROS time] is an ERROR
-#   in diagnostics (stale odometry).
+# odom_timeout_s: no odometry for longer than this [s, ROS time] is stale
+#   odometry: an ERROR in diagnostics; map -> odom is then no longer published
+#   (tf lookups of map -> base_link fail after transform_tolerance_s) and
+#   ~pose / ~odometry carry the last estimate, stamped now, with a covariance
+#   that grows (stale_odom_*); everything resumes with the odometry.
 odom_timeout_s: 0.5
+# stale_odom_speed_mps, stale_odom_yaw_rate_rad_s: while odometry is stale the
+#   robot may still move: the published 1-sigma grows by this much per second
+#   since the last odometry [m/s, rad/s] (the robot's top speed and turn rate).
+stale_odom_speed_mps: 1.5
+stale_odom_yaw_rate_rad_s: 1.0
 # odom_wait_s: an image stamped after the newest odometry waits up to this
 #   long [s, wall] for odometry to catch up before it is fused.
 odom_wait_s: 0.1
+# max_image_ahead_s: an image still stamped more than this [s] after the
+#   newest odometry is not fused (the motion since is unknown; fusing it as if
+#   the robot stood still would drag the pose), counted in diagnostics
+#   (images_not_fused).
+max_image_ahead_s: 0.1
 # time_jump_reset_s: ROS time or odometry stamps going back by more than this
 #   [s] (a bag loop, a simulator restart) reset the localizer, which then
 #   re-initializes from the tags. Smaller steps back: the sample is dropped.
@@ -78,6 +91,13 @@ camera_timeout_s: 1.0
 #   keeps only the newest image besides the one it processes; older images are
 #   dropped and counted (diagnostics: images_dropped), never queued.
 image_queue_size: 1
+# max_image_rate_hz: per camera, images stamped less than 1/max_image_rate_hz
+#   after the previous one used are dropped and counted (diagnostics:
+#   images_dropped_rate), as are repeated stamps: a flooding or re-sending
+#   driver cannot load the node. Images stamped before the previous one (out
+#   of order) are used (the filter applies them at their stamps, up to
+#   ekf/history_s late) and counted (images_out_of_order). 0 = no limit.
+max_image_rate_hz: 60.0
 
 # --- sightings log (service ~log_sightings, std_srvs/SetBool) -------------------
 # sightings_file: where to log every tag seen, in the sightings.csv format that

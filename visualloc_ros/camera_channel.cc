@@ -53,7 +53,24 @@ void CameraChannel::setModel(const visualloc::CameraModel& model) {
 }
 
 void CameraChannel::onImage(const sensor_msgs::ImageConstPtr& msg) {
-  health_.received(ros::Time::now(), msg->header.stamp);
+  const ros::Time stamp = msg->header.stamp;
+  health_.received(ros::Time::now(), stamp);
+  if (!last_stamp_.isZero() && stamp < last_stamp_ &&
+      (last_stamp_ - stamp).toSec() <= config_.time_jump_reset_s) {
+    // Late (out of order): used, the filter applies it at its stamp.
+    health_.outOfOrder();
+  } else {
+    // A repeated stamp, or closer to the previous image than the rate limit
+    // allows (a flooding driver): dropped before any work is spent on it.
+    const bool too_soon = !last_stamp_.isZero() && stamp >= last_stamp_ &&
+                          (stamp == last_stamp_ || (config_.max_image_rate_hz > 0.0 &&
+                                                    (stamp - last_stamp_).toSec() < 1.0 / config_.max_image_rate_hz));
+    if (too_soon) {
+      health_.rateLimited();
+      return;
+    }
+    last_stamp_ = stamp;  // also after a jump back (a new timeline)
+  }
   if (worker_->submit(Item{msg, generation_()})) health_.dropped();
 }
 
@@ -162,6 +179,7 @@ void CameraChannel::process(const Item& item) {
         report = *fused;
         report.detect_ms = detect_ms;
       } else {
+        health_.notFused(why);
         report.outcome = why;
         for (const visualloc::TagDetection& d : detections) {  // still show what was seen
           visualloc::TagReport t;

@@ -41,6 +41,8 @@ struct CameraChannelConfig {
   GuidedDetectionOptions guided;
   double axis_fraction = 0.5;   // debug image axes
   int queue_size = 1;
+  double max_image_rate_hz = 0.0;   // images stamped closer to the previous one are dropped (0: off)
+  double time_jump_reset_s = 1.0;   // a stamp this far back starts a new timeline (the node resets)
   bool use_camera_info = false;
 };
 
@@ -109,6 +111,7 @@ class CameraChannel {
   std::mutex model_mutex_;
   visualloc::CameraModel model_;
   std::optional<visualloc::CameraIntrinsics> last_info_;
+  ros::Time last_stamp_;                      // newest image stamp submitted (ROS callback thread only)
   image_transport::Publisher debug_pub_;
   image_transport::Subscriber image_sub_;
   ros::Subscriber info_sub_;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include <unistd.h>
 
@@ -18,6 +19,12 @@ namespace visualloc_ros {
 namespace {
 
 std::string opticalFrame(const std::string& camera) { return camera + "_optical_frame"; }
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f", v);
+  return buf;
+}
 
 // The rig restricted to `names` (all cameras when empty), in that order.
 visualloc::Rig selectCameras(const visualloc::Rig& rig, const std::vector<std::string>& names,
@@ -113,13 +120,17 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
   updater_.add("localizer", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
     visualloc::LocalizerStatus status;
     std::optional<visualloc::Estimate> e;
+    const ros::Time now = ros::Time::now();
+    double stale_s = 0.0;
     {
       std::lock_guard<std::mutex> lock(localizer_mutex_);
       if (localizer_) status = localizer_->status();
       e = estimate_;
+      stale_s = odometryStaleLocked(now);
     }
+    if (e && stale_s > 0.0) e->covariance = coastingCovariance(*e, stale_s);
     reportLocalizer(status, e, visualloc::fusionModeName(options_.localizer.mode), options_.max_position_sigma_m,
-                    odom_health_.resets(), sightings_.rowsWritten(), sightings_.rowsDropped(),
+                    stale_s, odom_health_.resets(), sightings_.rowsWritten(), sightings_.rowsDropped(),
                     sightings_.active() ? sightings_.path() : "", s);
   });
 
@@ -134,6 +145,8 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
     c.guided = options_.guided;
     c.axis_fraction = options_.debug_axis_fraction;
     c.queue_size = options_.image_queue_size;
+    c.max_image_rate_hz = options_.max_image_rate_hz;
+    c.time_jump_reset_s = options_.time_jump_reset_s;
     c.use_camera_info = options_.use_camera_info;
     cameras_.push_back(std::make_unique<CameraChannel>(
         c, nh_, it_, private_it_, map_, &detections_pub_, &sightings_,
@@ -314,6 +327,7 @@ void Node::addOdometry(const ros::Time& stamp, const visualloc::Pose3& T_odom_ba
   {
     std::lock_guard<std::mutex> lock(localizer_mutex_);
     newest_odom_ns_ = stamp_ns;
+    last_odom_arrival_ = now;
     if (localizer_) {
       localizer_->addOdometry(stamp_ns, T_odom_base);
       estimate_ = localizer_->estimate();
@@ -345,6 +359,15 @@ std::optional<visualloc::ImageReport> Node::fuse(long generation, visualloc::Tim
   }
   if (!localizer_) {
     *why = "waiting for camera_info";
+    return std::nullopt;
+  }
+  // Still far past the newest odometry (it stalled): the motion since is
+  // unknown, and the filter would take the robot as standing still there,
+  // then add the motion once more when odometry resumes. Not fused.
+  if (newest_odom_ns_ == 0 || stamp_ns - newest_odom_ns_ > visualloc::secondsToNs(options_.max_image_ahead_s)) {
+    *why = newest_odom_ns_ == 0 ? "not fused: no odometry yet"
+                                : "not fused: " + fmt(visualloc::nsToSeconds(stamp_ns - newest_odom_ns_)) +
+                                      " s after the newest odometry";
     return std::nullopt;
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -438,15 +461,46 @@ bool Node::onLogSightings(std_srvs::SetBool::Request& req, std_srvs::SetBool::Re
   return true;
 }
 
+double Node::odometryStaleLocked(const ros::Time& now) const {
+  if (last_odom_arrival_.isZero() || now < last_odom_arrival_) return 0.0;
+  const double age = (now - last_odom_arrival_).toSec();
+  return age > options_.odom_timeout_s ? age : 0.0;
+}
+
+visualloc::Cov3 Node::coastingCovariance(const visualloc::Estimate& e, double stale_s) const {
+  visualloc::Cov3 c = publishedCovariance(e);
+  const double dm = options_.stale_odom_speed_mps * stale_s, dr = options_.stale_odom_yaw_rate_rad_s * stale_s;
+  c(0, 0) += dm * dm;
+  c(1, 1) += dm * dm;
+  c(2, 2) += dr * dr;
+  return c;
+}
+
 void Node::publishMapToOdom(const ros::TimerEvent&) {
+  const ros::Time now = ros::Time::now();
+  if (now.isZero()) return;
+  std::optional<visualloc::Estimate> e;
+  double stale_s = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(localizer_mutex_);
+    e = estimate_;
+    stale_s = odometryStaleLocked(now);
+  }
+  if (e && stale_s > 0.0) {
+    // No odometry: map -> odom is withheld (consumers cannot look up
+    // map -> base_link as if all were well) and the last estimate goes out
+    // stamped now with the uncertainty of a robot that may have moved since.
+    ROS_WARN_THROTTLE(5.0, "visualloc: no odometry for %.1f s: map -> odom withheld until it resumes", stale_s);
+    publishCoasting(*e, now, coastingCovariance(*e, stale_s));
+    return;
+  }
   if (!options_.publish_tf) return;
   std::optional<visualloc::Pose3> T;
   {
     std::lock_guard<std::mutex> lock(tf_mutex_);
     T = T_map_odom_;
   }
-  const ros::Time now = ros::Time::now();
-  if (!T || now.isZero()) return;
+  if (!T) return;
   geometry_msgs::TransformStamped t;
   // Stamped in the future (as amcl): consumers can look up map -> base_link
   // at the newest odometry stamp before the next republication arrives.
@@ -479,6 +533,29 @@ visualloc::Cov3 Node::publishedCovariance(const visualloc::Estimate& e) const {
   return nominal;
 }
 
+void Node::publishCoasting(const visualloc::Estimate& e, const ros::Time& now, const visualloc::Cov3& cov) {
+  const boost::array<double, 36> ros_cov = toRosCovariance(cov);
+  if (odometry_pub_.getNumSubscribers() > 0) {
+    nav_msgs::Odometry msg;
+    msg.header.stamp = now;
+    msg.header.frame_id = options_.map_frame;
+    msg.child_frame_id = options_.base_frame;
+    msg.pose.pose = toRosPose(e.T_map_base);
+    msg.pose.covariance = ros_cov;
+    // The velocity is unknown: zero, with the variance of the assumed top speeds.
+    const double v2 = options_.stale_odom_speed_mps * options_.stale_odom_speed_mps;
+    msg.twist.covariance[0] = msg.twist.covariance[7] = v2;
+    msg.twist.covariance[35] = options_.stale_odom_yaw_rate_rad_s * options_.stale_odom_yaw_rate_rad_s;
+    odometry_pub_.publish(msg);
+  }
+  geometry_msgs::PoseWithCovarianceStamped pose;
+  pose.header.stamp = now;
+  pose.header.frame_id = options_.map_frame;
+  pose.pose.pose = toRosPose(e.T_map_base);
+  pose.pose.covariance = ros_cov;
+  pose_pub_.publish(pose);
+}
+
 void Node::publishPose(const visualloc::Estimate& e) {
   geometry_msgs::PoseWithCovarianceStamped msg;
   msg.header.stamp = toRosTime(e.stamp_ns);
@@ -507,6 +584,7 @@ void Node::reset(const std::string& why) {
     std::lock_guard<std::mutex> lock(localizer_mutex_);
     ++generation_;
     newest_odom_ns_ = 0;
+    last_odom_arrival_ = ros::Time();
     estimate_.reset();
     last_tf_odom_.reset();
     last_tf_odom_stamp_ = ros::Time();

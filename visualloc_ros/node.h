@@ -12,6 +12,11 @@
 // odometry stamps by more than ~time_jump_reset_s (a bag loop, a simulator
 // restart) resets the localizer: it starts lost again and re-initializes from
 // the tags.
+//
+// Stale odometry (none for ~odom_timeout_s): images are no longer fused (the
+// motion since is unknown), map -> odom is withheld, and ~pose / ~odometry
+// carry the last estimate stamped now with a covariance growing at
+// ~stale_odom_speed_mps; all resumes with the next odometry sample.
 #pragma once
 
 #include <condition_variable>
@@ -69,6 +74,13 @@ class Node {
   void publishOdometry(const visualloc::Estimate& e, const geometry_msgs::Twist* twist);
   void publishPose(const visualloc::Estimate& e);
   visualloc::Cov3 publishedCovariance(const visualloc::Estimate& e) const;
+  // Stale odometry (none for more than ~odom_timeout_s of ROS time): its age
+  // [s], else 0. Holds localizer_mutex_.
+  double odometryStaleLocked(const ros::Time& now) const;
+  // The published covariance grown by ~stale_odom_* over stale_s seconds.
+  visualloc::Cov3 coastingCovariance(const visualloc::Estimate& e, double stale_s) const;
+  // ~pose and ~odometry while odometry is stale: the last estimate, stamped now.
+  void publishCoasting(const visualloc::Estimate& e, const ros::Time& now, const visualloc::Cov3& cov);
 
   // Time and resets.
   void watchClock(const ros::WallTimerEvent&);
@@ -86,6 +98,7 @@ class Node {
   std::unique_ptr<visualloc::Localizer> localizer_;
   long generation_ = 0;                // resets so far
   visualloc::TimeNs newest_odom_ns_ = 0;
+  ros::Time last_odom_arrival_;        // ROS time the newest accepted odometry arrived
   std::optional<visualloc::Estimate> estimate_;
   std::optional<visualloc::Pose3> last_tf_odom_;  // odom_source tf: for the twist
   ros::Time last_tf_odom_stamp_;

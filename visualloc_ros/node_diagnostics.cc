@@ -59,6 +59,22 @@ void CameraHealth::dropped() {
   ++dropped_;
 }
 
+void CameraHealth::rateLimited() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++rate_limited_;
+}
+
+void CameraHealth::outOfOrder() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++out_of_order_;
+}
+
+void CameraHealth::notFused(const std::string& why) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++not_fused_;
+  last_not_fused_ = why;
+}
+
 void CameraHealth::badImage(const ros::Time& now, const std::string& reason) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++bad_;
@@ -123,6 +139,10 @@ void CameraHealth::report(const ros::Time& now, diagnostic_updater::DiagnosticSt
   stat.add("images_received", received_);
   stat.add("images_processed", processed_);
   stat.add("images_dropped (worker busy)", dropped_);
+  stat.add("images_dropped_rate (repeated stamp or over max_image_rate_hz)", rate_limited_);
+  stat.add("images_out_of_order (used)", out_of_order_);
+  stat.add("images_not_fused", not_fused_);
+  stat.add("last_not_fused", last_not_fused_);
   stat.add("bad_images", bad_);
   stat.add("processing_failures", failed_);
   stat.add("images_with_tags", images_with_tags_);
@@ -185,7 +205,7 @@ void OdometryHealth::report(const ros::Time& now, diagnostic_updater::Diagnostic
 }
 
 void reportLocalizer(const visualloc::LocalizerStatus& s, const std::optional<visualloc::Estimate>& e,
-                     const std::string& fusion, double max_position_sigma_m, long resets,
+                     const std::string& fusion, double max_position_sigma_m, double odom_stale_s, long resets,
                      long sightings_logged, long sightings_dropped, const std::string& sightings_path,
                      diagnostic_updater::DiagnosticStatusWrapper& stat) {
   double sigma_m = 0.0, sigma_yaw = 0.0;
@@ -199,6 +219,10 @@ void reportLocalizer(const visualloc::LocalizerStatus& s, const std::optional<vi
   }
   if (!s.initialized || !e) {
     stat.summary(DiagnosticStatus::WARN, "not localized: waiting for a view of mapped tags");
+  } else if (odom_stale_s > 0.0) {
+    stat.summary(DiagnosticStatus::ERROR, "odometry stale for " + fmt(odom_stale_s, 1) +
+                                              " s: map -> odom withheld, pose coasting (position sigma " +
+                                              fmt(sigma_m, 2) + " m)");
   } else if (sigma_m > max_position_sigma_m) {
     stat.summary(DiagnosticStatus::WARN, "localized, uncertain: position sigma " + fmt(sigma_m, 2) + " m");
   } else if (!suspicious.empty()) {
@@ -209,6 +233,7 @@ void reportLocalizer(const visualloc::LocalizerStatus& s, const std::optional<vi
   stat.add("fusion", fusion);
   stat.add("initialized", s.initialized ? "true" : "false");
   stat.add("position_sigma_m", fmt(sigma_m, 4));
+  stat.add("odometry_stale_s", fmt(odom_stale_s, 2));
   stat.add("yaw_sigma_rad", fmt(sigma_yaw, 4));
   if (e) {
     stat.add("x_m", fmt(e->T_map_base.translation().x(), 3));

@@ -27,6 +27,13 @@ class CameraHealth {
   void received(const ros::Time& now, const ros::Time& stamp);
   // The worker replaced an image it had not started on.
   void dropped();
+  // Dropped on arrival: its stamp repeats the previous one or follows it
+  // closer than ~max_image_rate_hz allows.
+  void rateLimited();
+  // Stamped before the previous image (used: the filter takes late images).
+  void outOfOrder();
+  // Detected but not fused (why: no odometry up to its stamp, a reset...).
+  void notFused(const std::string& why);
   void badImage(const ros::Time& now, const std::string& reason);
   // The worker finished an image: processing wall time, its CPU time, whether
   // the whole frame was searched, and what came of it.
@@ -49,6 +56,8 @@ class CameraHealth {
   long full_frames_ = 0;
   long latency_n_ = 0, processing_n_ = 0;
   long received_ = 0, dropped_ = 0, bad_ = 0, failed_ = 0, processed_ = 0;
+  long rate_limited_ = 0, out_of_order_ = 0, not_fused_ = 0;
+  std::string last_not_fused_;
   long tags_seen_ = 0, tags_rejected_ = 0, images_with_tags_ = 0;
   std::string last_event_;
   ros::Time last_event_time_;
@@ -77,10 +86,11 @@ class OdometryHealth {
   ros::Time last_event_time_;
 };
 
-// The localizer's own health from its status and estimate.
+// The localizer's own health from its status and estimate. odom_stale_s > 0:
+// odometry has been stale that long (the estimate's covariance is the grown one).
 void reportLocalizer(const visualloc::LocalizerStatus& status,
                      const std::optional<visualloc::Estimate>& estimate, const std::string& fusion,
-                     double max_position_sigma_m, long resets, long sightings_logged,
+                     double max_position_sigma_m, double odom_stale_s, long resets, long sightings_logged,
                      long sightings_dropped, const std::string& sightings_path,
                      diagnostic_updater::DiagnosticStatusWrapper& stat);
 

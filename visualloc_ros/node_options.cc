@@ -143,8 +143,14 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
   p.positive("odom_timeout_s", o.odom_timeout_s);
   p.get("odom_wait_s", &o.odom_wait_s);
   p.nonNegative("odom_wait_s", o.odom_wait_s);
+  p.get("max_image_ahead_s", &o.max_image_ahead_s);
+  p.nonNegative("max_image_ahead_s", o.max_image_ahead_s);
   p.get("time_jump_reset_s", &o.time_jump_reset_s);
   p.nonNegative("time_jump_reset_s", o.time_jump_reset_s);
+  p.get("stale_odom_speed_mps", &o.stale_odom_speed_mps);
+  p.nonNegative("stale_odom_speed_mps", o.stale_odom_speed_mps);
+  p.get("stale_odom_yaw_rate_rad_s", &o.stale_odom_yaw_rate_rad_s);
+  p.nonNegative("stale_odom_yaw_rate_rad_s", o.stale_odom_yaw_rate_rad_s);
 
   p.get("tf_rate_hz", &o.tf_rate_hz);
   p.check(o.tf_rate_hz > 0.0 && o.tf_rate_hz <= 1000.0, "tf_rate_hz", "must be in (0, 1000]");
@@ -156,6 +162,8 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
   p.positive("camera_timeout_s", o.camera_timeout_s);
   p.get("image_queue_size", &o.image_queue_size);
   p.check(o.image_queue_size >= 1 && o.image_queue_size <= 10, "image_queue_size", "must be in 1..10");
+  p.get("max_image_rate_hz", &o.max_image_rate_hz);
+  p.nonNegative("max_image_rate_hz", o.max_image_rate_hz);
   p.get("odom_queue_size", &o.odom_queue_size);
   p.check(o.odom_queue_size >= 1, "odom_queue_size", "must be >= 1");
 

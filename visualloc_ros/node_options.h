@@ -34,7 +34,13 @@ struct NodeOptions {
   double odom_tf_poll_hz = 50.0;   // odom_source tf: how often tf is polled
   double odom_timeout_s = 0.5;     // odometry older than this (wall of ROS time) is stale: ERROR
   double odom_wait_s = 0.1;        // an image newer than the newest odometry waits this long for it
+  double max_image_ahead_s = 0.1;  // ...and is not fused if still this much newer [s, stamps]
   double time_jump_reset_s = 1.0;  // ROS time or odometry stamps going back by more: reset
+  // Stale odometry: map -> odom is withheld and ~pose / ~odometry carry the
+  // last estimate with a covariance grown as if the robot moved at up to
+  // these rates since the last odometry [m/s, rad/s].
+  double stale_odom_speed_mps = 1.5;
+  double stale_odom_yaw_rate_rad_s = 1.0;
 
   // Output rates.
   double tf_rate_hz = 30.0;        // map -> odom is republished at this rate...
@@ -43,6 +49,7 @@ struct NodeOptions {
   // Cameras.
   double camera_timeout_s = 1.0;   // a camera silent for longer is reported (WARN)
   int image_queue_size = 1;        // ROS subscriber queue per camera (the worker keeps 1 more)
+  double max_image_rate_hz = 60.0; // per camera, by stamp: images closer to the previous are dropped (0: off)
   int odom_queue_size = 50;
 
   // Health.
