@@ -43,6 +43,7 @@ SimOptions loadSimOptions(const ros::NodeHandle& pnh) {
   p.get("duration_s", &o.duration_s);
   p.nonNegative("duration_s", o.duration_s);
   p.get("loop", &o.loop);
+  p.get("loop_continue", &o.loop_continue);
   p.get("start_delay_s", &o.start_delay_s);
   p.nonNegative("start_delay_s", o.start_delay_s);
   p.get("clock_rate_hz", &o.clock_rate_hz);
@@ -274,12 +275,14 @@ void SimNode::publishEvent(const PlaybackEvent& e, visualloc::TimeNs offset_ns, 
   t.header.stamp = stamp;
   t.header.frame_id = odom ? o_.odom_frame : o_.map_frame;
   t.child_frame_id = odom ? o_.base_frame : o_.truth_frame;
-  t.transform = toRosTransform(p.pose);
+  // loop_continue: lap k's odometry goes on from where lap k-1 ended.
+  const visualloc::Pose3 pose = odom ? odom_lap_ * p.pose : p.pose;
+  t.transform = toRosTransform(pose);
   if (odom) {
     nav_msgs::Odometry m;
     m.header = t.header;
     m.child_frame_id = o_.base_frame;
-    m.pose.pose = toRosPose(p.pose);
+    m.pose.pose = toRosPose(pose);
     visualloc::Cov3 c = visualloc::Cov3::Zero();
     c.diagonal() << o_.odom_sigma_m * o_.odom_sigma_m, o_.odom_sigma_m * o_.odom_sigma_m,
         o_.odom_sigma_rad * o_.odom_sigma_rad;
@@ -337,9 +340,31 @@ void SimNode::run() {
   }
   double wall0 = steadyNow() + o_.start_delay_s;
   for (int lap = 0; ros::ok(); ++lap) {
-    if (lap > 0) ROS_INFO("visualloc_sim: lap %d%s", lap + 1, sim_time_ ? " (/clock jumps back)" : "");
+    if (lap > 0) {
+      ROS_INFO("visualloc_sim: lap %d%s", lap + 1,
+               o_.loop_continue ? " (time and odometry go on)" : sim_time_ ? " (/clock jumps back)" : "");
+    }
     playOnce(offset_ns, wall0);
     if (!o_.loop || !ros::ok()) break;
+    if (o_.loop_continue) {
+      // One odometry period after the lap's last stamp, and the odometry
+      // carried on: T_odom(new lap start) = T_odom(last lap end).
+      const visualloc::TimeNs step = data_.odometry.size() > 1
+                                         ? data_.odometry[1].stamp_ns - data_.odometry[0].stamp_ns
+                                         : visualloc::secondsToNs(0.02);
+      offset_ns += span + step;
+      wall0 = clock_.wallAt(timeline_.back().stamp_ns) + visualloc::nsToSeconds(step) / o_.rate;
+      std::size_t first = data_.odometry.size(), last = 0;  // the odometry samples played
+      for (const PlaybackEvent& e : timeline_) {
+        if (e.kind != PlaybackEvent::kOdometry) continue;
+        first = std::min(first, e.index);
+        last = std::max(last, e.index);
+      }
+      if (first < data_.odometry.size()) {
+        odom_lap_ = odom_lap_ * data_.odometry[last].pose * data_.odometry[first].pose.inverse();
+      }
+      continue;
+    }
     const double period_s = 0.1;
     wall0 = steadyNow() + period_s;
     if (!sim_time_) offset_ns += span + visualloc::secondsToNs(period_s);  // wall time moves on

@@ -8,7 +8,8 @@
 //   /clock when use_sim_time is set (then ~rate may differ from 1)
 // Stamps are dataset stamps shifted by a constant: with sim time so that the
 // first is at >= 1 s, in wall time so that the first is "now". With ~loop the
-// dataset restarts at its end: with sim time /clock jumps back (a bag loop).
+// dataset restarts at its end: with sim time /clock jumps back (a bag loop),
+// or with ~loop_continue time goes on and the odometry continues.
 // A simulated dataset appears in ~output_dir only when complete (written
 // beside it, then renamed), so a localizer waiting for its map.yaml and
 // rig.yaml (~wait_for_files_s) never reads a half-written one.
@@ -39,6 +40,10 @@ struct SimOptions {
   double rate = 1.0;                // playback speed factor (!= 1 needs use_sim_time)
   double duration_s = 0.0;          // play only the first duration_s of robot time (0: all)
   bool loop = false;
+  // With loop: each lap continues in time instead of jumping back (stamps and
+  // /clock go on, the odometry goes on from where the last lap ended), for a
+  // route that ends where and as it starts (soak runs, test/soak.sh).
+  bool loop_continue = false;
   double start_delay_s = 1.0;       // wall time before the first message (subscribers connect)
   double clock_rate_hz = 100.0;     // /clock publication rate between events
   bool exit_when_done = false;
@@ -77,6 +82,7 @@ class SimNode {
   std::vector<PlaybackEvent> timeline_;
   std::vector<int> camera_slot_;    // rig camera index -> publisher slot (-1: not published)
   PlaybackClock clock_;
+  visualloc::Pose3 odom_lap_ = visualloc::Pose3::Identity();  // loop_continue: T_odom(lap start) of this lap
   double last_clock_wall_s_ = -1.0;
 
   image_transport::ImageTransport it_;
