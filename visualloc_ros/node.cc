@@ -326,6 +326,10 @@ void Node::addOdometry(const ros::Time& stamp, const visualloc::Pose3& T_odom_ba
   std::optional<visualloc::Estimate> e;
   {
     std::lock_guard<std::mutex> lock(localizer_mutex_);
+    if (newest_odom_ns_ != 0 && stamp_ns - newest_odom_ns_ > visualloc::secondsToNs(options_.odom_timeout_s)) {
+      odom_gap_from_ns_ = newest_odom_ns_;  // the odometry stalled: remember where
+      odom_gap_to_ns_ = stamp_ns;
+    }
     newest_odom_ns_ = stamp_ns;
     last_odom_arrival_ = now;
     if (localizer_) {
@@ -368,6 +372,15 @@ std::optional<visualloc::ImageReport> Node::fuse(long generation, visualloc::Tim
     *why = newest_odom_ns_ == 0 ? "not fused: no odometry yet"
                                 : "not fused: " + fmt(visualloc::nsToSeconds(stamp_ns - newest_odom_ns_)) +
                                       " s after the newest odometry";
+    return std::nullopt;
+  }
+  // Taken during a stall of the odometry, processed once it resumed: the
+  // filter would interpolate the odometry linearly over the gap (wrong in a
+  // turn). Not fused either.
+  if (stamp_ns > odom_gap_from_ns_ + visualloc::secondsToNs(options_.max_image_ahead_s) &&
+      stamp_ns < odom_gap_to_ns_) {
+    *why = "not fused: in a " + fmt(visualloc::nsToSeconds(odom_gap_to_ns_ - odom_gap_from_ns_)) +
+           " s gap of the odometry";
     return std::nullopt;
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -584,6 +597,7 @@ void Node::reset(const std::string& why) {
     std::lock_guard<std::mutex> lock(localizer_mutex_);
     ++generation_;
     newest_odom_ns_ = 0;
+    odom_gap_from_ns_ = odom_gap_to_ns_ = 0;
     last_odom_arrival_ = ros::Time();
     estimate_.reset();
     last_tf_odom_.reset();

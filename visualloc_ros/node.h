@@ -14,7 +14,7 @@
 // the tags.
 //
 // Stale odometry (none for ~odom_timeout_s): images are no longer fused (the
-// motion since is unknown), map -> odom is withheld, and ~pose / ~odometry
+// motion since is unknown; nor, once it resumes, those taken in the gap), map -> odom is withheld, and ~pose / ~odometry
 // carry the last estimate stamped now with a covariance growing at
 // ~stale_odom_speed_mps; all resumes with the next odometry sample.
 #pragma once
@@ -99,6 +99,7 @@ class Node {
   long generation_ = 0;                // resets so far
   visualloc::TimeNs newest_odom_ns_ = 0;
   ros::Time last_odom_arrival_;        // ROS time the newest accepted odometry arrived
+  visualloc::TimeNs odom_gap_from_ns_ = 0, odom_gap_to_ns_ = 0;  // the last stall of the odometry (stamps)
   std::optional<visualloc::Estimate> estimate_;
   std::optional<visualloc::Pose3> last_tf_odom_;  // odom_source tf: for the twist
   ros::Time last_tf_odom_stamp_;
