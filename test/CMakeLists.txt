@@ -28,7 +28,7 @@ target_compile_definitions(ros_node_options_test PRIVATE
   VISUALLOC_REPO_ROOT="${PROJECT_SOURCE_DIR}")
 add_dependencies(ros_node_options_test visualloc_node)
 
-foreach(_t warehouse_loop bad_input)
+foreach(_t warehouse_loop bad_input node_faults)
   add_rostest_gtest(ros_${_t}_test ${_t}.test ${_t}_test.cc)
   target_include_directories(ros_${_t}_test SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(ros_${_t}_test ${catkin_LIBRARIES})

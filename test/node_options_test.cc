@@ -55,6 +55,10 @@ TEST(NodeOptions, ShippedConfigHoldsTheDefaults) {
   EXPECT_EQ(o.odom_tf_poll_hz, d.odom_tf_poll_hz);
   EXPECT_EQ(o.odom_timeout_s, d.odom_timeout_s);
   EXPECT_EQ(o.odom_wait_s, d.odom_wait_s);
+  EXPECT_EQ(o.max_image_ahead_s, d.max_image_ahead_s);
+  EXPECT_EQ(o.stale_odom_speed_mps, d.stale_odom_speed_mps);
+  EXPECT_EQ(o.stale_odom_yaw_rate_rad_s, d.stale_odom_yaw_rate_rad_s);
+  EXPECT_EQ(o.max_image_rate_hz, d.max_image_rate_hz);
   EXPECT_EQ(o.time_jump_reset_s, d.time_jump_reset_s);
   EXPECT_EQ(o.tf_rate_hz, d.tf_rate_hz);
   EXPECT_EQ(o.transform_tolerance_s, d.transform_tolerance_s);
@@ -173,8 +177,17 @@ TEST(NodeProcess, MissingMapFileExitsNonZeroNamingTheFile) {
   EXPECT_NE(out.find("cannot start"), std::string::npos) << out;
 }
 
-TEST(NodeProcess, StartsAndLatchesMapAndRigAsYaml) {
-  const std::string dir = "/tmp/visualloc_node_options_test";
+// Runs a shell command; its output (stdout + stderr) and exit status.
+int runCommand(const std::string& cmd, std::string* out) {
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return -1;
+  std::array<char, 512> buf;
+  while (fgets(buf.data(), buf.size(), p)) *out += buf.data();
+  return pclose(p);
+}
+
+// A valid map (3 tags) and rig (cameras front, back) in dir.
+void writeMapAndRig(const std::string& dir, visualloc::TagMap* map_out) {
   std::filesystem::create_directories(dir);
   visualloc::TagMap map;
   for (int id = 0; id < 3; ++id) {
@@ -202,6 +215,33 @@ TEST(NodeProcess, StartsAndLatchesMapAndRigAsYaml) {
     rig.cameras.push_back(c);
   }
   visualloc::saveRig(rig, dir + "/rig.yaml");
+  if (map_out) *map_out = map;
+}
+
+TEST(NodeProcess, MapStillMissingAfterWaitingExitsNonZeroNamingIt) {
+  // The rig is there, the map never comes: after ~wait_for_files_s the node
+  // gives up with the map's name (a simulator or a copy that never finished).
+  const std::string dir = "/tmp/visualloc_node_options_test_wait";
+  writeMapAndRig(dir, nullptr);
+  std::filesystem::remove(dir + "/map.yaml");
+  std::string out;
+  const ros::WallTime t0 = ros::WallTime::now();
+  const int status = runCommand(std::string(VISUALLOC_NODE_EXE) + " __name:=vl_map_never_comes _map_file:=" + dir +
+                                    "/map.yaml _rig_file:=" + dir + "/rig.yaml _wait_for_files_s:=1.0",
+                                &out);
+  const double waited_s = (ros::WallTime::now() - t0).toSec();
+  ASSERT_TRUE(WIFEXITED(status)) << out;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+  EXPECT_NE(out.find(dir + "/map.yaml"), std::string::npos) << out;
+  EXPECT_NE(out.find("cannot start"), std::string::npos) << out;
+  EXPECT_GE(waited_s, 1.0) << "did not wait ~wait_for_files_s";
+  EXPECT_LT(waited_s, 30.0) << "waited far beyond ~wait_for_files_s";
+}
+
+TEST(NodeProcess, StartsAndLatchesMapAndRigAsYaml) {
+  const std::string dir = "/tmp/visualloc_node_options_test";
+  visualloc::TagMap map;
+  writeMapAndRig(dir, &map);
 
   const std::string ns = "/vl_start";
   ros::param::set(ns + "/map_file", dir + "/map.yaml");

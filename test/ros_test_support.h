@@ -13,10 +13,16 @@
 #include <string>
 #include <vector>
 
+#include <fstream>
+#include <sstream>
+
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <ros/master.h>
+#include <ros/network.h>
 #include <ros/ros.h>
 #include <tf2_msgs/TFMessage.h>
+#include <xmlrpcpp/XmlRpc.h>
 
 namespace visualloc_test {
 
@@ -182,5 +188,34 @@ class DiagnosticsRecorder {
   std::map<std::string, std::vector<Entry>> entries_;
   ros::Subscriber sub_;
 };
+
+// The process id of a running node (its XML-RPC getPid), or -1.
+inline int nodePid(const std::string& node_name) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = node_name;
+  if (!ros::master::execute("lookupNode", args, result, payload, false)) return -1;
+  std::string host;
+  uint32_t port = 0;
+  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port)) return -1;
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue params, reply;
+  params[0] = ros::this_node::getName();
+  if (!client.execute("getPid", params, reply) || reply.getType() != XmlRpc::XmlRpcValue::TypeArray ||
+      reply.size() < 3 || reply[2].getType() != XmlRpc::XmlRpcValue::TypeInt) {
+    return -1;
+  }
+  return static_cast<int>(reply[2]);
+}
+
+// Resident memory of a process [kB] (VmRSS of /proc/<pid>/status), or -1.
+inline long residentKb(int pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return -1;
+}
 
 }  // namespace visualloc_test
