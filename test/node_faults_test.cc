@@ -74,7 +74,7 @@ class Saboteur {
     return first_.isZero() ? -1.0 : (stamp - first_).toSec();
   }
   struct Counts {
-    long flood_copies = 0, flood_frames = 0, swapped_images = 0, late_odometry = 0;
+    long flood_copies = 0, flood_frames = 0, swapped_images = 0, late_odometry = 0, left_sent = 0;
     ros::Time stall_begin, stall_end;  // ROS time the relaying of odometry stopped / resumed
   };
   Counts counts() const {
@@ -97,8 +97,12 @@ class Saboteur {
       t = tOf(msg->header.stamp);
     }
     left_pub_.publish(msg);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++counts_.left_sent;
+    }
     if (t < kFloodFrom || t >= kFloodTo) return;
-    for (int k = 1; k <= 9; ++k) {
+    for (int k = 1; k <= 9; ++k) {  // counted with left_sent below
       std::this_thread::sleep_for(std::chrono::milliseconds(6));  // 10 x 15 Hz, spread over the frame
       auto copy = boost::make_shared<sensor_msgs::Image>(*msg);
       copy->header.stamp += ros::Duration(0.001 * k);
@@ -106,6 +110,7 @@ class Saboteur {
     }
     std::lock_guard<std::mutex> lock(mutex_);
     counts_.flood_copies += 9;
+    counts_.left_sent += 9;
     ++counts_.flood_frames;
   }
 
@@ -291,7 +296,12 @@ TEST(NodeFaults, FloodDisorderStalledOdometryAndAMovedTag) {
               left_received, rate_dropped, valueOf(left_status.back(), "images_dropped (worker busy)"), left_processed,
               right_processed);
   EXPECT_GT(counts.flood_frames, 60);
+  const long left_lost = valueOf(left_status.back(), "images_lost (subscriber queue full, header.seq gaps)");
+  std::printf("flood: %ld left images sent, the node received %ld and counted %ld lost before its callback\n",
+              counts.left_sent, left_received, left_lost);
   EXPECT_GE(rate_dropped, 0.9 * counts.flood_copies) << "the flood's copies are not dropped and counted";
+  // Every image sent is accounted for (but the last few in flight).
+  EXPECT_NEAR(static_cast<double>(left_received + left_lost), static_cast<double>(counts.left_sent), 5.0);
   EXPECT_LT(left_processed, 1.2 * right_processed + 20) << "the flood's copies were processed";
   ASSERT_GE(flood_rss_kb.size(), 4u) << "the node's memory was not sampled (pid " << pid << ")";
   const long rss_growth_kb = *std::max_element(flood_rss_kb.begin(), flood_rss_kb.end()) - flood_rss_kb.front();

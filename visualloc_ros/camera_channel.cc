@@ -55,6 +55,13 @@ void CameraChannel::setModel(const visualloc::CameraModel& model) {
 void CameraChannel::onImage(const sensor_msgs::ImageConstPtr& msg) {
   const ros::Time stamp = msg->header.stamp;
   health_.received(ros::Time::now(), stamp);
+  // roscpp numbers each message of a publisher (header.seq) and drops the
+  // oldest when the subscriber queue is full: a gap counts those lost before
+  // this callback saw them (a restarted or second publisher is not a gap).
+  const uint32_t seq = msg->header.seq;
+  if (have_seq_ && seq > last_seq_ + 1 && seq - last_seq_ < 1000) health_.lostInTransport(seq - last_seq_ - 1);
+  last_seq_ = seq;
+  have_seq_ = true;
   if (!last_stamp_.isZero() && stamp < last_stamp_ &&
       (last_stamp_ - stamp).toSec() <= config_.time_jump_reset_s) {
     // Late (out of order): used, the filter applies it at its stamp.

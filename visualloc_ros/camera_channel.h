@@ -112,6 +112,8 @@ class CameraChannel {
   visualloc::CameraModel model_;
   std::optional<visualloc::CameraIntrinsics> last_info_;
   ros::Time last_stamp_;                      // newest image stamp submitted (ROS callback thread only)
+  uint32_t last_seq_ = 0;                     // header.seq of the previous image (ROS callback thread only)
+  bool have_seq_ = false;
   image_transport::Publisher debug_pub_;
   image_transport::Subscriber image_sub_;
   ros::Subscriber info_sub_;

@@ -64,6 +64,11 @@ void CameraHealth::rateLimited() {
   ++rate_limited_;
 }
 
+void CameraHealth::lostInTransport(long n) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  lost_ += n;
+}
+
 void CameraHealth::outOfOrder() {
   std::lock_guard<std::mutex> lock(mutex_);
   ++out_of_order_;
@@ -138,6 +143,7 @@ void CameraHealth::report(const ros::Time& now, diagnostic_updater::DiagnosticSt
   stat.add("full_frame_searches", full_frames_);
   stat.add("images_received", received_);
   stat.add("images_processed", processed_);
+  stat.add("images_lost (subscriber queue full, header.seq gaps)", lost_);
   stat.add("images_dropped (worker busy)", dropped_);
   stat.add("images_dropped_rate (repeated stamp or over max_image_rate_hz)", rate_limited_);
   stat.add("images_out_of_order (used)", out_of_order_);

@@ -32,6 +32,8 @@ class CameraHealth {
   void rateLimited();
   // Stamped before the previous image (used: the filter takes late images).
   void outOfOrder();
+  // Images the ROS subscriber queue dropped before the callback (header.seq gaps).
+  void lostInTransport(long n);
   // Detected but not fused (why: no odometry up to its stamp, a reset...).
   void notFused(const std::string& why);
   void badImage(const ros::Time& now, const std::string& reason);
@@ -56,7 +58,7 @@ class CameraHealth {
   long full_frames_ = 0;
   long latency_n_ = 0, processing_n_ = 0;
   long received_ = 0, dropped_ = 0, bad_ = 0, failed_ = 0, processed_ = 0;
-  long rate_limited_ = 0, out_of_order_ = 0, not_fused_ = 0;
+  long rate_limited_ = 0, out_of_order_ = 0, not_fused_ = 0, lost_ = 0;
   std::string last_not_fused_;
   long tags_seen_ = 0, tags_rejected_ = 0, images_with_tags_ = 0;
   std::string last_event_;
