@@ -11,6 +11,7 @@ set(VISUALLOC_ROS_LIB_SOURCES
   debug_image.cc
   guided_detection.cc
   camera_channel.cc
+  node_coasting.cc
   node.cc)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
