@@ -300,8 +300,11 @@ TEST(NodeFaults, FloodDisorderStalledOdometryAndAMovedTag) {
   std::printf("flood: %ld left images sent, the node received %ld and counted %ld lost before its callback\n",
               counts.left_sent, left_received, left_lost);
   EXPECT_GE(rate_dropped, 0.9 * counts.flood_copies) << "the flood's copies are not dropped and counted";
-  // Every image sent is accounted for (but the last few in flight).
-  EXPECT_NEAR(static_cast<double>(left_received + left_lost), static_cast<double>(counts.left_sent), 5.0);
+  // Every image sent is accounted for, but those of the last ~1.5 s: the
+  // last diagnostics came before them (at 1 Hz of ROS time, which stops with
+  // the sim).
+  EXPECT_LE(left_received + left_lost, counts.left_sent);
+  EXPECT_GE(left_received + left_lost, counts.left_sent - 25) << "images lost and not counted";
   EXPECT_LT(left_processed, 1.2 * right_processed + 20) << "the flood's copies were processed";
   ASSERT_GE(flood_rss_kb.size(), 4u) << "the node's memory was not sampled (pid " << pid << ")";
   const long rss_growth_kb = *std::max_element(flood_rss_kb.begin(), flood_rss_kb.end()) - flood_rss_kb.front();
