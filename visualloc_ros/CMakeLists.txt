@@ -10,6 +10,7 @@ set(VISUALLOC_ROS_LIB_SOURCES
   sightings_log.cc
   debug_image.cc
   camera_channel.cc
+  node_coasting.cc
   node.cc)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include <unistd.h>
 
@@ -18,6 +19,12 @@ namespace visualloc_ros {
 namespace {
 
 std::string opticalFrame(const std::string& camera) { return camera + "_optical_frame"; }
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f", v);
+  return buf;
+}
 
 // The rig restricted to `names` (all cameras when empty), in that order.
 visualloc::Rig selectCameras(const visualloc::Rig& rig, const std::vector<std::string>& names,
@@ -113,13 +120,17 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
   updater_.add("localizer", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
     visualloc::LocalizerStatus status;
     std::optional<visualloc::Estimate> e;
+    const ros::Time now = ros::Time::now();
+    double stale_s = 0.0;
     {
       std::lock_guard<std::mutex> lock(localizer_mutex_);
       if (localizer_) status = localizer_->status();
       e = estimate_;
+      stale_s = odometryStaleLocked(now);
     }
+    if (e && stale_s > 0.0) e->covariance = coastingCovariance(*e, stale_s);
     reportLocalizer(status, e, visualloc::fusionModeName(options_.localizer.mode), options_.max_position_sigma_m,
-                    odom_health_.resets(), sightings_.rowsWritten(), sightings_.rowsDropped(),
+                    stale_s, odom_health_.resets(), sightings_.rowsWritten(), sightings_.rowsDropped(),
                     sightings_.active() ? sightings_.path() : "", s);
   });
 
@@ -134,6 +145,8 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
     c.guided = options_.localizer.guided;
     c.axis_fraction = options_.debug_axis_fraction;
     c.queue_size = options_.image_queue_size;
+    c.max_image_rate_hz = options_.max_image_rate_hz;
+    c.time_jump_reset_s = options_.time_jump_reset_s;
     c.use_camera_info = options_.use_camera_info;
     cameras_.push_back(std::make_unique<CameraChannel>(
         c, nh_, it_, private_it_, map_, &detections_pub_, &sightings_,
@@ -316,7 +329,12 @@ void Node::addOdometry(const ros::Time& stamp, const visualloc::Pose3& T_odom_ba
   std::optional<visualloc::Estimate> e;
   {
     std::lock_guard<std::mutex> lock(localizer_mutex_);
+    if (newest_odom_ns_ != 0 && stamp_ns - newest_odom_ns_ > visualloc::secondsToNs(options_.odom_timeout_s)) {
+      odom_gap_from_ns_ = newest_odom_ns_;  // the odometry stalled: remember where
+      odom_gap_to_ns_ = stamp_ns;
+    }
     newest_odom_ns_ = stamp_ns;
+    last_odom_arrival_ = now;
     if (localizer_) {
       localizer_->addOdometry(stamp_ns, T_odom_base);
       estimate_ = localizer_->estimate();
@@ -348,6 +366,24 @@ std::optional<visualloc::ImageReport> Node::fuse(long generation, visualloc::Tim
   }
   if (!localizer_) {
     *why = "waiting for camera_info";
+    return std::nullopt;
+  }
+  // Still far past the newest odometry (it stalled): the motion since is
+  // unknown, and the filter would take the robot as standing still there,
+  // then add the motion once more when odometry resumes. Not fused.
+  if (newest_odom_ns_ == 0 || stamp_ns - newest_odom_ns_ > visualloc::secondsToNs(options_.max_image_ahead_s)) {
+    *why = newest_odom_ns_ == 0 ? "not fused: no odometry yet"
+                                : "not fused: " + fmt(visualloc::nsToSeconds(stamp_ns - newest_odom_ns_)) +
+                                      " s after the newest odometry";
+    return std::nullopt;
+  }
+  // Taken during a stall of the odometry, processed once it resumed: the
+  // filter would interpolate the odometry linearly over the gap (wrong in a
+  // turn). Not fused either.
+  if (stamp_ns > odom_gap_from_ns_ + visualloc::secondsToNs(options_.max_image_ahead_s) &&
+      stamp_ns < odom_gap_to_ns_) {
+    *why = "not fused: in a " + fmt(visualloc::nsToSeconds(odom_gap_to_ns_ - odom_gap_from_ns_)) +
+           " s gap of the odometry";
     return std::nullopt;
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -442,14 +478,30 @@ bool Node::onLogSightings(std_srvs::SetBool::Request& req, std_srvs::SetBool::Re
 }
 
 void Node::publishMapToOdom(const ros::TimerEvent&) {
+  const ros::Time now = ros::Time::now();
+  if (now.isZero()) return;
+  std::optional<visualloc::Estimate> e;
+  double stale_s = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(localizer_mutex_);
+    e = estimate_;
+    stale_s = odometryStaleLocked(now);
+  }
+  if (e && stale_s > 0.0) {
+    // No odometry: map -> odom is withheld (consumers cannot look up
+    // map -> base_link as if all were well) and the last estimate goes out
+    // stamped now with the uncertainty of a robot that may have moved since.
+    ROS_WARN_THROTTLE(5.0, "visualloc: no odometry for %.1f s: map -> odom withheld until it resumes", stale_s);
+    publishCoasting(*e, now, coastingCovariance(*e, stale_s));
+    return;
+  }
   if (!options_.publish_tf) return;
   std::optional<visualloc::Pose3> T;
   {
     std::lock_guard<std::mutex> lock(tf_mutex_);
     T = T_map_odom_;
   }
-  const ros::Time now = ros::Time::now();
-  if (!T || now.isZero()) return;
+  if (!T) return;
   geometry_msgs::TransformStamped t;
   // Stamped in the future (as amcl): consumers can look up map -> base_link
   // at the newest odometry stamp before the next republication arrives.
@@ -510,6 +562,8 @@ void Node::reset(const std::string& why) {
     std::lock_guard<std::mutex> lock(localizer_mutex_);
     ++generation_;
     newest_odom_ns_ = 0;
+    odom_gap_from_ns_ = odom_gap_to_ns_ = 0;
+    last_odom_arrival_ = ros::Time();
     estimate_.reset();
     last_tf_odom_.reset();
     last_tf_odom_stamp_ = ros::Time();
