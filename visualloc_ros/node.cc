@@ -506,6 +506,10 @@ void Node::publishMapToOdom(const ros::TimerEvent&) {
   // Stamped in the future (as amcl): consumers can look up map -> base_link
   // at the newest odometry stamp before the next republication arrives.
   t.header.stamp = now + ros::Duration(options_.transform_tolerance_s);
+  // Under sim time the timer can fire twice on one /clock value: tf2 would
+  // reject the second (TF_REPEATED_DATA warnings in every listener).
+  if (now == last_map_odom_now_) return;
+  last_map_odom_now_ = now;
   t.header.frame_id = options_.map_frame;
   t.child_frame_id = options_.odom_frame;
   t.transform = toRosTransform(*T);

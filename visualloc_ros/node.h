@@ -107,6 +107,7 @@ class Node {
 
   std::mutex tf_mutex_;
   std::optional<visualloc::Pose3> T_map_odom_;  // what the tf timer republishes
+  ros::Time last_map_odom_now_;  // tf timer thread only: one map -> odom per clock value
 
   SightingsLog sightings_;
   OdometryHealth odom_health_;
