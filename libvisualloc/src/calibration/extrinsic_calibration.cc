@@ -98,6 +98,19 @@ void Calibrator::resolveSightings() {
       reject(i, "degenerate corners (area " + std::to_string(area) + " px^2)");
       continue;
     }
+    // Detected corners lie in the raw image; one far outside it is a broken
+    // row, rejected alone (in a frame's pose it would drop the whole frame).
+    const CameraModel& model = rig_.cameras[static_cast<std::size_t>(c)].model;
+    constexpr double kCornerMarginPx = 2.0;
+    bool outside = false;
+    for (const Eigen::Vector2d& p : s.corners_px)
+      outside = outside || p.x() < -kCornerMarginPx || p.y() < -kCornerMarginPx ||
+                p.x() > model.width() - 1 + kCornerMarginPx || p.y() > model.height() - 1 + kCornerMarginPx;
+    if (outside) {
+      reject(i, "corners outside the " + std::to_string(model.width()) + "x" + std::to_string(model.height()) +
+                    " image");
+      continue;
+    }
     const std::string key = std::to_string(s.stamp_ns) + "|" + s.camera + "|" + tagName(s.family, s.tag_id);
     if (!seen.insert(key).second) {
       reject(i, "duplicate of an earlier row (same stamp, camera and tag)");

@@ -12,3 +12,9 @@ visualloc_add_test(io_atomic_file_test atomic_file_test.cc)
 visualloc_add_test(io_yaml_files_test yaml_files_test.cc)
 visualloc_add_test(io_csv_files_test csv_files_test.cc)
 visualloc_add_test(io_dataset_test dataset_test.cc)
+# test/corpus: every bad input through the readers and the `visualloc` tool
+# (run in child processes with a time limit).
+visualloc_add_test(io_bad_input_corpus_test bad_input_corpus_test.cc)
+if(TARGET io_bad_input_corpus_test)
+  add_dependencies(io_bad_input_corpus_test visualloc)
+endif()

@@ -121,8 +121,16 @@ void applyRoute(const ScenarioNode& node, RouteSpec* r) {
                                "max_accel", "max_yaw_accel_deg", "corner_radius", "spin_above_deg",
                                "start_dwell", "end_dwell"});
   m.on("waypoints", [&](const ScenarioNode& n) {
+    // Lists replace (they do not merge), so the file that sets the waypoints
+    // is the one to blame: checked here, with its line (validateScenario
+    // checks again, without one, for scenarios built in code).
     r->waypoints.clear();
-    for (const auto& e : n.list()) r->waypoints.push_back(e.vec2());
+    for (const auto& e : n.list()) {
+      r->waypoints.push_back(e.vec2());
+      if (r->waypoints.size() >= 2 && (r->waypoints.back() - r->waypoints[r->waypoints.size() - 2]).norm() < 0.5)
+        e.fail("waypoints must be at least 0.5 m apart");
+    }
+    if (r->waypoints.size() < 2) n.fail("a route needs at least 2 waypoints");
   });
   m.on("closed", [&](const ScenarioNode& n) { r->closed = n.boolean(); });
   m.on("laps", [&](const ScenarioNode& n) {

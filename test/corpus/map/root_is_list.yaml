@@ -1,0 +1,3 @@
+- id: 0
+  position: [0, 0, 0]
+  orientation: [0, 0, 0, 1]

@@ -1,0 +1,2 @@
+extends: warehouse_loop
+route: {max_speed: 0.8

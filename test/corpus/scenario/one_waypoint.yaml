@@ -1,0 +1,3 @@
+extends: warehouse_loop
+route:
+  waypoints: [[2, 2]]

@@ -1,0 +1,3 @@
+extends: warehouse_loop
+route:
+  max_speed: 99

@@ -1,0 +1,3 @@
+extends: warehouse_loop
+route:
+  max_sped: 0.8
