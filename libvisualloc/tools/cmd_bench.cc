@@ -28,6 +28,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "detection/apriltag_families.h"
+#include "io/image_file.h"
 #include "json_writer.h"
 #include "visualloc/core/error.h"
 #include "visualloc/detection/tag_detector.h"
@@ -138,8 +139,7 @@ int runBenchDetect(int argc, char** argv) {
 
   std::vector<cv::Mat> frames;
   for (const auto& path : args.positional()) {
-    cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
-    if (m.empty()) throw InputError(path, 0, "", "cannot read the image (missing, unreadable or not an image)");
+    cv::Mat m = io_internal::readImageFile(path, io_internal::ImageRead::kGrey);  // throws naming the path
     if (m.cols < 8 || m.rows < 8) throw InputError(path, 0, "", "image smaller than 8x8 pixels");
     frames.push_back(m);
   }

@@ -16,19 +16,18 @@
 // T_map_camera (position, orientation, rms_px, tags_used) needs --map too and
 // is null when no mapped tag gives a pose.
 // An image that cannot be read (missing, not an image, 16-bit, 2 or 4
-// channels, or not the rig camera's size) is reported on stderr by path; the
+// channels, over 8192x8192 pixels, or not the rig camera's size) is reported on stderr by path; the
 // other images are still processed and the exit status is 1.
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "cli_args.h"
 #include "commands.h"
+#include "io/image_file.h"
 #include "json_writer.h"
 #include "pose/camera_pose.h"
 #include "visualloc/core/error.h"
@@ -64,24 +63,9 @@ std::string csvField(const std::string& s) {
   return out + "\"";
 }
 
-// Reads an 8-bit grey or BGR image; throws InputError naming the path.
-cv::Mat loadImage(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError(path, 0, "", std::filesystem::exists(path, ec) ? "not a regular file" : "no such file");
-  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (m.empty()) throw InputError(path, 0, "", "cannot read the image (missing, unreadable or not an image)");
-  if (m.depth() != CV_8U)
-    throw InputError(path, 0, "",
-                     std::string("only 8-bit images are supported, this one is ") +
-                         (m.depth() == CV_16U ? "16-bit" : "not 8-bit") + " (convert it first)");
-  if (m.channels() != 1 && m.channels() != 3)
-    throw InputError(path, 0, "",
-                     "expected a grey (1 channel) or colour (3 channel) image, got " +
-                         std::to_string(m.channels()) + " channels" +
-                         (m.channels() == 4 ? " (drop the alpha channel first)" : ""));
-  return m;
-}
+// Reads an 8-bit grey or BGR image as stored (io/image_file.h); throws
+// InputError naming the path.
+cv::Mat loadImage(const std::string& path) { return io_internal::readImageFile(path, io_internal::ImageRead::kStrict); }
 
 }  // namespace
 

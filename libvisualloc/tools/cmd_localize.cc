@@ -71,7 +71,8 @@ int runLocalize(int argc, char** argv) {
     replay.use_images = false;
   }
   if (ds.sightings.empty() && !ds.hasImages())
-    throw CliError("dataset " + ds.dir + " has neither sightings.csv nor frames.csv");
+    throw InputError(args.has("sightings") ? args.get("sightings") : ds.dir + "/sightings.csv", 1, "",
+                     "no sightings (a header alone) and no frames.csv: nothing to localize from");
   std::fprintf(stderr, "localize: %s, %zu odometry samples, %s, fusion %s\n", ds.dir.c_str(), ds.odometry.size(),
                replay.use_images && ds.hasImages() ? (std::to_string(ds.frames.size()) + " images").c_str()
                                                    : (std::to_string(ds.sightings.size()) + " sightings").c_str(),

@@ -11,7 +11,8 @@
 #     read that file) exits with status 1, prints the same on stderr, writes
 #     no output, and neither crashes nor hangs (run in a subprocess with a
 #     timeout).
-# level: dataset = a rule of the dataset folder, not of the file's own reader.
+# level: dataset = a rule of the dataset folder, not of the file's own reader;
+# level: tool = a rule of `visualloc localize` (only the tool is run).
 cases:
   - case: map/empty.yaml
     as: map.yaml
@@ -633,6 +634,24 @@ cases:
     line: 0
     says: "needs sightings.csv or frames.csv"
     what: "a dataset with neither sightings nor images"
+  - case: rig/width_too_large.yaml
+    as: rig.yaml
+    line: 12
+    key: "cameras[1].image_width"
+    says: "must be <= 65536 pixels"
+    what: "an image 200000 pixels wide"
+  - case: poses/odometry_header_only.csv
+    as: odometry.csv
+    line: 1
+    says: "no odometry samples"
+    level: dataset
+    what: "odometry with a header and no sample (localize would write an empty estimates file)"
+  - case: sightings/header_only.csv
+    as: sightings.csv
+    line: 1
+    says: "no sightings"
+    level: tool
+    what: "sightings with a header and no row, and no images"
 # Readable files with bad rows: `visualloc localize` must finish (exit 0),
 # print `localize_reports`, and keep its estimates on the base's truth;
 # `visualloc calibrate` must print `calibrate_reports` (rows rejected, why).

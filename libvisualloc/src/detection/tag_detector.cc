@@ -62,7 +62,14 @@ void checkImage(const ImageView& im) {
     throw InputError("", 0, "image",
                      "image of " + std::to_string(im.width) + "x" + std::to_string(im.height) +
                          " pixels is smaller than the 8x8 libapriltag needs");
-  if (im.stride_bytes < im.width * im.channels)
+  // libapriltag needs ~20 bytes a pixel: a huge image would exhaust memory
+  // (and take minutes) rather than fail. 64 Mpixel = 8192 x 8192.
+  constexpr long long kMaxPixels = 8192LL * 8192LL;
+  if (static_cast<long long>(im.width) * im.height > kMaxPixels)
+    throw InputError("", 0, "image",
+                     "image of " + std::to_string(im.width) + "x" + std::to_string(im.height) +
+                         " pixels is larger than the 8192x8192 the detector takes");
+  if (static_cast<long long>(im.stride_bytes) < static_cast<long long>(im.width) * im.channels)
     throw InputError("", 0, "image",
                      "row stride " + std::to_string(im.stride_bytes) + " bytes is shorter than a row (" +
                          std::to_string(im.width * im.channels) + " bytes)");

@@ -7,7 +7,8 @@ target_sources(visualloc_core PRIVATE
   yaml_files.cc
   csv_reader.cc
   csv_files.cc
-  dataset.cc)
+  dataset.cc
+  image_file.cc)
 visualloc_add_test(io_atomic_file_test atomic_file_test.cc)
 visualloc_add_test(io_yaml_files_test yaml_files_test.cc)
 visualloc_add_test(io_csv_files_test csv_files_test.cc)

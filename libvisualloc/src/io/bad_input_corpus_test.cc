@@ -41,6 +41,7 @@ struct Case {
   int line = 0;       // the line it must name; kAnyLine: some line; 0: none
   std::string key, says, what;
   bool dataset_level = false;  // a rule of the dataset folder, not of the file's reader
+  bool tool_level = false;     // a rule of `visualloc localize` only
 };
 constexpr int kAnyLine = -1;
 
@@ -62,6 +63,7 @@ std::vector<Case> loadCases(const char* section) {
     c.says = str(n, "says");
     c.what = str(n, "what");
     c.dataset_level = str(n, "level") == "dataset";
+    c.tool_level = str(n, "level") == "tool";
     out.push_back(c);
   }
   return out;
@@ -189,6 +191,10 @@ TEST(BadInputCorpus, EveryCaseIsAClearErrorOfTheReaderAndTheTool) {
       expectInputError(c, "loadScenario", [&] { loadScenario(path); });
       expectToolError(c, dir, {"simulate", "--scenario", path, "--out", out + "/simulated", "--duration", "1"},
                       out + "/simulated");
+      continue;
+    }
+    if (c.tool_level) {
+      expectToolError(c, dir, {"localize", data, "--out", out + "/estimates.csv"}, out + "/estimates.csv");
       continue;
     }
     // The file's own reader.

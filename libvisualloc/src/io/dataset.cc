@@ -37,6 +37,9 @@ Dataset loadDataset(const std::string& dir, const DatasetLoadOptions& options) {
   const std::string odometry_path = joinPath(dir, "odometry.csv");
   if (options.require_odometry) requireFile(dir, "odometry.csv", "the wheel odometry");
   if (fileExists(odometry_path)) ds.odometry = readPosesCsv(odometry_path);
+  if (options.require_odometry && ds.odometry.empty())
+    throw InputError(odometry_path, 1, "",
+                     "no odometry samples (a header alone): the localizer estimates at the odometry's stamps");
 
   const std::string truth_path = joinPath(dir, "groundtruth.csv");
   if (fileExists(truth_path)) ds.groundtruth = readPosesCsv(truth_path);

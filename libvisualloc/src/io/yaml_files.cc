@@ -193,9 +193,12 @@ void readCameraMatrix(const YamlField& f, CameraIntrinsics* k) {
   k->cy = K[5];
 }
 
+// 1..65536 pixels: beyond, pixel arithmetic (width * height * channels) in
+// int overflows, and no camera has such images.
 int readImageSize(const YamlField& f) {
   const int v = f.asInt();
   if (v <= 0) f.fail("must be > 0 pixels, got " + std::to_string(v));
+  if (v > 65536) f.fail("must be <= 65536 pixels, got " + std::to_string(v));
   return v;
 }
 

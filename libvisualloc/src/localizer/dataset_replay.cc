@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <map>
 
-#include <opencv2/imgcodecs.hpp>
 
+#include "io/image_file.h"
 #include "visualloc/core/error.h"
 
 namespace visualloc {
@@ -101,8 +101,7 @@ ReplayResult replayDataset(const Dataset& ds, const LocalizerOptions& options, c
     ImageReport report;
     if (from_images) {
       const std::string path = ds.dir + "/" + g.path;
-      image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-      if (image.empty()) throw InputError(path, 0, "", "cannot read the image");
+      image = io_internal::readImageFile(path, io_internal::ImageRead::kGrey);  // throws naming the path
       ImageView view{image.cols, image.rows, 1, static_cast<int>(image.step), image.data};
       report = localizer.addImage(g.stamp_ns, g.camera, view);
     } else {

@@ -57,7 +57,8 @@ class TagDetector {
 
   // Detects tags in an 8-bit grey or BGR image. Throws InputError for an
   // empty image, one smaller than 8x8 pixels (libapriltag silently returns
-  // nothing there), or an unsupported channel count.
+  // nothing there) or larger than 8192x8192, a row stride shorter than a row,
+  // or an unsupported channel count.
   std::vector<TagDetection> detect(const ImageView& image) const;
 
   // Detects tags only inside the region of interest [roi_x, roi_x + roi_w) x

@@ -33,7 +33,8 @@ struct DatasetLoadOptions {
 
 // Throws InputError naming the missing or bad file (and line and key where
 // there is one): a missing folder, map.yaml or rig.yaml; a missing
-// odometry.csv when options.require_odometry; neither sightings.csv nor
+// odometry.csv (or one without samples) when options.require_odometry;
+// neither sightings.csv nor
 // frames.csv; any reader error (io/yaml_files.h, io/csv_files.h); a
 // sighting's or frame's camera that is not in the rig; a frame whose image
 // file does not exist (only existence is checked, not the content); an

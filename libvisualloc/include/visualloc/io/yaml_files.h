@@ -14,7 +14,7 @@
 // the defaults. Ids are >= 0. rig.yaml: base_frame and at least one camera;
 // every camera key of design.md is required. camera_matrix is row-major
 // [fx, 0, cx, 0, fy, cy, 0, 0, 1] (exact zeros and one: no skew); image sizes
-// are integers > 0; distortion_coefficients: plumb_bob 5 (k1 k2 p1 p2 k3) or 4
+// are integers in 1..65536; distortion_coefficients: plumb_bob 5 (k1 k2 p1 p2 k3) or 4
 // (k3 = 0), equidistant 4, none 0 (model names as parseDistortionModel).
 // Names (frame ids, families, camera names) must be non-empty and free of
 // whitespace and , " ' / \ # (they end up in CSV fields and folder names).
