@@ -147,7 +147,14 @@ int runDetect(int argc, char** argv) {
     view.channels = image.channels();
     view.stride_bytes = static_cast<int>(image.step[0]);
     view.data = image.data;
-    const std::vector<TagDetection> dets = detector->detect(view);
+    std::vector<TagDetection> dets;
+    try {
+      dets = detector->detect(view);
+    } catch (const InputError& e) {  // e.g. smaller than 8x8: the detector knows no path
+      std::fprintf(stderr, "visualloc detect: error: %s: %s\n", path.c_str(), e.what());
+      ++failed;
+      continue;
+    }
 
     if (!json) {
       for (const auto& d : dets) {

@@ -79,7 +79,11 @@ int runLocalize(int argc, char** argv) {
                fusionModeName(options.mode));
   long images = 0;
   const long total = static_cast<long>(replay.use_images && ds.hasImages() ? ds.frames.size() : 0);
-  replay.on_image = [&](const ImageReport&) {
+  std::string first_bad_image;
+  replay.on_image = [&](const ImageReport& report) {
+    if (report.bad_image && first_bad_image.empty())
+      first_bad_image = ds.rig.cameras[static_cast<std::size_t>(report.camera_index)].name + " at " +
+                        std::to_string(report.stamp_ns) + " ns: " + report.outcome;
     ++images;
     if (total > 0 && images % 500 == 0) std::fprintf(stderr, "  %ld / %ld images\n", images, total);
   };
@@ -107,6 +111,8 @@ int runLocalize(int argc, char** argv) {
   std::printf("estimates: %zu poses -> %s\n", result.estimates.size(), out_path.c_str());
   std::printf("images: %ld (%ld with tags), tags seen %ld, rejected %ld\n", s.images, s.images_with_tags,
               s.tags_seen, s.tags_rejected);
+  if (s.images_rejected > 0)
+    std::printf("warning: %ld images rejected as unusable (first: %s)\n", s.images_rejected, first_bad_image.c_str());
   std::printf("measurements: %ld applied, %ld rejected, %ld relocalizations, %ld too old\n",
               s.measurements_applied, s.measurements_rejected, s.relocalizations, s.dropped_too_old);
   std::printf("mean per image: detect %.3f ms, measure %.3f ms, fuse %.3f ms\n", mean(result.detect_ms),
@@ -124,6 +130,7 @@ int runLocalize(int argc, char** argv) {
       .add("measurements_applied", static_cast<long long>(s.measurements_applied))
       .add("measurements_rejected", static_cast<long long>(s.measurements_rejected))
       .add("relocalizations", static_cast<long long>(s.relocalizations))
+      .add("images_rejected", static_cast<long long>(s.images_rejected))
       .add("detect_ms", mean(result.detect_ms))
       .add("measure_ms", mean(result.measure_ms))
       .add("fuse_ms", mean(result.fuse_ms))

@@ -68,6 +68,7 @@ struct ImageReport {
   bool measured = false;        // a joint pose could be solved
   bool applied = false;         // the filter took it
   std::string outcome;          // measurementOutcomeName, or why nothing was measured
+  bool bad_image = false;       // addImage: the image itself was unusable (size, channels); outcome says why
   Pose2 measurement;
   Cov3 measurement_covariance = Cov3::Zero();
   double detect_ms = 0.0, measure_ms = 0.0, fuse_ms = 0.0;  // thread CPU time per stage
@@ -86,6 +87,7 @@ struct LocalizerStatus {
   long images = 0, images_with_tags = 0, measurements_applied = 0, measurements_rejected = 0;
   long tags_seen = 0, tags_rejected = 0, relocalizations = 0, dropped_too_old = 0;
   long odometry_rejected = 0;   // non-finite or out-of-order samples
+  long images_rejected = 0;     // addImage: unusable images (ImageReport::bad_image), not counted in `images`
   // Mapped tags that repeatedly disagree with the others (moved since the map
   // was made?): "family:id", with how often they were rejected as outliers.
   std::vector<std::pair<std::string, int>> suspicious_tags;

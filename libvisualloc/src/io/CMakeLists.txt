@@ -19,3 +19,8 @@ visualloc_add_test(io_bad_input_corpus_test bad_input_corpus_test.cc)
 if(TARGET io_bad_input_corpus_test)
   add_dependencies(io_bad_input_corpus_test visualloc)
 endif()
+# Bad images made at test time: the loader, the detector, the localizer, the tool.
+visualloc_add_test(io_bad_image_test bad_image_test.cc)
+if(TARGET io_bad_image_test)
+  add_dependencies(io_bad_image_test visualloc)
+endif()

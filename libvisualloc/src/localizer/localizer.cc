@@ -174,6 +174,8 @@ ImageReport Localizer::addImage(TimeNs stamp_ns, int camera_index, const ImageVi
     report.outcome = "image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
                      ", camera '" + rig_.cameras[camera_index].name + "' is " + std::to_string(cam.width()) +
                      "x" + std::to_string(cam.height());
+    report.bad_image = true;
+    ++impl_->status.images_rejected;
     return report;
   }
   auto& detector = impl_->detectors[camera_index];
@@ -184,6 +186,8 @@ ImageReport Localizer::addImage(TimeNs stamp_ns, int camera_index, const ImageVi
     detections = detector->detect(image);
   } catch (const InputError& e) {
     report.outcome = std::string("bad image: ") + e.what();
+    report.bad_image = true;
+    ++impl_->status.images_rejected;
     return report;
   }
   const double detect_ms = msSince(t0);
