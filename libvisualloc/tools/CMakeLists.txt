@@ -1,6 +1,6 @@
 # The `visualloc` command-line tool: one file per sub-command.
 add_executable(visualloc
-  visualloc_main.cc cli_args.cc
+  visualloc_main.cc cli_args.cc output_guard.cc
   cmd_simulate.cc cmd_detect.cc cmd_localize.cc cmd_evaluate.cc cmd_calibrate.cc cmd_bench.cc)
 target_include_directories(visualloc PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(visualloc SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -14,4 +14,8 @@ endif()
 visualloc_add_test(cli_localize_test cli_localize_test.cc)
 if(TARGET cli_localize_test)
   add_dependencies(cli_localize_test visualloc)
+endif()
+visualloc_add_test(cli_outputs_test cli_outputs_test.cc)
+if(TARGET cli_outputs_test)
+  add_dependencies(cli_outputs_test visualloc)
 endif()

@@ -4,8 +4,6 @@
 // map and odometry (calibration/extrinsic_calibration.h). Progress goes to
 // stderr; the results to stdout, whose last line is one JSON object. The
 // refined rig is written atomically; the dataset's own files never are.
-#include <sys/stat.h>
-
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -14,6 +12,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "json_writer.h"
+#include "output_guard.h"
 #include "visualloc/calibration/extrinsic_calibration.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
@@ -23,21 +22,6 @@ namespace visualloc::cli {
 namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
-
-// True when both paths name the same existing file.
-bool sameFile(const std::string& a, const std::string& b) {
-  struct stat sa, sb;
-  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev &&
-         sa.st_ino == sb.st_ino;
-}
-
-// Refuses an output that exists (unless force) or that is one of the inputs.
-void checkOutput(const std::string& path, const std::string& option, bool force,
-                 const std::vector<std::string>& inputs) {
-  for (const std::string& in : inputs)
-    if (sameFile(path, in)) throw CliError(option + " " + path + " is an input of the calibration: never overwritten");
-  if (!force && fileExists(path)) throw CliError(option + " " + path + " exists (use --force to replace it)");
-}
 
 std::string jsonArray(const double* v, int n, double scale) {
   std::string s = "[";
@@ -177,13 +161,14 @@ int runCalibrate(int argc, char** argv) {
                                    ? " (it has images: write one with 'visualloc localize DIR --sightings-out FILE')"
                                    : ""));
 
-  const bool force = args.has("force");
-  const std::vector<std::string> inputs = {map_path, rig_path, sightings_path, odometry_path};
+  // Never an input (not even with --force), never each other, an existing
+  // one only with --force; checked before the solve.
+  OutputGuard outputs({map_path, rig_path, sightings_path, odometry_path}, args.has("force"));
   const std::string out_path = args.required("out");
-  checkOutput(out_path, "--out", force, inputs);
-  if (args.has("report")) checkOutput(args.get("report"), "--report", force, inputs);
+  outputs.check("--out", out_path);
+  if (args.has("report")) outputs.check("--report", args.get("report"));
   if (args.has("map-out") && !args.has("refine-map")) throw CliError("--map-out needs --refine-map");
-  if (args.has("map-out")) checkOutput(args.get("map-out"), "--map-out", force, inputs);
+  if (args.has("map-out")) outputs.check("--map-out", args.get("map-out"));
 
   CalibrationOptions opt;
   opt.fixed_cameras = args.all("fix");

@@ -7,6 +7,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "json_writer.h"
+#include "output_guard.h"
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/eval/trajectory_plot.h"
 #include "visualloc/io/csv_files.h"
@@ -34,7 +35,7 @@ void printMetrics(const char* what, const TrajectoryMetrics& m) {
 int runEvaluate(int argc, char** argv) {
   const Args args(
       "visualloc evaluate --truth groundtruth.csv --estimates estimates.csv [--plot out.png] [--skip S] "
-      "[--map map.yaml] [--odometry odometry.csv] [--jump-at STAMP_NS]",
+      "[--map map.yaml] [--odometry odometry.csv] [--jump-at STAMP_NS] [--force]",
       {
           {"truth", true, false, "ground truth T_map_base (stamp_ns,x,y,z,qx,qy,qz,qw)", "FILE"},
           {"estimates", true, false, "estimated T_map_base; extra columns after the pose are allowed", "FILE"},
@@ -47,6 +48,7 @@ int runEvaluate(int argc, char** argv) {
           {"jump-at", true, false, "stamp of a known jump (kidnap, bad start); default: detected", "STAMP_NS"},
           {"threshold", true, false, "convergence threshold in metres (default 0.10)", "M"},
           {"title", true, false, "plot title", "TEXT"},
+          {"force", false, false, "replace an existing --plot file (never an input)"},
       },
       argc, argv);
   if (args.help()) {
@@ -66,6 +68,13 @@ int runEvaluate(int argc, char** argv) {
   if (args.has("jump-at")) opt.jump_at_ns = args.getInt("jump-at", 0);
 
   const std::string truth_path = args.required("truth");
+  if (args.has("plot")) {  // checked before any work: never an input, an existing file only with --force
+    std::vector<std::string> inputs = {truth_path, args.required("estimates")};
+    for (const char* f : {"map", "world", "odometry"})
+      if (args.has(f)) inputs.push_back(args.get(f));
+    if (args.has("map")) inputs.push_back(folderOf(args.get("map")) + "/world.yaml");
+    OutputGuard(inputs, args.has("force")).check("--plot", args.get("plot"));
+  }
   const auto truth = readPosesCsv(truth_path);
   const auto estimates = readPosesCsv(args.required("estimates"));
   const TrajectoryMetrics m = evaluateTrajectory(truth, estimates, opt);

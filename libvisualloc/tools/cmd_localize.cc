@@ -9,6 +9,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "json_writer.h"
+#include "output_guard.h"
 #include "visualloc/dataset_replay.h"
 #include "visualloc/core/error.h"
 #include "visualloc/io/atomic_file.h"
@@ -17,10 +18,6 @@
 
 namespace visualloc::cli {
 namespace {
-
-void refuseToOverwrite(const std::string& path, bool force, const std::string& option) {
-  if (!force && fileExists(path)) throw CliError(option + " " + path + " exists (use --force to replace it)");
-}
 
 double mean(const std::vector<double>& v) {
   double s = 0;
@@ -40,7 +37,7 @@ int runLocalize(int argc, char** argv) {
              {"sightings", true, false, "use this sightings file instead (e.g. another run's --sightings-out)", "FILE"},
              {"pixel-sigma", true, false, "corner noise of the measurement model, px (default 0.3)", "PX"},
              {"image-latency-ms", true, false, "how late images arrive after their stamp (default 40)", "MS"},
-             {"force", false, false, "replace existing output files"}},
+             {"force", false, false, "replace existing output files (never the dataset's own files)"}},
             argc, argv);
   if (args.help()) {
     std::printf("%s", args.helpText().c_str());
@@ -48,10 +45,18 @@ int runLocalize(int argc, char** argv) {
   }
   if (args.positional().size() != 1) throw CliError("expects one dataset folder (see --help)");
   const std::string out_path = args.required("out");
-  const bool force = args.has("force");
-  refuseToOverwrite(out_path, force, "--out");
-  if (args.has("sightings-out")) refuseToOverwrite(args.get("sightings-out"), force, "--sightings-out");
-  if (args.has("timing")) refuseToOverwrite(args.get("timing"), force, "--timing");
+  // Outputs are checked before the run (which may take minutes): never an
+  // input, never each other, an existing one only with --force.
+  const std::string dir = args.positional()[0];
+  std::vector<std::string> inputs;
+  for (const char* f : {"map.yaml", "rig.yaml", "odometry.csv", "groundtruth.csv", "sightings.csv", "frames.csv",
+                        "initial_pose.csv", "world.yaml", "simulation.yaml"})
+    inputs.push_back(dir + "/" + f);
+  if (args.has("sightings")) inputs.push_back(args.get("sightings"));
+  OutputGuard outputs(inputs, args.has("force"));
+  outputs.check("--out", out_path);
+  if (args.has("sightings-out")) outputs.check("--sightings-out", args.get("sightings-out"));
+  if (args.has("timing")) outputs.check("--timing", args.get("timing"));
 
   LocalizerOptions options;
   if (!parseFusionMode(args.get("fusion", "ekf"), &options.mode))
@@ -62,7 +67,7 @@ int runLocalize(int argc, char** argv) {
   replay.image_latency_ms = args.getDouble("image-latency-ms", replay.image_latency_ms);
   replay.use_images = !args.has("from-sightings");
 
-  Dataset ds = loadDataset(args.positional()[0]);
+  Dataset ds = loadDataset(dir);
   if (args.has("sightings")) {
     ds.sightings = readSightingsCsv(args.get("sightings"));
     for (const auto& s : ds.sightings)

@@ -1,9 +1,11 @@
 // visualloc simulate: writes a simulated warehouse dataset (design.md).
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 
 #include "cli_args.h"
 #include "commands.h"
+#include "output_guard.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 
@@ -18,7 +20,7 @@ int runSimulate(int argc, char** argv) {
           {"seed", true, false, "random seed (default 1); the same seed gives the same dataset", "N"},
           {"images", false, false, "also render frames.csv + images/<camera>/<stamp_ns>.png", ""},
           {"duration", true, false, "seconds of simulated time (default: the whole route)", "S"},
-          {"force", false, false, "write into a non-empty folder, overwriting files", ""},
+          {"force", false, false, "write into a non-empty folder, replacing the dataset's files (others stay)", ""},
           {"threads", true, false, "image rendering threads (default: all cores)", "N"},
           {"list", false, false, "list the built-in scenarios and exit", ""},
       },
@@ -36,7 +38,22 @@ int runSimulate(int argc, char** argv) {
   }
   if (!args.positional().empty()) throw CliError("unexpected argument '" + args.positional().front() + "'");
   const std::string out = args.required("out");
-  const Scenario scenario = loadScenario(resolveScenarioPath(args.required("scenario")));
+  const std::string scenario_path = resolveScenarioPath(args.required("scenario"));
+  // Checked before simulating (minutes with --images): the folder must be new
+  // or empty unless --force, and never holds the scenario under a name the
+  // dataset writes (the dataset is written beside it, then moved in).
+  std::error_code ec;
+  if (std::filesystem::exists(out, ec)) {
+    if (!std::filesystem::is_directory(out, ec)) throw CliError("--out " + out + " exists and is not a folder");
+    if (!args.has("force") && !std::filesystem::is_empty(out, ec))
+      throw CliError("--out " + out + " is not empty (use --force to write the dataset into it)");
+    std::vector<std::string> written;
+    for (const char* f : {"map.yaml", "rig.yaml", "odometry.csv", "groundtruth.csv", "sightings.csv",
+                          "initial_pose.csv", "world.yaml", "simulation.yaml", "frames.csv"})
+      written.push_back(out + "/" + f);
+    OutputGuard(written, true).check("--scenario", scenario_path);
+  }
+  const Scenario scenario = loadScenario(scenario_path);
   SimulationOptions sim;
   const long long seed = args.getInt("seed", 1);
   if (seed < 0) throw CliError("--seed must be >= 0");

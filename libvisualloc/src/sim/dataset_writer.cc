@@ -9,6 +9,8 @@
 #include <sstream>
 #include <thread>
 
+#include <unistd.h>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "sim/image_renderer.h"
@@ -26,16 +28,53 @@ namespace fs = std::filesystem;
 
 constexpr std::uint64_t kFrameStreamBase = 1000;  // deriveSeed stream of frame i: kFrameStreamBase + i
 
-void prepareFolder(const std::string& dir, bool force) {
+void checkTarget(const std::string& dir, bool force) {
   std::error_code ec;
-  if (fs::exists(dir, ec)) {
-    if (!fs::is_directory(dir, ec)) throw InputError(dir, 0, "--out", "exists and is not a folder");
-    if (!fs::is_empty(dir, ec) && !force)
-      throw InputError(dir, 0, "--out", "the folder is not empty (use --force to write into it)");
-  }
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir, 0, "--out", "cannot create the folder: " + ec.message());
+  if (!fs::exists(dir, ec)) return;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, 0, "--out", "exists and is not a folder");
+  if (!fs::is_empty(dir, ec) && !force)
+    throw InputError(dir, 0, "--out", "the folder is not empty (use --force to write into it)");
 }
+
+// Moves everything under `from` into `to` (created if missing), file by file:
+// each rename is atomic and replaces a file of the same name; other files in
+// `to` stay.
+void mergeInto(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::create_directories(to, ec);
+  if (ec) throw InputError(to.string(), 0, "", "cannot create the folder: " + ec.message());
+  for (const auto& e : fs::directory_iterator(from)) {
+    const fs::path target = to / e.path().filename();
+    if (e.is_directory()) {
+      mergeInto(e.path(), target);
+      continue;
+    }
+    if (fs::is_directory(target, ec))
+      throw InputError(target.string(), 0, "", "is a folder; the dataset has a file of that name");
+    fs::rename(e.path(), target, ec);
+    if (ec) throw InputError(target.string(), 0, "", "cannot move the new file into place: " + ec.message());
+  }
+}
+
+// The temporary folder the dataset is built in; removed unless released.
+class PartialFolder {
+ public:
+  explicit PartialFolder(const std::string& dir)
+      : path_(fs::path(dir).lexically_normal().string() + ".partial." + std::to_string(::getpid())) {
+    std::error_code ec;
+    fs::remove_all(path_, ec);  // a previous run of this pid that died
+    fs::create_directories(path_, ec);
+    if (ec) throw InputError(path_, 0, "--out", "cannot create the temporary folder: " + ec.message());
+  }
+  ~PartialFolder() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
 
 // Images: written to a temporary name and renamed (never half-written), but
 // without the fsync of writeFileAtomically, which costs more than the
@@ -74,8 +113,30 @@ std::string simulationYaml(const SimulatedRun& run) {
 
 }  // namespace
 
-std::size_t writeSimulatedDataset(const SimulatedRun& run, const std::string& dir, const DatasetWriteOptions& opt) {
-  prepareFolder(dir, opt.force);
+namespace {
+// Writes every file of the dataset into `dir` (an empty folder).
+std::size_t writeDatasetFiles(const SimulatedRun& run, const std::string& dir, const DatasetWriteOptions& opt);
+}  // namespace
+
+std::size_t writeSimulatedDataset(const SimulatedRun& run, const std::string& out_dir,
+                                  const DatasetWriteOptions& opt) {
+  checkTarget(out_dir, opt.force);
+  const PartialFolder partial(out_dir);
+  const std::size_t images = writeDatasetFiles(run, partial.path(), opt);
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && fs::is_empty(out_dir, ec)) fs::remove(out_dir, ec);  // an empty folder: replaced
+  if (!fs::exists(out_dir, ec)) {
+    fs::rename(partial.path(), out_dir, ec);
+    if (ec) throw InputError(out_dir, 0, "--out", "cannot rename the new dataset into place: " + ec.message());
+  } else {
+    mergeInto(partial.path(), out_dir);  // --force into a folder holding files
+  }
+  return images;
+}
+
+namespace {
+
+std::size_t writeDatasetFiles(const SimulatedRun& run, const std::string& dir, const DatasetWriteOptions& opt) {
   saveTagMap(run.map, dir + "/map.yaml");
   saveRig(run.rig, dir + "/rig.yaml");
   writePosesCsv(dir + "/odometry.csv", run.odometry);
@@ -139,5 +200,7 @@ std::size_t writeSimulatedDataset(const SimulatedRun& run, const std::string& di
   writeFramesCsv(dir + "/frames.csv", records);
   return records.size();
 }
+
+}  // namespace
 
 }  // namespace visualloc

@@ -74,10 +74,14 @@ struct DatasetWriteOptions {
 // Writes map.yaml, rig.yaml, odometry.csv, groundtruth.csv, sightings.csv,
 // initial_pose.csv (when the scenario gives one), world.yaml (walls and
 // columns, for plots), simulation.yaml (scenario, seed, events) and, with
-// images, frames.csv and the PNGs. Creates `dir` if needed; throws
-// InputError when it exists and is not empty (unless force) or a write
-// fails. Rendering runs on `threads` threads, each frame from its own
-// random stream. Returns the number of images written.
+// images, frames.csv and the PNGs. Throws InputError when `dir` exists and
+// is not empty (unless force) or a write fails. The dataset is built in a
+// temporary folder beside `dir` (`dir`.partial.<pid>) and then renamed onto
+// it (a new or empty `dir`), or with force moved into it file by file (each
+// rename atomic; other files in `dir` are left alone): a failure leaves `dir`
+// as it was and removes the temporary folder. Rendering runs on `threads`
+// threads, each frame from its own random stream. Returns the number of
+// images written.
 std::size_t writeSimulatedDataset(const SimulatedRun& run, const std::string& dir,
                                   const DatasetWriteOptions& options);
 
