@@ -182,6 +182,9 @@ TEST(CliOutputs, SimulateBuildsTheFolderAsideAndKeepsTheUsersFiles) {
   expectRefused(run(d, {"simulate", "--scenario", d + "/mine/world.yaml", "--out", d + "/mine", "--force"}),
                 "never overwritten", "the scenario is a file the dataset writes");
   EXPECT_EQ(readWholeFile(d + "/mine/world.yaml"), scenario_before);
+  // A trailing slash names the same folder (the temporary one is beside it, not in it).
+  ASSERT_TRUE(simulate(d + "/slash/").exitedWith(0));
+  EXPECT_TRUE(fs::exists(d + "/slash/map.yaml"));
   const ToolRun bad = run(d, {"simulate", "--scenario", std::string(VISUALLOC_REPO_ROOT) +
                                   "/test/corpus/scenario/one_waypoint.yaml", "--out", d + "/failed"});
   EXPECT_TRUE(bad.exitedWith(1)) << bad.describe();

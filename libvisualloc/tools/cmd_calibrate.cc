@@ -16,6 +16,7 @@
 #include "visualloc/calibration/extrinsic_calibration.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
+#include "visualloc/io/dataset.h"
 #include "visualloc/io/yaml_files.h"
 
 namespace visualloc::cli {
@@ -206,7 +207,10 @@ int runCalibrate(int argc, char** argv) {
   const Rig rig = loadRig(rig_path);
   const std::vector<Sighting> sightings = readSightingsCsv(sightings_path);
   std::vector<StampedPose> odometry;
-  if (!args.has("no-odometry") && fileExists(odometry_path)) odometry = readPosesCsv(odometry_path);
+  if (!args.has("no-odometry") && fileExists(odometry_path)) {
+    odometry = readPosesCsv(odometry_path);
+    checkOdometryContinuity(odometry_path, odometry);
+  }
   std::printf("visualloc calibrate %s: %zu tags, %zu cameras, %zu sightings, %s\n", dir.c_str(), map.size(),
               rig.cameras.size(), sightings.size(),
               odometry.empty() ? "no odometry" : (std::to_string(odometry.size()) + " odometry samples").c_str());

@@ -652,6 +652,20 @@ cases:
     says: "no sightings"
     level: tool
     what: "sightings with a header and no row, and no images"
+  - case: poses/odometry_jump.csv
+    as: odometry.csv
+    line: 13
+    key: "x"
+    says: "the robot moves 1e+06 m in 0.05 s"
+    level: dataset
+    what: "odometry that jumps 1000 km in one sample (an odometry reset): the estimates would follow it"
+  - case: poses/odometry_spin.csv
+    as: odometry.csv
+    line: 9
+    key: "qz"
+    says: "the robot turns 2.0944 rad in 0.05 s"
+    level: dataset
+    what: "odometry that turns 120 deg in 50 ms and back"
 # Readable files with bad rows: `visualloc localize` must finish (exit 0),
 # print `localize_reports`, and keep its estimates on the base's truth;
 # `visualloc calibrate` must print `calibrate_reports` (rows rejected, why).

@@ -1,6 +1,10 @@
 // Loading a dataset folder (design.md "A dataset folder").
 #include "visualloc/io/dataset.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "visualloc/core/error.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/yaml_files.h"
@@ -27,6 +31,25 @@ int lineOfRow(std::size_t row) { return static_cast<int>(row) + 2; }
 
 }  // namespace
 
+void checkOdometryContinuity(const std::string& path, const std::vector<StampedPose>& odometry) {
+  for (std::size_t i = 1; i < odometry.size(); ++i) {
+    const Pose2 a = toPose2(odometry[i - 1].pose), b = toPose2(odometry[i].pose);
+    const double dt = nsToSeconds(odometry[i].stamp_ns - odometry[i - 1].stamp_ns);
+    const double step = std::hypot(b.x - a.x, b.y - a.y), turn = std::abs(wrapAngle(b.yaw - a.yaw));
+    char what[160];
+    if (step > std::max(kMaxOdometryStepM, kMaxOdometrySpeedMps * dt)) {
+      std::snprintf(what, sizeof(what), "the robot moves %.6g m in %.6g s (more than %g m/s)", step, dt,
+                    kMaxOdometrySpeedMps);
+      throw InputError(path, lineOfRow(i), "x", std::string(what) + ": an odometry reset or a corrupt row");
+    }
+    if (turn > std::max(kMaxOdometryStepRad, kMaxOdometryRateRadS * dt)) {
+      std::snprintf(what, sizeof(what), "the robot turns %.6g rad in %.6g s (more than %g rad/s)", turn, dt,
+                    kMaxOdometryRateRadS);
+      throw InputError(path, lineOfRow(i), "qz", std::string(what) + ": an odometry reset or a corrupt row");
+    }
+  }
+}
+
 Dataset loadDataset(const std::string& dir, const DatasetLoadOptions& options) {
   if (!directoryExists(dir)) throw InputError(dir, 0, "", "dataset folder not found");
   Dataset ds;
@@ -36,7 +59,10 @@ Dataset loadDataset(const std::string& dir, const DatasetLoadOptions& options) {
 
   const std::string odometry_path = joinPath(dir, "odometry.csv");
   if (options.require_odometry) requireFile(dir, "odometry.csv", "the wheel odometry");
-  if (fileExists(odometry_path)) ds.odometry = readPosesCsv(odometry_path);
+  if (fileExists(odometry_path)) {
+    ds.odometry = readPosesCsv(odometry_path);
+    checkOdometryContinuity(odometry_path, ds.odometry);
+  }
   if (options.require_odometry && ds.odometry.empty())
     throw InputError(odometry_path, 1, "",
                      "no odometry samples (a header alone): the localizer estimates at the odometry's stamps");

@@ -56,11 +56,18 @@ void mergeInto(const fs::path& from, const fs::path& to) {
   }
 }
 
-// The temporary folder the dataset is built in; removed unless released.
+// "out/" and "out/." name the folder "out": its sibling is "out.partial...".
+std::string withoutTrailingSlash(const std::string& dir) {
+  fs::path p = fs::path(dir).lexically_normal();
+  if (p.filename().empty() && p.has_parent_path()) p = p.parent_path();
+  return p.string();
+}
+
+// The temporary folder the dataset is built in; removed when done (after a
+// success it has been renamed away or emptied into the target).
 class PartialFolder {
  public:
-  explicit PartialFolder(const std::string& dir)
-      : path_(fs::path(dir).lexically_normal().string() + ".partial." + std::to_string(::getpid())) {
+  explicit PartialFolder(const std::string& dir) : path_(withoutTrailingSlash(dir) + ".partial." + std::to_string(::getpid())) {
     std::error_code ec;
     fs::remove_all(path_, ec);  // a previous run of this pid that died
     fs::create_directories(path_, ec);

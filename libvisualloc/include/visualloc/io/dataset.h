@@ -42,4 +42,15 @@ struct DatasetLoadOptions {
 // file order (per camera non-decreasing stamps, see io/csv_files.h).
 Dataset loadDataset(const std::string& dir, const DatasetLoadOptions& options = {});
 
+// Wheel odometry cannot jump: between two samples the robot moves at most
+// max(kMaxOdometryStepM, kMaxOdometrySpeedMps * dt) and turns at most
+// max(kMaxOdometryStepRad, kMaxOdometryRateRadS * dt) (far above what a
+// warehouse vehicle does). A larger step (an odometry reset, a corrupt row)
+// would move every estimate with it: throws InputError naming `path`, the
+// line of the second sample and the column (x or qz). loadDataset applies it
+// to odometry.csv.
+constexpr double kMaxOdometryStepM = 0.5, kMaxOdometrySpeedMps = 20.0;
+constexpr double kMaxOdometryStepRad = 0.5, kMaxOdometryRateRadS = 20.0;
+void checkOdometryContinuity(const std::string& path, const std::vector<StampedPose>& odometry);
+
 }  // namespace visualloc
