@@ -9,6 +9,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "json_writer.h"
+#include "output_guard.h"
 #include "visualloc/dataset_replay.h"
 #include "visualloc/core/error.h"
 #include "visualloc/io/atomic_file.h"
@@ -17,10 +18,6 @@
 
 namespace visualloc::cli {
 namespace {
-
-void refuseToOverwrite(const std::string& path, bool force, const std::string& option) {
-  if (!force && fileExists(path)) throw CliError(option + " " + path + " exists (use --force to replace it)");
-}
 
 double mean(const std::vector<double>& v) {
   double s = 0;
@@ -43,7 +40,7 @@ int runLocalize(int argc, char** argv) {
               "full (whole frames, decimate 1) | d2 (whole frames, decimate 2)", "MODE"},
              {"pixel-sigma", true, false, "corner noise of the measurement model, px (default 0.3)", "PX"},
              {"image-latency-ms", true, false, "how late images arrive after their stamp (default 40)", "MS"},
-             {"force", false, false, "replace existing output files"}},
+             {"force", false, false, "replace existing output files (never the dataset's own files)"}},
             argc, argv);
   if (args.help()) {
     std::printf("%s", args.helpText().c_str());
@@ -51,10 +48,18 @@ int runLocalize(int argc, char** argv) {
   }
   if (args.positional().size() != 1) throw CliError("expects one dataset folder (see --help)");
   const std::string out_path = args.required("out");
-  const bool force = args.has("force");
-  refuseToOverwrite(out_path, force, "--out");
-  if (args.has("sightings-out")) refuseToOverwrite(args.get("sightings-out"), force, "--sightings-out");
-  if (args.has("timing")) refuseToOverwrite(args.get("timing"), force, "--timing");
+  // Outputs are checked before the run (which may take minutes): never an
+  // input, never each other, an existing one only with --force.
+  const std::string dir = args.positional()[0];
+  std::vector<std::string> inputs;
+  for (const char* f : {"map.yaml", "rig.yaml", "odometry.csv", "groundtruth.csv", "sightings.csv", "frames.csv",
+                        "initial_pose.csv", "world.yaml", "simulation.yaml"})
+    inputs.push_back(dir + "/" + f);
+  if (args.has("sightings")) inputs.push_back(args.get("sightings"));
+  OutputGuard outputs(inputs, args.has("force"));
+  outputs.check("--out", out_path);
+  if (args.has("sightings-out")) outputs.check("--sightings-out", args.get("sightings-out"));
+  if (args.has("timing")) outputs.check("--timing", args.get("timing"));
 
   LocalizerOptions options;
   if (!parseFusionMode(args.get("fusion", "ekf"), &options.mode))
@@ -67,7 +72,7 @@ int runLocalize(int argc, char** argv) {
   replay.image_latency_ms = args.getDouble("image-latency-ms", replay.image_latency_ms);
   replay.use_images = !args.has("from-sightings");
 
-  Dataset ds = loadDataset(args.positional()[0]);
+  Dataset ds = loadDataset(dir);
   if (args.has("sightings")) {
     ds.sightings = readSightingsCsv(args.get("sightings"));
     for (const auto& s : ds.sightings)
@@ -76,7 +81,8 @@ int runLocalize(int argc, char** argv) {
     replay.use_images = false;
   }
   if (ds.sightings.empty() && !ds.hasImages())
-    throw CliError("dataset " + ds.dir + " has neither sightings.csv nor frames.csv");
+    throw InputError(args.has("sightings") ? args.get("sightings") : ds.dir + "/sightings.csv", 1, "",
+                     "no sightings (a header alone) and no frames.csv: nothing to localize from");
   std::fprintf(stderr, "localize: %s, %zu odometry samples, %s, fusion %s\n", ds.dir.c_str(), ds.odometry.size(),
                replay.use_images && ds.hasImages()
                    ? (std::to_string(ds.frames.size()) + " images, detection " + detectionModeName(options.detection)).c_str()
@@ -84,7 +90,11 @@ int runLocalize(int argc, char** argv) {
                fusionModeName(options.mode));
   long images = 0;
   const long total = static_cast<long>(replay.use_images && ds.hasImages() ? ds.frames.size() : 0);
-  replay.on_image = [&](const ImageReport&) {
+  std::string first_bad_image;
+  replay.on_image = [&](const ImageReport& report) {
+    if (report.bad_image && first_bad_image.empty())
+      first_bad_image = ds.rig.cameras[static_cast<std::size_t>(report.camera_index)].name + " at " +
+                        std::to_string(report.stamp_ns) + " ns: " + report.outcome;
     ++images;
     if (total > 0 && images % 500 == 0) std::fprintf(stderr, "  %ld / %ld images\n", images, total);
   };
@@ -112,6 +122,8 @@ int runLocalize(int argc, char** argv) {
   std::printf("estimates: %zu poses -> %s\n", result.estimates.size(), out_path.c_str());
   std::printf("images: %ld (%ld with tags), tags seen %ld, rejected %ld\n", s.images, s.images_with_tags,
               s.tags_seen, s.tags_rejected);
+  if (s.images_rejected > 0)
+    std::printf("warning: %ld images rejected as unusable (first: %s)\n", s.images_rejected, first_bad_image.c_str());
   std::printf("measurements: %ld applied, %ld rejected, %ld relocalizations, %ld too old\n",
               s.measurements_applied, s.measurements_rejected, s.relocalizations, s.dropped_too_old);
   std::printf("mean per image: detect %.3f ms, measure %.3f ms, fuse %.3f ms\n", mean(result.detect_ms),
@@ -129,6 +141,7 @@ int runLocalize(int argc, char** argv) {
       .add("measurements_applied", static_cast<long long>(s.measurements_applied))
       .add("measurements_rejected", static_cast<long long>(s.measurements_rejected))
       .add("relocalizations", static_cast<long long>(s.relocalizations))
+      .add("images_rejected", static_cast<long long>(s.images_rejected))
       .add("detect_ms", mean(result.detect_ms))
       .add("measure_ms", mean(result.measure_ms))
       .add("fuse_ms", mean(result.fuse_ms))

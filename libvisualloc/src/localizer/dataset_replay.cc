@@ -4,8 +4,9 @@
 #include <map>
 #include <memory>
 
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/core.hpp>
 
+#include "io/image_file.h"
 #include "visualloc/core/error.h"
 
 namespace visualloc {
@@ -113,8 +114,7 @@ std::vector<ReplayResult> replayDataset(const Dataset& ds, const std::vector<Rep
     ImageView view;
     if (from_images) {
       const std::string path = ds.dir + "/" + g.path;
-      image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-      if (image.empty()) throw InputError(path, 0, "", "cannot read the image");
+      image = io_internal::readImageFile(path, io_internal::ImageRead::kGrey);  // throws naming the path
       view = ImageView{image.cols, image.rows, 1, static_cast<int>(image.step), image.data};
     }
     // Each image goes first to another variant in turn (none always has the warm cache).
