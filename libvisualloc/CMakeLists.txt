@@ -13,15 +13,25 @@ endif()
 
 option(VISUALLOC_BUILD_TESTS "Build the core's unit, real-data and CLI tests" ON)
 option(VISUALLOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The libFuzzer targets of fuzz/ (clang only). Implies VISUALLOC_SANITIZE and
+# adds coverage instrumentation to everything built here.
+option(VISUALLOC_FUZZ "Build the libFuzzer targets (clang; with ASan + UBSan)" OFF)
 # Real data from public projects (read-only); tests that need it skip
 # themselves, saying why, where it is absent (a user's clone has none).
 get_filename_component(_visualloc_repo_root "${CMAKE_CURRENT_LIST_DIR}/.." ABSOLUTE)
 set(VISUALLOC_SHARED_DATA "${_visualloc_repo_root}/../shared/data" CACHE PATH
     "Folder of the shared real data sets (apriltag-test-images, tagslam-stereo, ...)")
 
-if(VISUALLOC_SANITIZE)
+if(VISUALLOC_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "VISUALLOC_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+if(VISUALLOC_SANITIZE OR VISUALLOC_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(VISUALLOC_FUZZ)
+  # Coverage for libFuzzer in the library; the fuzzers link its runtime.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
@@ -82,6 +92,7 @@ add_subdirectory(src/sim)
 add_subdirectory(src/eval)
 add_subdirectory(src/viz)
 add_subdirectory(tools)
+add_subdirectory(fuzz)
 
 install(TARGETS visualloc_core visualloc
   LIBRARY DESTINATION lib ARCHIVE DESTINATION lib RUNTIME DESTINATION bin)

@@ -11,6 +11,9 @@ JOBS=${JOBS:-$(nproc 2>/dev/null || echo 2)}
 # What the ROS-free core needs to build and test.
 CORE_PACKAGES="build-essential cmake libopencv-dev libeigen3-dev libapriltag-dev libceres-dev
   libyaml-cpp-dev libgtest-dev"
+# What the sanitizer and fuzz steps of scripts/test need: clang with its
+# sanitizer and libFuzzer runtimes, llvm-symbolizer for readable stacks.
+SANITIZE_PACKAGES="clang-14 libclang-rt-14-dev llvm-14"
 # What the node, the rviz plugin and their tests need in addition.
 ROS_PACKAGES="catkin ros-base-dev libroscpp-dev libtf2-ros-dev libtf2-eigen-dev
   libtf2-geometry-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev

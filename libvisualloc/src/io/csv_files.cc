@@ -84,7 +84,11 @@ class StampOrderPerCamera {
 // ---------------------------------------------------------------- sightings
 
 std::vector<Sighting> readSightingsCsv(const std::string& path) {
-  CsvReader csv(path, kSightingsHeader);
+  return parseSightingsCsv(readWholeFile(path), path);
+}
+
+std::vector<Sighting> parseSightingsCsv(const std::string& text, const std::string& path) {
+  CsvReader csv(text, path, kSightingsHeader);
   std::vector<Sighting> out;
   StampOrderPerCamera order;
   while (csv.nextRow()) {
@@ -138,7 +142,13 @@ void writeSightingsCsv(const std::string& path, const std::vector<Sighting>& sig
 
 std::vector<StampedPose> readPosesCsv(const std::string& path, std::vector<std::string>* extra_names,
                                       std::vector<std::vector<double>>* extra_values) {
-  CsvReader csv(path, kPosesHeader, /*allow_extra_columns=*/true);
+  return parsePosesCsv(readWholeFile(path), path, extra_names, extra_values);
+}
+
+std::vector<StampedPose> parsePosesCsv(const std::string& text, const std::string& path,
+                                       std::vector<std::string>* extra_names,
+                                       std::vector<std::vector<double>>* extra_values) {
+  CsvReader csv(text, path, kPosesHeader, /*allow_extra_columns=*/true);
   const std::size_t n_fixed = kPosesHeader.size();
   const std::size_t n_extra = csv.columnCount() - n_fixed;
   if (extra_names) *extra_names = csv.extraNames();
@@ -225,7 +235,11 @@ void writePosesCsv(const std::string& path, const std::vector<StampedPose>& pose
 // ---------------------------------------------------------------- frames
 
 std::vector<FrameRecord> readFramesCsv(const std::string& path) {
-  CsvReader csv(path, kFramesHeader);
+  return parseFramesCsv(readWholeFile(path), path);
+}
+
+std::vector<FrameRecord> parseFramesCsv(const std::string& text, const std::string& path) {
+  CsvReader csv(text, path, kFramesHeader);
   std::vector<FrameRecord> out;
   StampOrderPerCamera order;
   std::set<std::pair<TimeNs, std::string>> seen;

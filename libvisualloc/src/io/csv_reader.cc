@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "io/text_format.h"
 #include "visualloc/core/error.h"
-#include "visualloc/io/atomic_file.h"
 
 namespace visualloc {
 namespace io_internal {
@@ -32,9 +32,9 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
-CsvReader::CsvReader(const std::string& path, const std::vector<std::string>& expected,
-                     bool allow_extra_columns)
-    : path_(path), text_(readWholeFile(path)), fixed_columns_(expected.size()) {
+CsvReader::CsvReader(std::string text, const std::string& path,
+                     const std::vector<std::string>& expected, bool allow_extra_columns)
+    : path_(path), text_(std::move(text)), fixed_columns_(expected.size()) {
   if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;  // UTF-8 byte-order mark
   std::string_view head;
   if (isBlank(std::string_view(text_).substr(pos_)) || !nextLine(&head))

@@ -6,7 +6,7 @@
 // around a field, empty lines at the very end. Everything else that is odd
 // (an empty line between rows, a wrong column count, a header that is not
 // the expected one) throws InputError naming the file, the 1-based line and
-// the column. The whole file is read at once; fields are views into it.
+// the column. The whole text is held at once; fields are views into it.
 #pragma once
 
 #include <cstdint>
@@ -19,12 +19,13 @@ namespace io_internal {
 
 class CsvReader {
  public:
-  // Reads `path` and its header row. Throws if the file cannot be read, is
-  // empty, or has fewer than `expected_header.size()` header columns or other
-  // names in them. With allow_extra_columns, more header columns may follow
-  // (their names are extraNames()); otherwise the header must match exactly.
-  CsvReader(const std::string& path, const std::vector<std::string>& expected_header,
-            bool allow_extra_columns = false);
+  // Takes the whole text of a file and reads its header row; `path` is what
+  // errors call the text (the file's path). Throws if the text is empty, or
+  // has fewer than `expected_header.size()` header columns or other names in
+  // them. With allow_extra_columns, more header columns may follow (their
+  // names are extraNames()); otherwise the header must match exactly.
+  CsvReader(std::string text, const std::string& path,
+            const std::vector<std::string>& expected_header, bool allow_extra_columns = false);
 
   // Advances to the next data row; false at the end. Every row must have as
   // many fields as the header.

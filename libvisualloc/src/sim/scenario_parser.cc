@@ -1,12 +1,11 @@
 // Reading scenario files: each present key overrides the value inherited
 // from the parent (`extends`) or the defaults of scenario.h.
 #include <cmath>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "sim/scenario_yaml.h"
 #include "visualloc/core/error.h"
+#include "visualloc/io/atomic_file.h"
 #include "visualloc/sim/scenario.h"
 
 namespace visualloc {
@@ -14,14 +13,6 @@ namespace {
 
 using sim_internal::ScenarioMapping;
 using sim_internal::ScenarioNode;
-
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "", "cannot open the scenario file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string dirOf(const std::string& path) {
   const auto slash = path.rfind('/');
@@ -274,7 +265,7 @@ void applyRendering(const ScenarioNode& node, RenderingSpec* r) {
 Scenario parseWithDepth(const std::string& text, const std::string& source, const std::string& base_dir, int depth);
 
 Scenario loadWithDepth(const std::string& path, int depth) {
-  return parseWithDepth(readText(path), path, dirOf(path), depth);
+  return parseWithDepth(readWholeFile(path), path, dirOf(path), depth);
 }
 
 Scenario parseWithDepth(const std::string& text, const std::string& source, const std::string& base_dir,
@@ -290,7 +281,7 @@ Scenario parseWithDepth(const std::string& text, const std::string& source, cons
     if (parent.find('/') == std::string::npos && parent.find(".yaml") == std::string::npos) {
       // A name: next to this file first, then the built-in folders.
       const std::string sibling = base_dir + "/" + parent + ".yaml";
-      if (std::ifstream(sibling).good()) {
+      if (fileExists(sibling)) {
         path = sibling;
       } else {
         try {
@@ -302,7 +293,7 @@ Scenario parseWithDepth(const std::string& text, const std::string& source, cons
     } else {
       path = parent[0] == '/' ? parent : base_dir + "/" + parent;
     }
-    if (!std::ifstream(path).good()) n.fail("no scenario file '" + path + "'");
+    if (!fileExists(path)) n.fail("no scenario file '" + path + "'");
     s = loadWithDepth(path, depth + 1);
   });
   m.on("description", [&](const ScenarioNode& n) { s.description = n.string(); });

@@ -13,6 +13,9 @@
 // line between rows. Tolerated: CRLF line endings, a UTF-8 BOM, spaces around
 // fields, empty lines at the end. An empty file (no header) is an error; a
 // header alone is an empty list. Quaternions are returned normalized.
+// read*Csv(path) read the file (InputError if it is missing or not a regular
+// file); parse*Csv(text, source_name) read the same format from text, errors
+// calling it `source_name` (e.g. a path).
 // Writers write atomically (io/atomic_file.h) with the fewest digits that
 // read back bit-exact, and throw InputError (file, no line) rather than write
 // a file the reader would reject (NaN, bad names, stamp order).
@@ -39,6 +42,7 @@ struct Sighting {
 
 // stamp_ns,camera,family,tag_id,c0x,c0y,c1x,c1y,c2x,c2y,c3x,c3y
 std::vector<Sighting> readSightingsCsv(const std::string& path);
+std::vector<Sighting> parseSightingsCsv(const std::string& text, const std::string& source_name);
 void writeSightingsCsv(const std::string& path, const std::vector<Sighting>& sightings);
 
 struct StampedPose {
@@ -52,6 +56,9 @@ struct StampedPose {
 std::vector<StampedPose> readPosesCsv(const std::string& path,
                                       std::vector<std::string>* extra_names = nullptr,
                                       std::vector<std::vector<double>>* extra_values = nullptr);
+std::vector<StampedPose> parsePosesCsv(const std::string& text, const std::string& source_name,
+                                       std::vector<std::string>* extra_names = nullptr,
+                                       std::vector<std::vector<double>>* extra_values = nullptr);
 // extra_values, if not empty, has one row per pose with extra_names.size() values.
 void writePosesCsv(const std::string& path, const std::vector<StampedPose>& poses,
                    const std::vector<std::string>& extra_names = {},
@@ -65,6 +72,7 @@ struct FrameRecord {
   std::string path;
 };
 std::vector<FrameRecord> readFramesCsv(const std::string& path);
+std::vector<FrameRecord> parseFramesCsv(const std::string& text, const std::string& source_name);
 void writeFramesCsv(const std::string& path, const std::vector<FrameRecord>& frames);
 
 }  // namespace visualloc
