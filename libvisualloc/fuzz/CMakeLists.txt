@@ -12,9 +12,12 @@ target_compile_options(visualloc_fuzz_entries PRIVATE -Wall -Wextra)
 target_link_libraries(visualloc_fuzz_entries PUBLIC visualloc_core)
 
 visualloc_add_test(fuzz_regression_test fuzz_regression_test.cc)
-if(TARGET fuzz_regression_test)
-  target_link_libraries(fuzz_regression_test visualloc_fuzz_entries)
-endif()
+visualloc_add_test(fuzz_entries_test fuzz_entries_test.cc)
+foreach(t fuzz_regression_test fuzz_entries_test)
+  if(TARGET ${t})
+    target_link_libraries(${t} visualloc_fuzz_entries)
+  endif()
+endforeach()
 
 if(VISUALLOC_FUZZ)
   # One fuzzer per entry: fuzz_<name> calls visualloc::fuzz::<function>.
