@@ -95,29 +95,52 @@ void mergeOverlapping(std::vector<PixelRegion>* regions) {
   }
 }
 
+namespace {
+// The grid cell of a coordinate [m], clamped to +-2^30 cells (5e9 m at 5 m
+// cells: beyond any warehouse) so that the cast is defined for any value and
+// the key's 32-bit halves round-trip.
+std::int64_t cellOf(double v, double cell_m) {
+  const double c = std::floor(v / cell_m);
+  if (!(c == c)) return 0;  // NaN (a non-finite map position is refused by the reader)
+  return static_cast<std::int64_t>(std::clamp(c, -1073741824.0, 1073741824.0));
+}
+}  // namespace
+
 TagGrid::TagGrid(const TagMap& map, double cell_m) : cell_m_(cell_m) {
   if (!(std::isfinite(cell_m) && cell_m > 0.0)) throw InputError("tag grid cell must be > 0 m");
   const auto& tags = map.tags();
   for (std::size_t i = 0; i < tags.size(); ++i) {
     const Eigen::Vector3d p = tags[i].T_map_tag.translation();
-    const auto cx = static_cast<std::int64_t>(std::floor(p.x() / cell_m_));
-    const auto cy = static_cast<std::int64_t>(std::floor(p.y() / cell_m_));
-    cells_[key(cx, cy)].push_back(i);
+    cells_[key(cellOf(p.x(), cell_m_), cellOf(p.y(), cell_m_))].push_back(i);
   }
 }
 
 void TagGrid::query(double x, double y, double radius_m, std::vector<std::size_t>* out) const {
   out->clear();
-  const auto cx0 = static_cast<std::int64_t>(std::floor((x - radius_m) / cell_m_));
-  const auto cx1 = static_cast<std::int64_t>(std::floor((x + radius_m) / cell_m_));
-  const auto cy0 = static_cast<std::int64_t>(std::floor((y - radius_m) / cell_m_));
-  const auto cy1 = static_cast<std::int64_t>(std::floor((y + radius_m) / cell_m_));
+  if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(radius_m))) return;
+  const std::int64_t cx0 = cellOf(x - radius_m, cell_m_), cx1 = cellOf(x + radius_m, cell_m_);
+  const std::int64_t cy0 = cellOf(y - radius_m, cell_m_), cy1 = cellOf(y + radius_m, cell_m_);
+  // The cell's nearest point to (x, y) must be within the radius.
+  auto inRange = [&](std::int64_t cx, std::int64_t cy) {
+    const double nx = std::clamp(x, static_cast<double>(cx) * cell_m_, static_cast<double>(cx + 1) * cell_m_);
+    const double ny = std::clamp(y, static_cast<double>(cy) * cell_m_, static_cast<double>(cy + 1) * cell_m_);
+    return std::hypot(nx - x, ny - y) <= radius_m;
+  };
+  const double window_cells = (static_cast<double>(cx1 - cx0) + 1.0) * (static_cast<double>(cy1 - cy0) + 1.0);
+  if (window_cells > static_cast<double>(cells_.size())) {
+    // A radius wider than the map (max_range_m set very large): walk the
+    // occupied cells instead of the window, so the cost stays bounded.
+    for (const auto& [k, indices] : cells_) {
+      const std::int64_t cx = static_cast<std::int32_t>(static_cast<std::uint32_t>(k >> 32));
+      const std::int64_t cy = static_cast<std::int32_t>(static_cast<std::uint32_t>(k & 0xffffffffULL));
+      if (cx >= cx0 && cx <= cx1 && cy >= cy0 && cy <= cy1 && inRange(cx, cy))
+        out->insert(out->end(), indices.begin(), indices.end());
+    }
+    return;
+  }
   for (std::int64_t cx = cx0; cx <= cx1; ++cx) {
     for (std::int64_t cy = cy0; cy <= cy1; ++cy) {
-      // The cell's nearest point to (x, y) must be within the radius.
-      const double nx = std::clamp(x, cx * cell_m_, (cx + 1) * cell_m_);
-      const double ny = std::clamp(y, cy * cell_m_, (cy + 1) * cell_m_);
-      if (std::hypot(nx - x, ny - y) > radius_m) continue;
+      if (!inRange(cx, cy)) continue;
       const auto it = cells_.find(key(cx, cy));
       if (it != cells_.end()) out->insert(out->end(), it->second.begin(), it->second.end());
     }

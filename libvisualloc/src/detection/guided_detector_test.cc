@@ -132,6 +132,26 @@ TEST(TagGrid, FindsEveryTagInRangeLikeABruteForceSearch) {
   }
 }
 
+// A range wider than the map (a user's max_range_m of 1e9 m) must neither
+// hang (walking 1e16 empty cells) nor miss tags; far-off and negative
+// coordinates must land in their own cells.
+TEST(TagGrid, HugeRadiusAndFarCoordinatesStillMatchABruteForceSearch) {
+  TagMap map;
+  map.add(facingTag(0, Eigen::Vector3d(-12.0, -7.0, 1.5), 0.2));
+  map.add(facingTag(1, Eigen::Vector3d(3.0, 4.0, 1.5), 0.2));
+  map.add(facingTag(2, Eigen::Vector3d(-4.0e6, 2.0e6, 1.5), 0.2));
+  const TagGrid grid(map, 5.0);
+  std::vector<std::size_t> got;
+  grid.query(0.0, 0.0, 1.0e9, &got);
+  EXPECT_EQ(std::set<std::size_t>(got.begin(), got.end()), (std::set<std::size_t>{0, 1, 2}));
+  grid.query(-10.0, -10.0, 5.0, &got);
+  EXPECT_EQ(std::set<std::size_t>(got.begin(), got.end()), (std::set<std::size_t>{0}));
+  grid.query(-4.0e6, 2.0e6, 1.0, &got);
+  EXPECT_EQ(std::set<std::size_t>(got.begin(), got.end()), (std::set<std::size_t>{2}));
+  grid.query(std::nan(""), 0.0, 10.0, &got);
+  EXPECT_TRUE(got.empty());
+}
+
 TEST(GuidedDetectorOptions, RejectsBadValuesNamingTheKey) {
   TagMap map;
   GuidedDetectionOptions o;

@@ -104,9 +104,13 @@ class TagGrid {
   std::size_t cellCount() const { return cells_.size(); }
 
  private:
-  static std::int64_t key(std::int64_t cx, std::int64_t cy) { return (cx << 32) ^ (cy & 0xffffffffLL); }
+  // Cell (cx, cy) -> one 64-bit key; shifted as unsigned (a negative cell
+  // index shifted left is undefined behaviour, found by UBSan).
+  static std::uint64_t key(std::int64_t cx, std::int64_t cy) {
+    return (static_cast<std::uint64_t>(cx) << 32) ^ (static_cast<std::uint64_t>(cy) & 0xffffffffULL);
+  }
   double cell_m_;
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells_;
 };
 
 // The regions where the mapped tags should appear in `camera` at
