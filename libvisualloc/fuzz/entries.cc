@@ -14,6 +14,18 @@ const std::vector<Entry>& entries() {
   return table;
 }
 
+EntryFn findEntry(const std::string& name) {
+  for (const Entry& e : entries())
+    if (name == e.name) return e.fn;
+  return nullptr;
+}
+
+Outcome runEntry(const std::string& name, const std::string& bytes) {
+  const EntryFn fn = findEntry(name);
+  if (!fn) throw std::invalid_argument("no fuzz entry '" + name + "'");
+  return fn(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+}
+
 void oracleFailed(const std::string& what) { throw std::logic_error("fuzz oracle: " + what); }
 
 }  // namespace fuzz

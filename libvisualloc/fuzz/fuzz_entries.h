@@ -47,6 +47,11 @@ struct Entry {
 };
 // Every entry, by name: map_yaml, rig_yaml, scenario_yaml, csv, detector.
 const std::vector<Entry>& entries();
+// The entry of that name; nullptr if there is none.
+EntryFn findEntry(const std::string& name);
+// Runs the entry of that name on `bytes` (tests); throws std::invalid_argument
+// for an unknown name.
+Outcome runEntry(const std::string& name, const std::string& bytes);
 
 // Throws std::logic_error("fuzz oracle: " + what): a bug the sanitizers
 // cannot see (an inconsistent answer).

@@ -5,11 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include "fuzz_entries.h"
+#include "visualloc/io/atomic_file.h"
 
 namespace visualloc {
 namespace fuzz {
@@ -19,23 +18,10 @@ namespace fs = std::filesystem;
 
 const std::string kShared = VISUALLOC_SHARED_DATA;
 
-std::string readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-EntryFn entry(const std::string& name) {
-  for (const Entry& e : entries())
-    if (name == e.name) return e.fn;
-  return nullptr;
-}
-
-Outcome run(const std::string& name, const std::string& bytes) {
-  return entry(name)(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
-}
+Outcome run(const std::string& name, const std::string& bytes) { return runEntry(name, bytes); }
 
 TEST(FuzzEntries, RealYamlFilesAreAcceptedAndBrokenOnesRejected) {
-  EXPECT_EQ(run("scenario_yaml", readBytes(std::string(VISUALLOC_REPO_ROOT) +
+  EXPECT_EQ(run("scenario_yaml", readWholeFile(std::string(VISUALLOC_REPO_ROOT) +
                                            "/libvisualloc/scenarios/warehouse_loop.yaml")),
             Outcome::kAccepted);
   EXPECT_EQ(run("scenario_yaml", "extends: warehouse_loop\n"), Outcome::kAccepted);
@@ -43,8 +29,8 @@ TEST(FuzzEntries, RealYamlFilesAreAcceptedAndBrokenOnesRejected) {
   EXPECT_EQ(run("rig_yaml", ""), Outcome::kRejected);
   const std::string dir = kShared + "/tagslam-stereo";
   if (!fs::is_directory(dir)) GTEST_SKIP() << "real data absent: " << dir;
-  EXPECT_EQ(run("map_yaml", readBytes(dir + "/map.yaml")), Outcome::kAccepted);
-  EXPECT_EQ(run("rig_yaml", readBytes(dir + "/rig.yaml")), Outcome::kAccepted);
+  EXPECT_EQ(run("map_yaml", readWholeFile(dir + "/map.yaml")), Outcome::kAccepted);
+  EXPECT_EQ(run("rig_yaml", readWholeFile(dir + "/rig.yaml")), Outcome::kAccepted);
 }
 
 TEST(FuzzEntries, TheFirstByteSelectsTheCsvKind) {

@@ -8,12 +8,11 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
 #include "fuzz_entries.h"
+#include "visualloc/io/atomic_file.h"
 
 namespace visualloc {
 namespace fuzz {
@@ -23,20 +22,7 @@ namespace fs = std::filesystem;
 
 const std::string kRegressions = std::string(VISUALLOC_REPO_ROOT) + "/test/fuzz_regressions";
 
-std::string readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-EntryFn entry(const std::string& name) {
-  for (const Entry& e : entries())
-    if (name == e.name) return e.fn;
-  return nullptr;
-}
-
-Outcome run(const std::string& name, const std::string& bytes) {
-  return entry(name)(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
-}
+Outcome run(const std::string& name, const std::string& bytes) { return runEntry(name, bytes); }
 
 TEST(FuzzRegression, EveryCommittedCaseReplaysWithoutABug) {
   if (!fs::is_directory(kRegressions)) GTEST_SKIP() << "no folder " << kRegressions;
@@ -44,14 +30,14 @@ TEST(FuzzRegression, EveryCommittedCaseReplaysWithoutABug) {
   for (const auto& dir : fs::directory_iterator(kRegressions)) {
     if (!dir.is_directory()) continue;  // README.md
     const std::string target = dir.path().filename().string();
-    ASSERT_NE(entry(target), nullptr) << "folder " << dir.path() << " names no fuzz target";
+    ASSERT_NE(findEntry(target), nullptr) << "folder " << dir.path() << " names no fuzz target";
     std::vector<fs::path> files;
     for (const auto& f : fs::directory_iterator(dir.path()))
       if (f.is_regular_file()) files.push_back(f.path());
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
       SCOPED_TRACE(f.string());
-      EXPECT_NO_THROW(run(target, readBytes(f.string())));
+      EXPECT_NO_THROW(run(target, readWholeFile(f.string())));
       ++cases;
     }
   }
