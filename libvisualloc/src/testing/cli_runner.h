@@ -13,11 +13,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "visualloc/io/atomic_file.h"
 
 namespace visualloc::testing {
 
@@ -35,13 +35,6 @@ struct ToolRun {
     return "exit " + std::to_string(exit_code);
   }
 };
-
-inline std::string readTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Runs VISUALLOC_CLI with `args`; kills it after `timeout_s`.
 inline ToolRun runTool(const std::vector<std::string>& args, const std::string& scratch_prefix,
@@ -81,8 +74,8 @@ inline ToolRun runTool(const std::vector<std::string>& args, const std::string& 
     if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
   }
-  r.out = readTextFile(out_path);
-  r.err = readTextFile(err_path);
+  r.out = readWholeFile(out_path);
+  r.err = readWholeFile(err_path);
   return r;
 }
 
