@@ -169,10 +169,17 @@ measurement:  # the joint robot pose from all tags of one image (pose/joint_pose
   max_range_m: 15.0          # tags farther from the camera are not used [m]
 
 ekf:  # fusion: ekf (fusion/ekf_filter.h); defaults: a warehouse AGV's wheel odometry
-  a_tt: 0.01                 # odometry noise: m per sqrt(m travelled) (1 sigma)
-  a_tr: 0.002                # m per sqrt(rad turned)
-  a_rr: 0.0055               # rad per sqrt(rad turned)
-  a_rt: 0.0009               # rad per sqrt(m travelled)
+  # Odometry noise, a random walk (core/odometry_noise.h, the model the
+  # simulator and `visualloc calibrate` use too): an increment that drives d m
+  # and turns theta rad has var(distance) = a_tt^2 d + a_tr^2 theta and
+  # var(heading) = a_rr^2 theta + a_rt^2 d. a_rt is the heading error that
+  # grows while driving straight (wheel slip, floor joints); leave none at 0.
+  # `visualloc calibrate` estimates the terms from a drive (odometry noise
+  # estimate): use its figures here, rounded up.
+  a_tt: 0.01                 # a1: distance noise, m per sqrt(m travelled) (1 sigma)
+  a_tr: 0.002                # a2: distance noise, m per sqrt(rad turned)
+  a_rr: 0.0055               # a3: heading noise, rad per sqrt(rad turned)
+  a_rt: 0.002                # a4: heading noise, rad per sqrt(m travelled)
   floor_trans_m_per_sqrt_s: 0.0005  # process noise while standing still
   floor_rot_rad_per_sqrt_s: 0.0001
   gate_chi2: 16.27           # Mahalanobis gate, 3 dof (99.9 %)

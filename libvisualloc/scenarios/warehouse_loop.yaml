@@ -96,8 +96,9 @@ noise:
     turn_scale_error: 0.015           # dyaw_odo = dyaw (1 + turn_scale_error) + ...
     yaw_drift_deg_per_m: 0.03         # ... + yaw_drift |ds|
     distance_noise_m_per_sqrt_m: 0.01 # random walk: std grows with sqrt(distance)
-    yaw_noise_deg_per_sqrt_m: 0.05
-    yaw_noise_deg_per_sqrt_rad: 0.3
+    distance_noise_m_per_sqrt_rad: 0.0 # ... and with sqrt(angle turned) (core/odometry_noise.h: a2)
+    yaw_noise_deg_per_sqrt_m: 0.05    # heading: std grows with sqrt(distance) (a4) ...
+    yaw_noise_deg_per_sqrt_rad: 0.3   # ... and with sqrt(angle turned) (a3)
 
 visibility:               # what a camera sees (sightings and images alike)
   max_range: 9.0          # m, camera to tag centre

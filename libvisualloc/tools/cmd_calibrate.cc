@@ -64,6 +64,14 @@ void printResult(const CalibrationResult& r) {
                 r.odometry_links, r.odometry_scale, r.odometry_yaw_drift_rad_per_m, r.odometry_yaw_scale);
   else
     std::printf("odometry: none used\n");
+  if (r.odometry_links > 0) {
+    const OdometryNoiseModel& n = r.odometry_noise;
+    std::printf("odometry noise %s: distance %.4f m/sqrt(m) + %.4f m/sqrt(rad), heading %.5f rad/sqrt(rad) + "
+                "%.5f rad/sqrt(m) (chi^2/dof of the noise as given: %.2f)\n",
+                r.odometry_noise_estimated ? "estimate" : "(as given)", n.distance_m_per_sqrt_m,
+                n.distance_m_per_sqrt_rad, n.heading_rad_per_sqrt_rad, n.heading_rad_per_sqrt_m,
+                r.odometry_chi2_per_dof);
+  }
   std::printf("planar prior: %s%s\n", r.planar_prior ? "on" : "off",
               r.map_anchor.empty() ? "" : ("; map refined, tag " + r.map_anchor + " held fixed").c_str());
   for (const std::string& w : r.warnings) std::printf("WARNING: %s\n", w.c_str());
@@ -106,7 +114,18 @@ std::string resultJson(const CalibrationResult& r, const std::string& out_path) 
       .add("sightings_used", r.sightings_used)
       .add("sightings_rejected", r.sightings_rejected)
       .add("sightings_unused", r.sightings_unused)
-      .add("odometry_links", r.odometry_links)
+      .add("odometry_links", r.odometry_links);
+  if (r.odometry_links > 0) {
+    JsonObject noise;
+    noise.add("distance_m_per_sqrt_m", r.odometry_noise.distance_m_per_sqrt_m)
+        .add("distance_m_per_sqrt_rad", r.odometry_noise.distance_m_per_sqrt_rad)
+        .add("heading_rad_per_sqrt_rad", r.odometry_noise.heading_rad_per_sqrt_rad)
+        .add("heading_rad_per_sqrt_m", r.odometry_noise.heading_rad_per_sqrt_m)
+        .add("estimated", r.odometry_noise_estimated)
+        .add("chi2_per_dof_as_given", r.odometry_chi2_per_dof);
+    json.raw("odometry_noise", noise.str());
+  }
+  json.add("errors", static_cast<int>(r.errors.size()))
       .add("warnings", static_cast<int>(r.warnings.size()))
       .add("iterations", r.iterations)
       .add("converged", r.converged)
@@ -132,9 +151,19 @@ int runCalibrate(int argc, char** argv) {
           {"planar", true, false, "planar prior (base_link on the floor): auto (with odometry) | on | off", "MODE"},
           {"no-odometry", false, false, "ignore DIR/odometry.csv"},
           {"odom-sigma-per-sqrt-m", true, false,
-           "odometry distance noise (random walk), m after 1 m travelled (default 0.01)", "X"},
+           "odometry noise a1: distance, m per sqrt(m travelled) (default 0.01)", "X"},
+          {"odom-sigma-m-per-sqrt-rad", true, false,
+           "odometry noise a2: distance, m per sqrt(rad turned) (default 0.002)", "X"},
           {"odom-sigma-rad-per-sqrt-rad", true, false,
-           "odometry heading noise (random walk), rad after turning 1 rad (default 0.01)", "X"},
+           "odometry noise a3: heading, rad per sqrt(rad turned) (default 0.0055)", "X"},
+          {"odom-sigma-rad-per-sqrt-m", true, false,
+           "odometry noise a4: heading, rad per sqrt(m travelled) (default 0.002)", "X"},
+          {"fixed-odom-noise", false, false, "weight the odometry with the four terms as given (no estimate)"},
+          {"max-move-m", true, false, "a camera moved farther than this from rig.yaml is an error (default 0.5)", "M"},
+          {"max-move-deg", true, false, "a camera turned more than this from rig.yaml is an error (default 30)",
+           "DEG"},
+          {"max-pixel-noise", true, false, "a corner noise estimate above this is an error, px (default 3)", "PX"},
+          {"force-result", false, false, "write the result even when the solution failed a check (diverged)"},
           {"frame-tolerance-ns", true, false, "sightings this close in time form one frame (default 0)", "NS"},
           {"max-iterations", true, false, "Ceres iterations per solve (default 100)", "N"},
           {"threads", true, false, "Ceres threads (default 2)", "N"},
@@ -152,7 +181,18 @@ int runCalibrate(int argc, char** argv) {
         "sideways (README, \"Calibrating the camera extrinsics\"). Prints the residual\n"
         "RMS per camera before and after, the change and standard deviation of every extrinsic, the\n"
         "frames and sightings used and rejected, and warnings for degrees of freedom the data do not\n"
-        "observe. The last line is one JSON object.\n");
+        "observe. The last line is one JSON object.\n"
+        "\n"
+        "Odometry noise: a random walk with four terms (core/odometry_noise.h, the model of the EKF and the\n"
+        "simulator): an increment that drives d m and turns a rad has var(distance) = a1^2 d + a2^2 a and\n"
+        "var(heading) = a3^2 a + a4^2 d (a4: heading error while driving straight, wheel slip and floor\n"
+        "joints). The --odom-sigma-* values are a start: the calibration scales each term to what its\n"
+        "odometry residuals over spans of 1 m and 4 m show, solves again and prints the estimate (use it for\n"
+        "ekf/a_* in config/visualloc.yaml); --fixed-odom-noise trusts them instead.\n"
+        "\n"
+        "A solution that diverged is an error (exit 1, nothing written): residual RMS worse than with the\n"
+        "initial rig, a corner noise estimate above --max-pixel-noise, or a camera moved beyond --max-move-m /\n"
+        "--max-move-deg. The message says what to check; --force-result writes the result anyway.\n");
     return 0;
   }
   if (args.positional().size() != 1) throw CliError("expects one dataset folder (see --help)");
@@ -192,7 +232,13 @@ int runCalibrate(int argc, char** argv) {
   else
     throw CliError("--planar must be auto, on or off, got '" + planar + "'");
   opt.odom_sigma_per_sqrt_m = args.getDouble("odom-sigma-per-sqrt-m", opt.odom_sigma_per_sqrt_m);
+  opt.odom_sigma_m_per_sqrt_rad = args.getDouble("odom-sigma-m-per-sqrt-rad", opt.odom_sigma_m_per_sqrt_rad);
   opt.odom_sigma_rad_per_sqrt_rad = args.getDouble("odom-sigma-rad-per-sqrt-rad", opt.odom_sigma_rad_per_sqrt_rad);
+  opt.odom_sigma_rad_per_sqrt_m = args.getDouble("odom-sigma-rad-per-sqrt-m", opt.odom_sigma_rad_per_sqrt_m);
+  opt.estimate_odometry_noise = !args.has("fixed-odom-noise");
+  opt.max_camera_move_m = args.getDouble("max-move-m", opt.max_camera_move_m);
+  opt.max_camera_move_rad = args.getDouble("max-move-deg", opt.max_camera_move_rad * kDeg) / kDeg;
+  opt.max_pixel_sigma_px = args.getDouble("max-pixel-noise", opt.max_pixel_sigma_px);
   opt.frame_tolerance_ns = args.getInt("frame-tolerance-ns", 0);
   opt.max_iterations = static_cast<int>(args.getInt("max-iterations", opt.max_iterations));
   opt.num_threads = static_cast<int>(args.getInt("threads", opt.num_threads));
@@ -222,11 +268,20 @@ int runCalibrate(int argc, char** argv) {
 
   const CalibrationResult r = calibrateExtrinsics(map, rig, sightings, odometry, opt);
   printResult(r);
+  for (const std::string& e : r.errors) std::fprintf(stderr, "error: %s\n", e.c_str());
+  if (!r.errors.empty() && !args.has("force-result")) {
+    std::fprintf(stderr, "error: the calibration failed %zu check%s: nothing written (--force-result writes it)\n",
+                 r.errors.size(), r.errors.size() == 1 ? "" : "s");
+    std::printf("%s\n", resultJson(r, "").c_str());
+    return 1;
+  }
 
   char header[256];
   std::snprintf(header, sizeof(header), "# refined by visualloc calibrate from %s: residual RMS %.3f -> %.3f px\n",
                 dir.c_str(), r.rms_before_px, r.rms_after_px);
-  writeFileAtomically(out_path, header + rigToYaml(r.rig));
+  std::string failed;
+  for (const std::string& e : r.errors) failed += "# FAILED CHECK (written with --force-result): " + e + "\n";
+  writeFileAtomically(out_path, header + failed + rigToYaml(r.rig));
   std::printf("wrote %s\n", out_path.c_str());
   if (opt.refine_map) {
     if (args.has("map-out")) {

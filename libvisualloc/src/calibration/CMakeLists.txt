@@ -6,6 +6,8 @@ target_sources(visualloc_core PRIVATE
   odometry_links.cc
   handeye_initialization.cc
   calibration_outliers.cc
+  calibration_odometry_noise.cc
+  calibration_guards.cc
   calibration_result.cc
   calibration_problem.cc
   calibration_covariance.cc

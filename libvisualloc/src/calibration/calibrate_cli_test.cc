@@ -240,6 +240,62 @@ TEST(CalibrateCli, SimulatedSynchronisedWithoutOdometry) {
               rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) / kDeg);
 }
 
+// The issue's odometry on warehouse_loop (two laps, 180 m, cameras at 10 Hz,
+// unsynchronised): 1.5 % scale error, 0.2 deg/m of yaw drift and heading
+// noise that grows with the distance driven (0.3 deg/sqrt(m), 6x the
+// scenario's), a turn drags the base (2 mm/sqrt(rad)).
+std::string issueScenario(const std::string& tmp) {
+  const std::string path = tmp + "/issue_odometry.yaml";
+  std::ofstream f(path);
+  f << "extends: warehouse_loop\ndescription: the issue's odometry, two laps\nroute:\n  laps: 2\n"
+       "rates:\n  camera_hz: 10\nnoise:\n  odometry:\n    scale_error: 0.015\n    turn_scale_error: 0.01\n"
+       "    yaw_drift_deg_per_m: 0.2\n    distance_noise_m_per_sqrt_m: 0.01\n"
+       "    distance_noise_m_per_sqrt_rad: 0.002\n    yaw_noise_deg_per_sqrt_m: 0.3\n"
+       "    yaw_noise_deg_per_sqrt_rad: 0.3\n";
+  return path;
+}
+
+TEST(CalibrateCli, SimulatedIssueOdometryFromTheTrueRigDoesNotDiverge) {
+  const std::string tmp = tmpDir("sim_issue_odometry");
+  simulate(issueScenario(tmp), tmp + "/sim");
+  const Rig truth = loadRig(tmp + "/sim/rig.yaml");
+  const CliRun r = run("calibrate " + tmp + "/sim --out " + tmp + "/rig.yaml --fix left");
+  ASSERT_EQ(r.code, 0) << r.err;
+  checkCamera(loadRig(tmp + "/rig.yaml"), truth, 1, r.json(), "issue odometry, true start, left fixed", 0.003,
+              0.1 * kDeg);
+  EXPECT_LT(jsonNumber(r.json(), "pixel_sigma_px"), 0.35);
+  EXPECT_EQ(jsonNumber(r.json(), "errors"), 0.0);
+  // The heading noise per metre, estimated: 0.3 deg/sqrt(m) = 0.0052 rad/sqrt(m) within a factor 2.
+  const double a4 = jsonNumber(r.json(), "heading_rad_per_sqrt_m", "odometry_noise");
+  EXPECT_GT(a4, 0.5 * 0.3 * kDeg) << r.json();
+  EXPECT_LT(a4, 2.0 * 0.3 * kDeg) << r.json();
+  EXPECT_NE(r.out.find("odometry noise estimate"), std::string::npos) << r.out;
+}
+
+TEST(CalibrateCli, ADivergedSolutionIsAnErrorAndNothingIsWritten) {
+  const std::string tmp = tmpDir("sim_diverged");
+  simulate(issueScenario(tmp), tmp + "/sim");
+  // The cameras' names swapped in rig.yaml (a wiring mix-up): left, held
+  // fixed, is where right is; no rig explains the sightings.
+  Rig swapped = loadRig(tmp + "/sim/rig.yaml");
+  std::swap(swapped.cameras[0].name, swapped.cameras[1].name);
+  fs::create_directories(tmp + "/a");
+  datasetWithRig(tmp + "/sim", tmp + "/a", swapped);
+  const std::string out = tmp + "/a_rig.yaml";
+  CliRun r = run("calibrate " + tmp + "/a --out " + out + " --fix left --report " + tmp + "/report.md");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.err.find("nothing written"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("check that rig.yaml"), std::string::npos) << r.err;
+  EXPECT_FALSE(fileExists(out));
+  EXPECT_FALSE(fileExists(tmp + "/report.md"));
+  EXPECT_GT(jsonNumber(r.json(), "errors"), 0.0) << r.json();
+  // --force-result writes it, marked.
+  r = run("calibrate " + tmp + "/a --out " + out + " --fix left --force-result");
+  EXPECT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fileExists(out));
+  EXPECT_NE(readWholeFile(out).find("FAILED CHECK"), std::string::npos);
+}
+
 // ---- bad input -----------------------------------------------------------------
 
 // A small synchronised dataset from the test scene, perturbed right camera.
@@ -323,6 +379,9 @@ TEST(CalibrateCli, ClearErrorsOnLogsItCannotUse) {
   const CliRun help = run("calibrate --help");
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("--refine-map"), std::string::npos);
+  for (const char* flag : {"--odom-sigma-per-sqrt-m", "--odom-sigma-m-per-sqrt-rad", "--odom-sigma-rad-per-sqrt-rad",
+                           "--odom-sigma-rad-per-sqrt-m", "--force-result", "--max-move-m"})
+    EXPECT_NE(help.out.find(flag), std::string::npos) << flag;
 }
 
 }  // namespace

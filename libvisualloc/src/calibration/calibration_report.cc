@@ -76,10 +76,22 @@ std::string calibrationReportMarkdown(const CalibrationResult& r, const std::str
      << r.sightings_rejected << " rejected, " << r.sightings_unused << " unused (in frames that constrain nothing)\n";
   md << "- odometry increments used: " << r.odometry_links << "; planar prior: " << (r.planar_prior ? "on" : "off")
      << "\n";
+  if (r.odometry_links > 0) {
+    const OdometryNoiseModel& n = r.odometry_noise;
+    md << "- odometry noise " << (r.odometry_noise_estimated ? "estimated from the residuals" : "as given")
+       << ": distance " << fmt("%.4f", n.distance_m_per_sqrt_m) << " m/sqrt(m) + " << fmt("%.4f", n.distance_m_per_sqrt_rad)
+       << " m/sqrt(rad), heading " << fmt("%.5f", n.heading_rad_per_sqrt_rad) << " rad/sqrt(rad) + "
+       << fmt("%.5f", n.heading_rad_per_sqrt_m) << " rad/sqrt(m); chi^2/dof with the noise as given "
+       << fmt("%.2f", r.odometry_chi2_per_dof) << "\n";
+  }
   if (!r.map_anchor.empty()) md << "- map refined; tag " << r.map_anchor << " held fixed (gauge)\n";
   md << "- solver: " << r.iterations << " iterations, " << (r.converged ? "converged" : "NOT converged") << ", "
      << fmt("%.2f", r.solve_time_s) << " s\n";
 
+  if (!r.errors.empty()) {
+    md << "\n## FAILED CHECKS: do not use this result\n\n";
+    for (const std::string& e : r.errors) md << "- " << e << "\n";
+  }
   md << "\n## Warnings\n\n";
   if (r.warnings.empty()) md << "None: every estimated degree of freedom is observable from these data.\n";
   for (const std::string& w : r.warnings) md << "- " << w << "\n";

@@ -130,6 +130,7 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
   result_.odometry_scale = state_.odometry_bias[0];
   result_.odometry_yaw_drift_rad_per_m = state_.odometry_bias[1];
   result_.odometry_yaw_scale = state_.odometry_bias[2];
+  result_.odometry_noise = options_.odometryNoise();
   result_.solve_time_s = std::chrono::duration<double>(Clock::now() - start_).count();
 }
 

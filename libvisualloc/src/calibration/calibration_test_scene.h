@@ -13,6 +13,7 @@
 #include "visualloc/core/tag_geometry.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/map/tag_map.h"
+#include "visualloc/sim/odometry_simulator.h"
 
 namespace visualloc::calib_test {
 
@@ -190,6 +191,25 @@ inline std::vector<StampedPose> sceneOdometry(double duration_s, const OdometryN
     odom = compose(odom, d);
     previous = now;
     out.push_back({1000000000LL + secondsToNs(t), toPose3(odom)});
+  }
+  return out;
+}
+
+// The same drive's odometry from the simulator's error model
+// (sim/odometry_simulator.h: scale, turn scale, yaw drift and the four-term
+// random walk of core/odometry_noise.h).
+inline std::vector<StampedPose> sceneOdometrySim(double duration_s, const OdometryNoiseSpec& noise,
+                                                 double rate_hz = 50.0, unsigned seed = 11) {
+  OdometrySimulator odo(noise, seed);
+  std::vector<StampedPose> out;
+  Pose2 previous = toPose2(loopPose(0.0));
+  const int steps = static_cast<int>(duration_s * rate_hz) + 2;
+  for (int i = 0; i < steps; ++i) {
+    const double t = i / rate_hz;
+    const Pose2 now = toPose2(loopPose(t));
+    if (i > 0) odo.step(between(previous, now));
+    previous = now;
+    out.push_back({1000000000LL + secondsToNs(t), toPose3(odo.pose())});
   }
   return out;
 }

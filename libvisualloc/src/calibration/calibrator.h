@@ -1,7 +1,8 @@
 // Internal: the steps of one extrinsic calibration run, as one class whose
 // methods are split over extrinsic_calibration.cc (set-up, initialisation,
-// solves), calibration_outliers.cc (outlier rounds, pixel noise) and
-// calibration_result.cc (figures, covariance, warnings).
+// solves), calibration_outliers.cc (outlier rounds, pixel noise),
+// calibration_odometry_noise.cc (odometry noise) and calibration_result.cc
+// (figures, covariance, warnings, guards).
 #pragma once
 
 #include <chrono>
@@ -51,6 +52,12 @@ class Calibrator {
   void rejectBehindCamera(const FrameSelection& sel);
   double estimatePixelSigma(const FrameSelection& sel) const;
   bool updateOutliers(const FrameSelection& sel);
+  // calibration_odometry_noise.cc: scales options_'s odometry noise to the
+  // link residuals at the current solution; true when a term changed by > 5 %.
+  bool estimateOdometryNoise(const FrameSelection& sel);
+  Eigen::Vector3d linkError(const OdometryLink& l) const;
+  // calibration_result.cc: the guards against a diverged solution (errors).
+  void checkSolution();
   FrameSelection select(bool throw_if_too_few);
   std::unique_ptr<CalibrationProblem> solveStage(const std::string& stage, bool estimate, const std::vector<int>& active,
                                                  const std::vector<OdometryLink>& links, bool planar,
@@ -61,7 +68,7 @@ class Calibrator {
   const Rig& rig_;
   const std::vector<Sighting>& sightings_;
   const std::vector<StampedPose>& odometry_;
-  const CalibrationOptions& options_;
+  CalibrationOptions options_;  // a copy: estimate_odometry_noise rescales its odometry noise
   const Clock::time_point start_ = Clock::now();
 
   CalibrationResult result_;

@@ -66,9 +66,12 @@ void checkOptions(const CalibrationOptions& o) {
   positive(o.planar_sigma_z_m, "planar_sigma_z_m");
   positive(o.planar_sigma_tilt_rad, "planar_sigma_tilt_rad");
   positive(o.max_odometry_gap_s, "max_odometry_gap_s");
-  if (!(o.odom_sigma_per_sqrt_m >= 0) || !(o.odom_lateral_sigma_per_sqrt_m >= 0) ||
-      !(o.odom_sigma_rad_per_sqrt_rad >= 0) || !(o.odom_sigma_rad_per_sqrt_m >= 0))
-    throw InputError("", 0, "odom_sigma", "odometry noise rates must be >= 0");
+  if (!validOdometryNoise(o.odometryNoise()) || !(o.odom_lateral_sigma_per_sqrt_m >= 0))
+    throw InputError("", 0, "odom_sigma", "odometry noise rates must be finite and >= 0");
+  if (!(o.odom_noise_max_factor >= 1.0)) throw InputError("", 0, "odom_noise_max_factor", "must be >= 1");
+  positive(o.max_pixel_sigma_px, "max_pixel_sigma_px");
+  positive(o.max_camera_move_m, "max_camera_move_m");
+  positive(o.max_camera_move_rad, "max_camera_move_rad");
   if (o.frame_tolerance_ns < 0) throw InputError("", 0, "frame_tolerance_ns", "must be >= 0");
   if (o.max_iterations < 1) throw InputError("", 0, "max_iterations", "must be >= 1");
 }
@@ -390,6 +393,21 @@ CalibrationResult Calibrator::run() {
     problem = solveStage("re-solve", true, sel.active, sel.links, planar_, kCoarseTolerance);
   }
   reweight();
+  // The odometry noise from the links' residuals, as the corner noise from
+  // the sightings' (calibration_odometry_noise.cc): twice, since the
+  // re-solve with the new weights moves the residuals it was estimated from.
+  if (options_.estimate_odometry_noise && !sel.links.empty()) {
+    for (int round = 0; round < 2; ++round) {
+      const double chi2_given = result_.odometry_chi2_per_dof;
+      const bool changed = estimateOdometryNoise(sel);
+      if (round > 0) result_.odometry_chi2_per_dof = chi2_given;  // keep the figure of the noise as given
+      result_.odometry_noise_estimated = true;
+      if (!changed) break;
+      sel = select(true);  // the links again, with the new noise
+      problem = solveStage("re-solve (odometry noise)", true, sel.active, sel.links, planar_, kCoarseTolerance);
+      reweight();
+    }
+  }
   problem = solveStage("final", true, sel.active, sel.links, planar_, kFineTolerance);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     if (!outlier_[oi]) continue;
@@ -399,6 +417,7 @@ CalibrationResult Calibrator::run() {
     reject(obs_[oi].sighting, why.str(), outlier_rms_[oi]);
   }
   fillResult(sel, problem.get());
+  checkSolution();
   return result_;
 }
 

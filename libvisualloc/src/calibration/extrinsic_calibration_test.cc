@@ -283,6 +283,115 @@ TEST(ExtrinsicCalibrationSim, ProblemsThatCannotBePosedAreErrors) {
   }
 }
 
+// ---- odometry noise and the guards against divergence ----------------------
+
+// The issue's odometry (1.5 % scale error, 0.2 deg/m of yaw drift, heading
+// noise that grows with the distance driven: 0.3 deg/sqrt(m)) on the test
+// scene's loop, cameras unsynchronised (every frame holds one camera: the
+// odometry alone relates them).
+Scene issueScene(unsigned seed) {
+  Scene s;
+  SceneOptions o;
+  o.duration_s = 60.0;
+  o.rate_hz = 10.0;
+  o.camera_offsets_s = {0.0, 0.043};
+  o.seed = seed;
+  s.sightings = sceneSightings(s.map, s.truth, o);
+  OdometryNoiseSpec n;
+  n.scale_error = 0.015;
+  n.turn_scale_error = 0.01;
+  n.yaw_drift_deg_per_m = 0.2;
+  n.distance_noise_m_per_sqrt_m = 0.01;
+  n.distance_noise_m_per_sqrt_rad = 0.002;
+  n.yaw_noise_deg_per_sqrt_m = 0.3;
+  n.yaw_noise_deg_per_sqrt_rad = 0.3;
+  s.odometry = sceneOdometrySim(o.duration_s + 1.0, n, 50.0, seed + 100);
+  return s;
+}
+
+// Camera c of r against the truth: within max_m / max_rad and, per axis of
+// its position, within 3 reported standard deviations.
+void expectCovered(const CalibrationResult& r, const Rig& truth, int c, double max_m, double max_rad,
+                   const std::string& label) {
+  const CameraCalibration& cc = r.cameras[c];
+  const Eigen::Vector3d e = cc.T_base_camera.translation() - truth.cameras[c].T_base_camera.translation();
+  EXPECT_LT(e.norm(), max_m) << label;
+  EXPECT_LT(rotationError(cc.T_base_camera, truth.cameras[c].T_base_camera), max_rad) << label;
+  ASSERT_TRUE(cc.has_stddev) << label;
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(e[i]), 3.0 * cc.stddev[i]) << label << " axis " << i;
+  std::printf("[ %s ] %s off by %.2f/%.2f/%.2f mm (std %.2f/%.2f/%.2f mm), %.4f deg\n", label.c_str(),
+              cc.name.c_str(), e.x() * 1e3, e.y() * 1e3, e.z() * 1e3, cc.stddev[0] * 1e3, cc.stddev[1] * 1e3,
+              cc.stddev[2] * 1e3, rotationError(cc.T_base_camera, truth.cameras[c].T_base_camera) / kDeg);
+}
+
+TEST(ExtrinsicCalibrationSim, IssueOdometryFromTheTrueRigDoesNotDivergeAndItsSigmaCoversTheError) {
+  for (unsigned seed : {3u, 4u}) {
+    const Scene s = issueScene(seed);
+    CalibrationOptions opt;
+    opt.fixed_cameras = {"left"};
+    // A guess 10x too confident about the heading: corrected, not trusted.
+    opt.odom_sigma_rad_per_sqrt_m = 0.0005;
+    opt.odom_sigma_rad_per_sqrt_rad = 0.0005;
+    const CalibrationResult r = calibrateExtrinsics(s.map, s.truth, s.sightings, s.odometry, opt);
+    EXPECT_TRUE(r.errors.empty()) << r.errors.front();
+    EXPECT_TRUE(r.odometry_noise_estimated);
+    EXPECT_GT(r.odometry_chi2_per_dof, 3.0);  // the guess did not fit the residuals ...
+    // ... and the estimate is the simulated noise (0.3 deg/sqrt(m) = 0.0052 rad/sqrt(m)) within a factor 2.
+    const double a4 = 0.3 * kDeg;
+    EXPECT_GT(r.odometry_noise.heading_rad_per_sqrt_m, 0.5 * a4);
+    EXPECT_LT(r.odometry_noise.heading_rad_per_sqrt_m, 2.0 * a4);
+    EXPECT_GT(r.odometry_noise.distance_m_per_sqrt_m, 0.005);
+    EXPECT_LT(r.odometry_noise.distance_m_per_sqrt_m, 0.02);
+    EXPECT_LT(r.pixel_sigma_px, 0.35);
+    expectCovered(r, s.truth, 1, 0.003, 0.1 * kDeg, "issue odometry, seed " + std::to_string(seed));
+  }
+}
+
+TEST(ExtrinsicCalibrationSim, AWrongStartConvergesOrStopsWithAnError) {
+  // 20 cm / 10 deg off, in several directions.
+  const Scene s = issueScene(5);
+  for (unsigned seed : {61u, 62u, 63u}) {
+    Rig initial = s.truth;
+    initial.cameras[1].T_base_camera = perturbed(s.truth.cameras[1].T_base_camera, 0.20, 10 * kDeg, seed);
+    CalibrationOptions opt;
+    opt.fixed_cameras = {"left"};
+    const CalibrationResult r = calibrateExtrinsics(s.map, initial, s.sightings, s.odometry, opt);
+    if (!r.errors.empty()) continue;  // stopped: allowed, never silently wrong
+    expectCovered(r, s.truth, 1, 0.003, 0.1 * kDeg, "20 cm / 10 deg start, seed " + std::to_string(seed));
+  }
+}
+
+TEST(ExtrinsicCalibrationSim, ADivergedSolutionIsAnErrorThatSaysWhatToCheck) {
+  const Scene s = issueScene(6);
+  CalibrationOptions opt;
+  opt.fixed_cameras = {"left"};
+  // Intrinsics that are not the cameras' (focal length 25 % long): no rig fits.
+  Rig wrong_intrinsics = s.truth;
+  for (RigCamera& c : wrong_intrinsics.cameras) {
+    CameraIntrinsics k = c.model.intrinsics();
+    k.fx *= 1.25;
+    k.fy *= 1.25;
+    c.model = CameraModel(k);
+  }
+  CalibrationResult r = calibrateExtrinsics(s.map, wrong_intrinsics, s.sightings, s.odometry, opt);
+  ASSERT_FALSE(r.errors.empty()) << "pixel noise " << r.pixel_sigma_px;
+  EXPECT_GT(r.pixel_sigma_px, opt.max_pixel_sigma_px);
+  EXPECT_NE(r.errors.front().find("intrinsics"), std::string::npos) << r.errors.front();
+  // A start beyond the bound: the solution moves the camera by more than 0.5 m / 30 deg.
+  Rig far = s.truth;
+  far.cameras[1].T_base_camera = perturbed(s.truth.cameras[1].T_base_camera, 0.6, 45 * kDeg, 71);
+  r = calibrateExtrinsics(s.map, far, s.sightings, s.odometry, opt);
+  ASSERT_FALSE(r.errors.empty());
+  bool names_move = false;
+  for (const std::string& e : r.errors) names_move = names_move || e.find("camera right moved") != std::string::npos;
+  EXPECT_TRUE(names_move) << r.errors.front();
+  // ... which is no error when the bound allows it.
+  opt.max_camera_move_m = 1.0;
+  opt.max_camera_move_rad = 60 * kDeg;
+  r = calibrateExtrinsics(s.map, far, s.sightings, s.odometry, opt);
+  for (const std::string& e : r.errors) EXPECT_EQ(e.find("camera right moved"), std::string::npos) << e;
+}
+
 // ---- real data --------------------------------------------------------------
 
 bool isDir(const std::string& p) {

@@ -26,9 +26,12 @@ Eigen::Matrix3d adjoint(const Pose2& p) {
 
 }  // namespace
 
-Eigen::Matrix3d odometryCovariance(const std::vector<Pose3>& steps, const CalibrationOptions& o) {
-  Eigen::Matrix3d cov = Eigen::Vector3d(sq(o.odom_min_sigma_m), sq(o.odom_min_lateral_sigma_m),
-                                        sq(o.odom_min_sigma_rad)).asDiagonal();
+std::array<Eigen::Matrix3d, kOdomTerms> odometryCovarianceTerms(const std::vector<Pose3>& steps,
+                                                               const CalibrationOptions& o) {
+  std::array<Eigen::Matrix3d, kOdomTerms> terms;
+  for (Eigen::Matrix3d& t : terms) t.setZero();
+  terms[kTermFloor] = Eigen::Vector3d(sq(o.odom_min_sigma_m), sq(o.odom_min_lateral_sigma_m),
+                                      sq(o.odom_min_sigma_rad)).asDiagonal();
   // T = T_1 Exp(n_1) T_2 Exp(n_2) ... T_n Exp(n_n)
   //   = T Exp(sum_m Ad(tail_m^-1) n_m),  tail_m = T_(m+1) ... T_n.
   Pose2 tail{0.0, 0.0, 0.0};
@@ -37,12 +40,23 @@ Eigen::Matrix3d odometryCovariance(const std::vector<Pose3>& steps, const Calibr
     const double dist = std::hypot(step.x, step.y), turn = std::fabs(step.yaw);
     // The step's noise along its chord (forward, sideways) and in yaw, in
     // the frame of its end (the chord is within half its small turn of x).
-    const Eigen::Vector3d q(sq(o.odom_sigma_per_sqrt_m) * dist, sq(o.odom_lateral_sigma_per_sqrt_m) * dist,
-                            sq(o.odom_sigma_rad_per_sqrt_rad) * turn + sq(o.odom_sigma_rad_per_sqrt_m) * dist);
     const Eigen::Matrix3d A = adjoint(inverse(tail));
-    cov += A * q.asDiagonal() * A.transpose();
+    auto add = [&](int term, int axis, double variance) {
+      terms[term] += variance * A.col(axis) * A.col(axis).transpose();
+    };
+    add(kTermDistPerM, 0, sq(o.odom_sigma_per_sqrt_m) * dist);
+    add(kTermDistPerRad, 0, sq(o.odom_sigma_m_per_sqrt_rad) * turn);
+    add(kTermLateralPerM, 1, sq(o.odom_lateral_sigma_per_sqrt_m) * dist);
+    add(kTermHeadingPerRad, 2, sq(o.odom_sigma_rad_per_sqrt_rad) * turn);
+    add(kTermHeadingPerM, 2, sq(o.odom_sigma_rad_per_sqrt_m) * dist);
     tail = compose(step, tail);
   }
+  return terms;
+}
+
+Eigen::Matrix3d odometryCovariance(const std::vector<Pose3>& steps, const CalibrationOptions& o) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Matrix3d& t : odometryCovarianceTerms(steps, o)) cov += t;
   return cov;
 }
 

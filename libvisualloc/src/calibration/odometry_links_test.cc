@@ -30,8 +30,10 @@ TEST(OdometryLinks, PropagatedCovarianceMatchesTheSimulatedOdometry) {
   noise.distance_noise_m_per_sqrt_m = 0.01;
   noise.yaw_noise_deg_per_sqrt_rad = 0.3;
   noise.yaw_noise_deg_per_sqrt_m = 0.05;
+  noise.distance_noise_m_per_sqrt_rad = 0.005;  // the turn on the spot drags the base
   CalibrationOptions options;
   options.odom_sigma_per_sqrt_m = 0.01;
+  options.odom_sigma_m_per_sqrt_rad = 0.005;
   options.odom_sigma_rad_per_sqrt_rad = 0.3 * kDeg;
   options.odom_sigma_rad_per_sqrt_m = 0.05 * kDeg;
   options.odom_lateral_sigma_per_sqrt_m = 0.0;

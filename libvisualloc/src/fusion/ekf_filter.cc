@@ -69,10 +69,9 @@ void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_t
   // Random-walk noise: variance grows linearly with distance and rotation
   // (so it does not depend on the odometry rate), plus a floor per second.
   const double dt = std::max(0.0, nsToSeconds(t_to - s->stamp_ns));
-  const double var_t = options_.a_tt * options_.a_tt * dist + options_.a_tr * options_.a_tr * rot +
-                       options_.floor_trans_m_per_sqrt_s * options_.floor_trans_m_per_sqrt_s * dt;
-  const double var_r = options_.a_rr * options_.a_rr * rot + options_.a_rt * options_.a_rt * dist +
-                       options_.floor_rot_rad_per_sqrt_s * options_.floor_rot_rad_per_sqrt_s * dt;
+  const OdometryIncrementVariance var = odometryIncrementVariance(options_.odometryNoise(), dist, rot);
+  const double var_t = var.distance_m2 + options_.floor_trans_m_per_sqrt_s * options_.floor_trans_m_per_sqrt_s * dt;
+  const double var_r = var.heading_rad2 + options_.floor_rot_rad_per_sqrt_s * options_.floor_rot_rad_per_sqrt_s * dt;
   EkfCov Q = EkfCov::Zero();
   Q.topLeftCorner<3, 3>() = G * Eigen::Vector3d(var_t, var_t, var_r).asDiagonal() * G.transpose();
   if (options_.estimate_odometry_errors) {

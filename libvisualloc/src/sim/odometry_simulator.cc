@@ -7,7 +7,7 @@
 namespace visualloc {
 
 OdometrySimulator::OdometrySimulator(const OdometryNoiseSpec& noise, std::uint64_t seed)
-    : noise_(noise), rng_(seed) {}
+    : noise_(noise), model_(noise.noiseModel()), rng_(seed) {}
 
 const Pose2& OdometrySimulator::step(const Pose2& inc) {
   constexpr double kDeg = M_PI / 180.0;
@@ -15,10 +15,11 @@ const Pose2& OdometrySimulator::step(const Pose2& inc) {
   const double ds = inc.x < 0.0 ? -chord : chord;
   const double dyaw = inc.yaw;
   const double abs_ds = std::fabs(ds), abs_dyaw = std::fabs(dyaw);
-  const double ds_odo = ds * (1.0 + noise_.scale_error) +
-                        noise_.distance_noise_m_per_sqrt_m * std::sqrt(abs_ds) * sim_internal::gaussian(rng_);
-  const double yaw_sigma = std::sqrt(std::pow(noise_.yaw_noise_deg_per_sqrt_m * kDeg, 2) * abs_ds +
-                                     std::pow(noise_.yaw_noise_deg_per_sqrt_rad * kDeg, 2) * abs_dyaw);
+  // The random walk of core/odometry_noise.h (the same model the EKF and
+  // the calibration weight odometry with).
+  const OdometryIncrementVariance var = odometryIncrementVariance(model_, abs_ds, abs_dyaw);
+  const double ds_odo = ds * (1.0 + noise_.scale_error) + std::sqrt(var.distance_m2) * sim_internal::gaussian(rng_);
+  const double yaw_sigma = std::sqrt(var.heading_rad2);
   const double dyaw_odo = dyaw * (1.0 + noise_.turn_scale_error) + noise_.yaw_drift_deg_per_m * kDeg * abs_ds +
                           yaw_sigma * sim_internal::gaussian(rng_);
   // The chord leaves at the true chord direction, turned by half the yaw

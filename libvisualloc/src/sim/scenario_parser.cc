@@ -197,7 +197,7 @@ void applyNoise(const ScenarioNode& node, NoiseSpec* s) {
   m.on("pixel_noise_px", [&](const ScenarioNode& n) { s->pixel_noise_px = n.inRange(0.0, 5.0); });
   m.on("odometry", [&](const ScenarioNode& n) {
     const auto om = n.mapping({"scale_error", "turn_scale_error", "yaw_drift_deg_per_m",
-                               "distance_noise_m_per_sqrt_m", "yaw_noise_deg_per_sqrt_m",
+                               "distance_noise_m_per_sqrt_m", "distance_noise_m_per_sqrt_rad", "yaw_noise_deg_per_sqrt_m",
                                "yaw_noise_deg_per_sqrt_rad"});
     OdometryNoiseSpec& o = s->odometry;
     om.on("scale_error", [&](const ScenarioNode& v) { o.scale_error = v.inRange(-0.2, 0.2); });
@@ -205,6 +205,8 @@ void applyNoise(const ScenarioNode& node, NoiseSpec* s) {
     om.on("yaw_drift_deg_per_m", [&](const ScenarioNode& v) { o.yaw_drift_deg_per_m = v.inRange(-5.0, 5.0); });
     om.on("distance_noise_m_per_sqrt_m",
           [&](const ScenarioNode& v) { o.distance_noise_m_per_sqrt_m = v.inRange(0.0, 1.0); });
+    om.on("distance_noise_m_per_sqrt_rad",
+          [&](const ScenarioNode& v) { o.distance_noise_m_per_sqrt_rad = v.inRange(0.0, 1.0); });
     om.on("yaw_noise_deg_per_sqrt_m", [&](const ScenarioNode& v) { o.yaw_noise_deg_per_sqrt_m = v.inRange(0.0, 10.0); });
     om.on("yaw_noise_deg_per_sqrt_rad",
           [&](const ScenarioNode& v) { o.yaw_noise_deg_per_sqrt_rad = v.inRange(0.0, 10.0); });

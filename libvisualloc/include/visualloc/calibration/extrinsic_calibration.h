@@ -50,6 +50,7 @@
 // rotation a small rotation about the BASE frame's axes (core/covariance.h).
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -57,6 +58,7 @@
 #include <Eigen/Core>
 
 #include "visualloc/camera/rig.h"
+#include "visualloc/core/odometry_noise.h"
 #include "visualloc/core/time.h"
 #include "visualloc/core/transform.h"
 #include "visualloc/io/csv_files.h"
@@ -111,14 +113,18 @@ struct CalibrationOptions {
   double outlier_k = 5.0;
   int outlier_rounds = 4;
 
-  // Odometry noise (used when odometry is given), a random walk: the
-  // variance of an increment grows linearly with the distance travelled and
-  // the angle turned (wheel odometry integrates independent encoder errors),
-  // so each standard deviation is sqrt(floor^2 + rate^2 * amount):
-  //   forward  sqrt(min_sigma_m^2 + sigma_per_sqrt_m^2 |t|)
+  // Odometry noise (used when odometry is given), the random walk of
+  // core/odometry_noise.h (the model the EKF and the simulator use): the
+  // VARIANCE of an increment grows linearly with the distance travelled
+  // |t| [m] and the angle turned |a| [rad] (wheel odometry integrates
+  // independent encoder errors), so each standard deviation is
+  //   forward  sqrt(min_sigma_m^2 + sigma_per_sqrt_m^2 |t| + sigma_m_per_sqrt_rad^2 |a|)
   //   sideways sqrt(min_lateral_sigma_m^2 + lateral_sigma_per_sqrt_m^2 |t|)
-  //   rotation sqrt(min_sigma_rad^2 + sigma_rad_per_sqrt_rad^2 |angle|
+  //   rotation sqrt(min_sigma_rad^2 + sigma_rad_per_sqrt_rad^2 |a|
   //                 + sigma_rad_per_sqrt_m^2 |t|)
+  // These are a start, not trusted: with estimate_odometry_noise the
+  // calibration scales them (and the floors) to what its odometry residuals
+  // show and solves again (CalibrationResult::odometry_noise).
   // The floors stand for the interpolation between odometry samples and
   // stamp jitter; they are per increment (frame to frame), so they must stay
   // small: n increments add up to sqrt(n) floors. The systematic errors
@@ -126,16 +132,28 @@ struct CalibrationOptions {
   // Odometry is interpolated at the frame stamps; an increment across a gap
   // between odometry samples longer than max_odometry_gap_s (or outside the
   // log) is not used.
-  double odom_sigma_per_sqrt_m = 0.01;     // forward: 1 cm after 1 m, 3 cm after 10 m
+  double odom_sigma_per_sqrt_m = OdometryNoiseModel{}.distance_m_per_sqrt_m;          // a1 [m / sqrt(m)]
+  double odom_sigma_m_per_sqrt_rad = OdometryNoiseModel{}.distance_m_per_sqrt_rad;    // a2 [m / sqrt(rad)]
+  double odom_sigma_rad_per_sqrt_rad = OdometryNoiseModel{}.heading_rad_per_sqrt_rad;  // a3 [rad / sqrt(rad)]
+  double odom_sigma_rad_per_sqrt_m = OdometryNoiseModel{}.heading_rad_per_sqrt_m;      // a4 [rad / sqrt(m)]
   double odom_min_sigma_m = 0.0002;        // forward floor
   // Sideways (and up): a wheeled base does not slide, so the lateral motion
   // it reports is ~exact; this is what places base_link's origin (the
   // centre of rotation) forward/back among the cameras.
   double odom_lateral_sigma_per_sqrt_m = 0.001;
   double odom_min_lateral_sigma_m = 0.0001;
-  double odom_sigma_rad_per_sqrt_rad = 0.01;  // rad after turning 1 rad (0.57 deg)
-  double odom_sigma_rad_per_sqrt_m = 0.002;   // rad after driving 1 m (0.11 deg)
   double odom_min_sigma_rad = 0.0002;
+  // The four terms above as the shared model.
+  OdometryNoiseModel odometryNoise() const {
+    return {odom_sigma_per_sqrt_m, odom_sigma_m_per_sqrt_rad, odom_sigma_rad_per_sqrt_rad, odom_sigma_rad_per_sqrt_m};
+  }
+  // After a solve, scale the odometry noise (the distance terms by the
+  // forward residuals' chi^2 per dof, the heading terms by the yaw
+  // residuals', the sideways terms by theirs; each factor within
+  // [1/odom_noise_max_factor, odom_noise_max_factor] per estimate) and solve
+  // again, as the pixel noise is estimated from the sightings' residuals.
+  bool estimate_odometry_noise = true;
+  double odom_noise_max_factor = 30.0;
   double max_odometry_gap_s = 0.5;
   // Estimate the systematic odometry errors with the extrinsics: translation
   // scale s, yaw drift b [rad/m], yaw scale k (t_C = s t_D, yaw_C = yaw_D +
@@ -163,6 +181,17 @@ struct CalibrationOptions {
   // deviation exceeds this gets a warning that says how to drive: turns on
   // the spot place base_link among the cameras (README).
   double drive_hint_stddev_m = 0.002;
+
+  // Guards: a solution that explains the sightings worse than the initial
+  // rig does (residual RMS after > before, with the frame poses of the
+  // solution), whose corner noise estimate exceeds max_pixel_sigma_px (a
+  // detector's is 0.1-1 px: the model does not fit the data), or that moves
+  // a camera by more than max_camera_move_m / max_camera_move_rad from its
+  // initial extrinsics has diverged: CalibrationResult::errors says what
+  // to check, and the result must not be used.
+  double max_pixel_sigma_px = 3.0;
+  double max_camera_move_m = 0.5;
+  double max_camera_move_rad = 30.0 * M_PI / 180.0;
 
   int max_iterations = 100;
   int num_threads = 2;
@@ -227,12 +256,22 @@ struct CalibrationResult {
   double odometry_scale = 1.0;
   double odometry_yaw_drift_rad_per_m = 0.0;
   double odometry_yaw_scale = 1.0;
+  // The odometry noise the final solve weighted the links with: the
+  // options' terms, scaled to the link residuals with estimate_odometry_noise.
+  OdometryNoiseModel odometry_noise;
+  bool odometry_noise_estimated = false;
+  // chi^2 per dof of the odometry links with the noise as given (before the
+  // estimate): ~1 when the model was right, >> 1 when it was too confident.
+  double odometry_chi2_per_dof = 0.0;
   bool planar_prior = false;
   std::string map_anchor;        // refine_map without priors: the tag held fixed ("tag36h11:5")
 
   double rms_before_px = 0.0;    // over all used sightings, as per camera
   double rms_after_px = 0.0;
   double pixel_sigma_px = 0.0;   // corner noise estimated from the residuals (weights the sightings)
+  // Non-empty: the solution diverged (the guards of CalibrationOptions);
+  // each entry says what went wrong and what to check. Do not use it.
+  std::vector<std::string> errors;
   int iterations = 0;            // Ceres iterations, all stages
   bool converged = false;        // last solve reported convergence
   double solve_time_s = 0.0;     // wall time of the whole calibration
@@ -242,7 +281,8 @@ struct CalibrationResult {
 // the map, with non-finite or degenerate corners, duplicates, and outliers
 // are rejected and listed, never fatal. Throws InputError when the problem
 // cannot be posed: a fixed camera not in the rig, no gauge (no camera fixed,
-// no odometry, no planar prior), fewer than min_frames usable frames.
+// no odometry, no planar prior), fewer than min_frames usable frames. A
+// solution that diverged is returned with CalibrationResult::errors set.
 CalibrationResult calibrateExtrinsics(const TagMap& map, const Rig& rig,
                                       const std::vector<Sighting>& sightings,
                                       const std::vector<StampedPose>& odometry,

@@ -3,9 +3,10 @@
 //
 // Motion model. Between odometry samples the robot moves by the increment
 // d = inv(T_odom_base(t0)) * T_odom_base(t1) = (dx, dy, dyaw) in its own
-// frame; x(t1) = x(t0) (+) d, with noise sigma_trans = a_tt*|d| + a_tr*|dyaw|
-// along and across the motion and sigma_rot = a_rr*|dyaw| + a_rt*|d|, plus a
-// small floor per second (so covariance grows even when standing). The
+// frame; x(t1) = x(t0) (+) d, with the random walk of core/odometry_noise.h:
+// variances var_trans = a_tt^2 |d| + a_tr^2 |dyaw| (applied along and across
+// the motion) and var_rot = a_rr^2 |dyaw| + a_rt^2 |d|, plus a small floor
+// per second (so covariance grows even when standing). The
 // odometry's scale, turn-scale and yaw-drift errors are states too (random
 // walks), corrected out of each increment before it is applied.
 // Measurement. z = (x, y, yaw) from pose/joint_pose.h with its covariance R;
@@ -27,19 +28,22 @@
 #include <optional>
 
 #include "visualloc/core/covariance.h"
+#include "visualloc/core/odometry_noise.h"
 #include "visualloc/core/time.h"
 #include "visualloc/core/transform.h"
 
 namespace visualloc {
 
 struct EkfOptions {
-  // Defaults: a warehouse AGV's wheel odometry (about 1 cm per sqrt(m) of
-  // random walk, 0.05 deg per sqrt(m) and 0.3 deg per sqrt(rad) of heading
-  // noise); its systematic errors are states (below).
-  double a_tt = 0.010;    // m per sqrt(m travelled) (1 sigma)
-  double a_tr = 0.002;    // m per sqrt(rad turned)
-  double a_rr = 0.0055;   // rad per sqrt(rad turned)
-  double a_rt = 0.0009;   // rad per sqrt(m travelled)
+  // The odometry's random walk, the four terms of core/odometry_noise.h
+  // under the names the node reads (config/visualloc.yaml, ekf/a_*), with
+  // its defaults (a warehouse AGV's wheel odometry); its systematic errors
+  // are states (below).
+  double a_tt = OdometryNoiseModel{}.distance_m_per_sqrt_m;     // a1: m per sqrt(m travelled) (1 sigma)
+  double a_tr = OdometryNoiseModel{}.distance_m_per_sqrt_rad;   // a2: m per sqrt(rad turned)
+  double a_rr = OdometryNoiseModel{}.heading_rad_per_sqrt_rad;  // a3: rad per sqrt(rad turned)
+  double a_rt = OdometryNoiseModel{}.heading_rad_per_sqrt_m;    // a4: rad per sqrt(m travelled)
+  OdometryNoiseModel odometryNoise() const { return {a_tt, a_tr, a_rr, a_rt}; }
   double floor_trans_m_per_sqrt_s = 0.0005;
   double floor_rot_rad_per_sqrt_s = 0.0001;
   double gate_chi2 = 16.27;   // 3 dof, 99.9 %

@@ -1,7 +1,7 @@
 // Wheel odometry of a planar AGV with the errors real encoders have
 // (scenario.h, OdometryNoiseSpec): a scale error of the distance, a turn
-// scale error, a yaw drift that grows with the distance driven, and random
-// walk noise on both.
+// scale error, a yaw drift that grows with the distance driven, and the
+// four-term random walk of core/odometry_noise.h.
 //
 // Each step takes the true motion of base_link between two odometry stamps,
 // as the increment T_base(k-1)_base(k) (a Pose2: chord dx, dy [m], dyaw
@@ -30,6 +30,7 @@ class OdometrySimulator {
 
  private:
   OdometryNoiseSpec noise_;
+  OdometryNoiseModel model_;  // noise_'s random walk
   std::mt19937_64 rng_;
   Pose2 pose_;
 };

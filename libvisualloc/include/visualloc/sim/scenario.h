@@ -12,6 +12,7 @@
 // an out-of-range value throws InputError naming the file, line and key.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -19,6 +20,8 @@
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "visualloc/core/odometry_noise.h"
 
 namespace visualloc {
 
@@ -123,16 +126,29 @@ struct RatesSpec {
 
 // Wheel odometry error model (simulator.h, OdometrySimulator). For a true
 // step of ds metres forward and dyaw radians:
-//   ds_odo   = ds (1 + scale_error) + N(0, distance_noise_m_per_sqrt_m^2 |ds|)
+//   ds_odo   = ds (1 + scale_error)
+//              + N(0, distance_noise_m_per_sqrt_m^2 |ds| + distance_noise_m_per_sqrt_rad^2 |dyaw|)
 //   dyaw_odo = dyaw (1 + turn_scale_error) + yaw_drift_deg_per_m |ds|
 //              + N(0, yaw_noise_deg_per_sqrt_m^2 |ds| + yaw_noise_deg_per_sqrt_rad^2 |dyaw|)
+// The random walk is the four-term model of core/odometry_noise.h (its
+// heading terms in degrees here); noiseModel() converts.
 struct OdometryNoiseSpec {
   double scale_error = 0.0;
   double turn_scale_error = 0.0;
   double yaw_drift_deg_per_m = 0.0;
-  double distance_noise_m_per_sqrt_m = 0.0;
-  double yaw_noise_deg_per_sqrt_m = 0.0;
-  double yaw_noise_deg_per_sqrt_rad = 0.0;
+  double distance_noise_m_per_sqrt_m = 0.0;    // a1
+  double distance_noise_m_per_sqrt_rad = 0.0;  // a2
+  double yaw_noise_deg_per_sqrt_m = 0.0;       // a4
+  double yaw_noise_deg_per_sqrt_rad = 0.0;     // a3
+  // The random walk in the core's units (rad).
+  OdometryNoiseModel noiseModel() const {
+    OdometryNoiseModel m;
+    m.distance_m_per_sqrt_m = distance_noise_m_per_sqrt_m;
+    m.distance_m_per_sqrt_rad = distance_noise_m_per_sqrt_rad;
+    m.heading_rad_per_sqrt_rad = yaw_noise_deg_per_sqrt_rad * M_PI / 180.0;
+    m.heading_rad_per_sqrt_m = yaw_noise_deg_per_sqrt_m * M_PI / 180.0;
+    return m;
+  }
 };
 
 struct NoiseSpec {
