@@ -20,3 +20,5 @@ if(TARGET calibrate_cli_test)
 endif()
 # The odometry noise model against the simulated odometry (Monte Carlo).
 visualloc_add_test(calibration_odometry_links_test odometry_links_test.cc)
+# The calibration on randomized worlds (sim/random_world.h) against their truth.
+visualloc_add_test(random_world_calibration_test random_world_calibration_test.cc)

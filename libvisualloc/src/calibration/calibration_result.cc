@@ -110,6 +110,17 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
              "tags are seen, or hold a camera fixed (--fix)";
       result_.warnings.push_back(msg.str());
     }
+    if (cc.has_stddev && cc.observable &&
+        (cc.stddev.head<3>().maxCoeff() > options_.precision_hint_stddev_m ||
+         cc.stddev.tail<3>().maxCoeff() > options_.precision_hint_stddev_rad)) {
+      std::ostringstream msg;
+      msg.precision(2);
+      msg << std::fixed << "camera " << cc.name << ": known to " << cc.stddev.head<3>().maxCoeff() * 1e3 << " mm / "
+          << cc.stddev.tail<3>().maxCoeff() * 180.0 / M_PI << " deg only (largest 1 sigma) from " << cc.sightings_used
+          << " sightings: too few or too far for a rig's millimetres; record more of it (longer, nearer the tags"
+          << (none_fixed ? ", turning on the spot in view of them" : "") << ")";
+      result_.warnings.push_back(msg.str());
+    }
     result_.cameras.push_back(cc);
     if (estimated) result_.rig.cameras[c].T_base_camera = cc.T_base_camera;
   }

@@ -111,7 +111,8 @@ struct State {
 
 // Corner residuals (projected - observed, px) of one observation with the
 // robot at T_map_base and the state's extrinsics and map. Returns false when
-// a corner lies behind the camera (z <= 1e-6 m).
+// a corner lies outside the camera model's domain (CameraModel::project:
+// behind a pinhole camera, beyond an equidistant lens's largest angle).
 inline bool observationResiduals(const Rig& rig, const TagMap& map, const State& state,
                                  const Observation& o, const Pose3& T_map_base,
                                  std::array<Eigen::Vector2d, 4>* res) {

@@ -39,10 +39,14 @@ struct MapToCamera {
     t_cm = -(R_cm * t_mb) - R_cb * t_bc;
   }
 
-  // Pixel of a map point; false (a step Ceres rejects) when it is behind the camera.
+  // Pixel of a map point; false (a step Ceres rejects) outside the camera
+  // model's domain (CameraModel::canProjectT: behind a pinhole camera, beyond
+  // an equidistant lens's largest angle, which may exceed 90 deg). The same
+  // domain as observationRms, so that a sighting admitted to the problem can
+  // always be evaluated at its start.
   bool project(const CameraModel& camera, const Eigen::Matrix<T, 3, 1>& p_map, T* px) const {
     const Eigen::Matrix<T, 3, 1> p_cam = R_cm * p_map + t_cm;
-    if (!(p_cam[2] > T(1e-6))) return false;
+    if (!camera.canProjectT(p_cam.data())) return false;
     camera.projectT(p_cam.data(), px);
     return true;
   }

@@ -192,7 +192,9 @@ Scenario randomWorldScenario(std::uint64_t seed, const RandomWorldOptions& optio
   o.distance_noise_m_per_sqrt_m = uniform(noise, 0.002, 0.02);
   o.yaw_noise_deg_per_sqrt_m = uniform(noise, 0.02, 0.3);
   o.yaw_noise_deg_per_sqrt_rad = uniform(noise, 0.1, 1.0);
-  o.distance_noise_m_per_sqrt_rad = uniform(noise, 0.0, 0.02);  // the fourth term (core/odometry_noise.h)
+  // The fourth term (core/odometry_noise.h): a turn on the spot drags the
+  // base by a few mm (the EKF's default is 2 mm/sqrt(rad)).
+  o.distance_noise_m_per_sqrt_rad = uniform(noise, 0.0, 0.005);
 
   VisibilityRules& v = s.visibility;
   v.max_range_m = std::clamp(45.0 * s.world.tags.size_m, 4.0, 12.0);  // 9 m for 0.20 m tags

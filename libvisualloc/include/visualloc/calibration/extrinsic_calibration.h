@@ -181,6 +181,11 @@ struct CalibrationOptions {
   // deviation exceeds this gets a warning that says how to drive: turns on
   // the spot place base_link among the cameras (README).
   double drive_hint_stddev_m = 0.002;
+  // An estimated camera whose largest position / rotation standard deviation
+  // exceeds these gets a warning that it is not known to what a rig needs
+  // (3 sigma: 4.5 mm / 0.15 deg): the data are too few, record more.
+  double precision_hint_stddev_m = 0.0015;
+  double precision_hint_stddev_rad = 0.05 * M_PI / 180.0;
 
   // Guards: a solution that explains the sightings worse than the initial
   // rig does (residual RMS after > before, with the frame poses of the

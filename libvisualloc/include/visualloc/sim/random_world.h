@@ -14,8 +14,9 @@
 //   rates: cameras 5-30 Hz, synchronized (40 %) or at random phases;
 //        odometry 20-100 Hz
 //   noise: corners 0.15-0.4 px; odometry scale +-2 %, turn scale +-3 %,
-//        yaw drift +-0.3 deg/m, distance noise 0.002-0.02 m/sqrt(m), heading
-//        noise 0.02-0.3 deg/sqrt(m) and 0.1-1.0 deg/sqrt(rad)
+//        yaw drift +-0.3 deg/m, distance noise 0.002-0.02 m/sqrt(m) and
+//        0-0.005 m/sqrt(rad), heading noise 0.02-0.3 deg/sqrt(m) and
+//        0.1-1.0 deg/sqrt(rad)
 //   speed 0.6-1.5 m/s
 // The same seed gives the same world with any standard library (sim/random.h).
 #pragma once
