@@ -6,6 +6,8 @@ target_sources(visualloc_core PRIVATE
   odometry_links.cc
   handeye_initialization.cc
   calibration_outliers.cc
+  calibration_odometry_noise.cc
+  calibration_guards.cc
   calibration_result.cc
   calibration_problem.cc
   calibration_covariance.cc
@@ -18,3 +20,5 @@ if(TARGET calibrate_cli_test)
 endif()
 # The odometry noise model against the simulated odometry (Monte Carlo).
 visualloc_add_test(calibration_odometry_links_test odometry_links_test.cc)
+# The calibration on randomized worlds (sim/random_world.h) against their truth.
+visualloc_add_test(random_world_calibration_test random_world_calibration_test.cc)

@@ -12,6 +12,7 @@
 // an out-of-range value throws InputError naming the file, line and key.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -19,6 +20,9 @@
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "visualloc/camera/distortion.h"
+#include "visualloc/core/odometry_noise.h"
 
 namespace visualloc {
 
@@ -91,17 +95,22 @@ struct RouteSpec {
 };
 
 // One camera of the simulated rig. Intrinsics from the field of view:
-// fx = fy = (width/2) / tan(hfov/2), principal point at the image centre
-// plus principal_offset_px. Mounted at position_m in base_link, looking
-// along base_link's x axis turned by yaw_deg about z (positive = left) and
-// pitched up by pitch_deg.
+// pinhole and plumb_bob fx = fy = (width/2) / tan(hfov/2) (hfov <= 150 deg),
+// equidistant (fisheye) fx = fy = (width/2) / (hfov/2 in rad) (hfov <= 180
+// deg: the image's corners may see beyond 90 deg off the axis), principal
+// point at the image centre plus principal_offset_px. Mounted at position_m
+// in base_link, looking along base_link's x axis turned by yaw_deg about z
+// (positive = left) and pitched up by pitch_deg.
 struct CameraSpec {
   std::string name;
   int width_px = 640;
   int height_px = 480;
   double hfov_deg = 60.0;
+  // kNone = "pinhole", kPlumbBob = "plumb_bob", kEquidistant = "equidistant".
+  DistortionModel model = DistortionModel::kPlumbBob;
   Eigen::Vector2d principal_offset_px = Eigen::Vector2d::Zero();
-  std::vector<double> distortion{0.0, 0.0, 0.0, 0.0, 0.0};  // plumb_bob k1 k2 p1 p2 k3
+  // plumb_bob: k1 k2 p1 p2 k3; equidistant: k1 k2 k3 k4; pinhole: none.
+  std::vector<double> distortion{0.0, 0.0, 0.0, 0.0, 0.0};
   Eigen::Vector3d position_m = Eigen::Vector3d(0.3, 0.0, 0.5);
   double yaw_deg = 0.0;
   double pitch_deg = 0.0;
@@ -123,16 +132,29 @@ struct RatesSpec {
 
 // Wheel odometry error model (simulator.h, OdometrySimulator). For a true
 // step of ds metres forward and dyaw radians:
-//   ds_odo   = ds (1 + scale_error) + N(0, distance_noise_m_per_sqrt_m^2 |ds|)
+//   ds_odo   = ds (1 + scale_error)
+//              + N(0, distance_noise_m_per_sqrt_m^2 |ds| + distance_noise_m_per_sqrt_rad^2 |dyaw|)
 //   dyaw_odo = dyaw (1 + turn_scale_error) + yaw_drift_deg_per_m |ds|
 //              + N(0, yaw_noise_deg_per_sqrt_m^2 |ds| + yaw_noise_deg_per_sqrt_rad^2 |dyaw|)
+// The random walk is the four-term model of core/odometry_noise.h (its
+// heading terms in degrees here); noiseModel() converts.
 struct OdometryNoiseSpec {
   double scale_error = 0.0;
   double turn_scale_error = 0.0;
   double yaw_drift_deg_per_m = 0.0;
-  double distance_noise_m_per_sqrt_m = 0.0;
-  double yaw_noise_deg_per_sqrt_m = 0.0;
-  double yaw_noise_deg_per_sqrt_rad = 0.0;
+  double distance_noise_m_per_sqrt_m = 0.0;    // a1
+  double distance_noise_m_per_sqrt_rad = 0.0;  // a2
+  double yaw_noise_deg_per_sqrt_m = 0.0;       // a4
+  double yaw_noise_deg_per_sqrt_rad = 0.0;     // a3
+  // The random walk in the core's units (rad).
+  OdometryNoiseModel noiseModel() const {
+    OdometryNoiseModel m;
+    m.distance_m_per_sqrt_m = distance_noise_m_per_sqrt_m;
+    m.distance_m_per_sqrt_rad = distance_noise_m_per_sqrt_rad;
+    m.heading_rad_per_sqrt_rad = yaw_noise_deg_per_sqrt_rad * M_PI / 180.0;
+    m.heading_rad_per_sqrt_m = yaw_noise_deg_per_sqrt_m * M_PI / 180.0;
+    return m;
+  }
 };
 
 struct NoiseSpec {
