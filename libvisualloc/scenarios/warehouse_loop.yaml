@@ -66,9 +66,10 @@ robot:
   cameras:                # two cameras at the front, angled outwards (the thesis's rig)
     - name: left
       image_size: [640, 480]
-      hfov_deg: 60                      # fx = fy = (width/2) / tan(hfov/2)
+      model: plumb_bob                  # pinhole | plumb_bob | equidistant (fisheye, hfov up to 180)
+      hfov_deg: 60                      # fx = fy = (width/2) / tan(hfov/2); equidistant: (width/2) / (hfov/2 rad)
       principal_offset: [1.3, -0.8]     # px from the image centre ((w-1)/2, (h-1)/2)
-      distortion: [-0.06, 0.012, 0.0004, -0.0003, 0.0]   # plumb_bob k1 k2 p1 p2 k3
+      distortion: [-0.06, 0.012, 0.0004, -0.0003, 0.0]   # plumb_bob k1 k2 p1 p2 k3 (equidistant k1..k4)
       position: [0.35, 0.15, 0.50]      # m in base_link
       yaw_deg: 30                       # turned left of forward
       pitch_deg: 15                     # looking up (tags hang above the cameras)

@@ -6,6 +6,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "output_guard.h"
+#include "visualloc/sim/random_world.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 
@@ -13,9 +14,14 @@ namespace visualloc::cli {
 
 int runSimulate(int argc, char** argv) {
   const Args args(
-      "visualloc simulate --scenario NAME|FILE.yaml --out DIR [--seed N] [--images] [--duration S] [--force]",
+      "visualloc simulate (--scenario NAME|FILE.yaml | --random-world N) --out DIR [--seed N] [--images]\n"
+      "                   [--duration S] [--force]",
       {
           {"scenario", true, false, "a built-in scenario name or a scenario file", "NAME|FILE"},
+          {"random-world", true, false,
+           "instead of --scenario: the randomized world N (rig of 1-4 pinhole / plumb_bob / equidistant cameras, "
+           "tag size, heights, rates and odometry errors drawn from N; libvisualloc/scenarios/README.md)",
+           "N"},
           {"out", true, false, "the dataset folder to write (created; must be empty unless --force)", "DIR"},
           {"seed", true, false, "random seed (default 1); the same seed gives the same dataset", "N"},
           {"images", false, false, "also render frames.csv + images/<camera>/<stamp_ns>.png", ""},
@@ -38,7 +44,12 @@ int runSimulate(int argc, char** argv) {
   }
   if (!args.positional().empty()) throw CliError("unexpected argument '" + args.positional().front() + "'");
   const std::string out = args.required("out");
-  const std::string scenario_path = resolveScenarioPath(args.required("scenario"));
+  if (args.has("scenario") == args.has("random-world"))
+    throw CliError("give either --scenario or --random-world (one of them)");
+  const long long world_seed = args.getInt("random-world", 0);
+  if (world_seed < 0) throw CliError("--random-world must be >= 0");
+  const std::string scenario_path =
+      args.has("scenario") ? resolveScenarioPath(args.required("scenario")) : "random_world:" + std::to_string(world_seed);
   // Checked before simulating (minutes with --images): the folder must be new
   // or empty unless --force, and never holds the scenario under a name the
   // dataset writes (the dataset is written beside it, then moved in).
@@ -53,7 +64,8 @@ int runSimulate(int argc, char** argv) {
       written.push_back(out + "/" + f);
     OutputGuard(written, true).check("--scenario", scenario_path);
   }
-  const Scenario scenario = loadScenario(scenario_path);
+  const Scenario scenario = args.has("scenario") ? loadScenario(scenario_path)
+                                                : randomWorldScenario(static_cast<std::uint64_t>(world_seed));
   SimulationOptions sim;
   const long long seed = args.getInt("seed", 1);
   if (seed < 0) throw CliError("--seed must be >= 0");
@@ -78,6 +90,7 @@ int runSimulate(int argc, char** argv) {
   const Pose2 end_odo = compose(start_truth, toPose2(run.odometry.back().pose));  // aligned at the start
   std::printf("scenario %s (%s), seed %llu\n", scenario.name.c_str(), scenario.source_file.c_str(),
               static_cast<unsigned long long>(sim.seed));
+  if (args.has("random-world")) std::printf("%s", describeRig(scenario).c_str());
   std::printf("  %.1f s simulated, %.1f m driven, %zu tags, %zu camera frames, %zu sightings%s\n", duration_s,
               run.driven_m, run.map.size(), run.frames.size(), run.sightings.size(),
               run.kidnap_stamp_ns ? ", kidnapped" : "");

@@ -1,5 +1,6 @@
 #include "visualloc/camera/camera_model.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <ceres/jet.h>
@@ -47,31 +48,58 @@ CameraModel::CameraModel(const CameraIntrinsics& k) : k_(k) {
                      std::to_string(k_.coefficients.size()));
   for (double c : k_.coefficients)
     if (!std::isfinite(c)) throw InputError("distortion coefficients must be finite");
+  if (k_.model == DistortionModel::kEquidistant) {
+    // The domain ends where theta_d(theta) stops increasing (beyond it two
+    // angles share a pixel), or at 175 deg.
+    const double limit = 175.0 * M_PI / 180.0;
+    max_theta_rad_ = limit;
+    for (double th = 1e-3; th < limit; th += 1e-3)
+      if (equidistantSlope(th) <= 1e-3) {
+        max_theta_rad_ = th;
+        break;
+      }
+  }
+}
+
+double CameraModel::equidistantThetaD(double th) const {
+  const double* c = k_.coefficients.data();
+  const double t2 = th * th;
+  return th * (1.0 + t2 * (c[0] + t2 * (c[1] + t2 * (c[2] + t2 * c[3]))));
+}
+
+double CameraModel::equidistantSlope(double th) const {
+  const double* c = k_.coefficients.data();
+  const double t2 = th * th;
+  return 1.0 + t2 * (3.0 * c[0] + t2 * (5.0 * c[1] + t2 * (7.0 * c[2] + t2 * 9.0 * c[3])));
+}
+
+double CameraModel::equidistantTheta(double th_d) const {
+  // Newton from theta = theta_d (the distortion is mild), kept in the domain.
+  double th = std::min(th_d, max_theta_rad_);
+  for (int i = 0; i < 30; ++i) {
+    const double step = (equidistantThetaD(th) - th_d) / std::max(equidistantSlope(th), 1e-3);
+    th = std::clamp(th - step, 0.0, max_theta_rad_);
+    if (std::fabs(step) < 1e-13) break;
+  }
+  return std::fabs(equidistantThetaD(th) - th_d) < 1e-9 ? th : std::nan("");
 }
 
 bool CameraModel::project(const Eigen::Vector3d& p, Eigen::Vector2d* px,
                           Eigen::Matrix<double, 2, 3>* J_px_p) const {
-  if (!(p.z() > 1e-6)) return false;
+  if (!canProject(p)) return false;
   if (J_px_p == nullptr) {
     projectT(p.data(), px->data());
     return true;
   }
-  // Exact Jacobian: the distortion is differentiated by forward-mode
-  // automatic differentiation (ceres::Jet through the templated model in
-  // camera/distortion.h), chained with the pinhole part analytically.
-  using Jet2 = ceres::Jet<double, 2>;
-  const double x = p.x() / p.z(), y = p.y() / p.z();
-  const Jet2 xj(x, 0), yj(y, 1);
-  Jet2 xd, yd;
-  distortNormalized(k_.model, k_.coefficients.data(), xj, yj, &xd, &yd);
-  Eigen::Matrix2d J_d_n;
-  J_d_n.row(0) = xd.v.transpose();
-  J_d_n.row(1) = yd.v.transpose();
-  Eigen::Matrix<double, 2, 3> J_n_p;
-  J_n_p << 1.0 / p.z(), 0.0, -x / p.z(), 0.0, 1.0 / p.z(), -y / p.z();
-  const Eigen::Matrix2d J_px_d = Eigen::Vector2d(k_.fx, k_.fy).asDiagonal();
-  *J_px_p = J_px_d * J_d_n * J_n_p;
-  *px = Eigen::Vector2d(k_.fx * xd.a + k_.cx, k_.fy * yd.a + k_.cy);
+  // Exact Jacobian by forward-mode automatic differentiation (ceres::Jet)
+  // through the templated model.
+  using Jet3 = ceres::Jet<double, 3>;
+  const Jet3 pj[3] = {Jet3(p.x(), 0), Jet3(p.y(), 1), Jet3(p.z(), 2)};
+  Jet3 out[2];
+  projectT(pj, out);
+  J_px_p->row(0) = out[0].v.transpose();
+  J_px_p->row(1) = out[1].v.transpose();
+  *px = Eigen::Vector2d(out[0].a, out[1].a);
   return true;
 }
 
@@ -82,8 +110,14 @@ std::vector<Eigen::Vector2d> CameraModel::undistortToNormalized(const std::vecto
   for (std::size_t i = 0; i < px.size(); ++i) in[i] = cv::Point2d(px[i].x(), px[i].y());
   const cv::Matx33d K(k_.fx, 0, k_.cx, 0, k_.fy, k_.cy, 0, 0, 1);
   if (k_.model == DistortionModel::kEquidistant) {
-    cv::fisheye::undistortPoints(in, und, K, cv::Mat(k_.coefficients), cv::noArray(), cv::noArray(),
-                                 cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 20, 1e-10));
+    // Not cv::fisheye::undistortPoints: it returns tan(theta) of angles
+    // beyond 90 deg (a point mirrored through the centre) instead of failing.
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      const Eigen::Vector3d ray = rayThroughPixel(px[i]);
+      out[i] = ray.z() > 1e-9 ? Eigen::Vector2d(ray.x() / ray.z(), ray.y() / ray.z())
+                              : Eigen::Vector2d(std::nan(""), std::nan(""));
+    }
+    return out;
   } else if (k_.model == DistortionModel::kPlumbBob) {
     cv::undistortPoints(in, und, K, cv::Mat(k_.coefficients), cv::noArray(), cv::noArray(),
                         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 20, 1e-10));
@@ -105,8 +139,30 @@ bool CameraModel::inImage(const Eigen::Vector2d& px, double margin_px) const {
 }
 
 Eigen::Vector3d CameraModel::rayThroughPixel(const Eigen::Vector2d& px) const {
-  const Eigen::Vector2d n = undistortToNormalized(px);
-  return Eigen::Vector3d(n.x(), n.y(), 1.0).normalized();
+  if (k_.model != DistortionModel::kEquidistant) {
+    const Eigen::Vector2d n = undistortToNormalized(px);
+    return Eigen::Vector3d(n.x(), n.y(), 1.0).normalized();
+  }
+  // theta_d = |distorted normalized|, theta from it, the ray at theta off
+  // the axis in the pixel's direction (valid beyond 90 deg: z < 0).
+  const Eigen::Vector2d d((px.x() - k_.cx) / k_.fx, (px.y() - k_.cy) / k_.fy);
+  const double th_d = d.norm();
+  if (th_d < 1e-12) return Eigen::Vector3d::UnitZ();
+  const double th = equidistantTheta(th_d);
+  if (!std::isfinite(th)) return Eigen::Vector3d::Constant(std::nan(""));
+  const Eigen::Vector2d dir = d / th_d;
+  return Eigen::Vector3d(std::sin(th) * dir.x(), std::sin(th) * dir.y(), std::cos(th));
+}
+
+std::vector<Eigen::Vector3d> CameraModel::raysThroughPixels(const std::vector<Eigen::Vector2d>& px) const {
+  std::vector<Eigen::Vector3d> out(px.size());
+  if (k_.model == DistortionModel::kEquidistant) {
+    for (std::size_t i = 0; i < px.size(); ++i) out[i] = rayThroughPixel(px[i]);
+    return out;
+  }
+  const std::vector<Eigen::Vector2d> n = undistortToNormalized(px);
+  for (std::size_t i = 0; i < px.size(); ++i) out[i] = Eigen::Vector3d(n[i].x(), n[i].y(), 1.0).normalized();
+  return out;
 }
 
 }  // namespace visualloc

@@ -201,8 +201,11 @@ TEST(CameraModel, UndistortRoundTripPinhole) { checkRoundTrip(CameraModel(pinhol
 TEST(CameraModel, PointsBehindOrOnTheCameraPlaneAreRejected) {
   for (const auto& k : {plumbBobIntrinsics(), equidistantIntrinsics(), pinholeIntrinsics()}) {
     const CameraModel cam(k);
+    const bool fisheye = k.model == DistortionModel::kEquidistant;
+    // A fisheye sees the camera plane (90 deg) but not 167 deg off its axis.
     for (const Eigen::Vector3d p : {Eigen::Vector3d(0.1, 0.2, -1.0), Eigen::Vector3d(0, 0, 0),
-                                    Eigen::Vector3d(1.0, 0.0, 0.0), Eigen::Vector3d(0, 0, 1e-7),
+                                    fisheye ? Eigen::Vector3d(0.0, 0.0, -1.0) : Eigen::Vector3d(1.0, 0.0, 0.0),
+                                    fisheye ? Eigen::Vector3d(1e-7, 0, -1.0) : Eigen::Vector3d(0, 0, 1e-7),
                                     Eigen::Vector3d(0, 0, std::nan(""))}) {
       Eigen::Vector2d px(-42.0, -43.0);
       Eigen::Matrix<double, 2, 3> J = Eigen::Matrix<double, 2, 3>::Constant(7.0);
@@ -211,6 +214,52 @@ TEST(CameraModel, PointsBehindOrOnTheCameraPlaneAreRejected) {
       EXPECT_FALSE(cam.project(p, &px));
     }
   }
+}
+
+// A 180-190 deg equidistant lens: points up to 95 deg off the axis (z < 0)
+// project from their angle, never through X/Z, and rayThroughPixel brings
+// them back; the Jacobian holds there too.
+TEST(CameraModel, EquidistantBeyondNinetyDegrees) {
+  CameraIntrinsics k;
+  k.width_px = k.height_px = 800;
+  k.fx = k.fy = 400.0 / (M_PI / 2.0);
+  k.cx = k.cy = 399.5;
+  k.model = DistortionModel::kEquidistant;
+  k.coefficients = {0.01, -0.003, 0.0005, 0.0};
+  const CameraModel cam(k);
+  EXPECT_GT(cam.maxThetaRad(), 120.0 * M_PI / 180.0);
+  double max_err = 0.0, max_rel = 0.0;
+  for (double th_deg = 1.0; th_deg <= 95.0; th_deg += 2.0)
+    for (double az = -3.0; az < 3.2; az += 0.7) {
+      const double th = th_deg * M_PI / 180.0;
+      const Eigen::Vector3d p = 3.0 * Eigen::Vector3d(std::sin(th) * std::cos(az), std::sin(th) * std::sin(az),
+                                                      std::cos(th));
+      Eigen::Vector2d px;
+      Eigen::Matrix<double, 2, 3> J;
+      ASSERT_TRUE(cam.project(p, &px, &J)) << th_deg;
+      // r = f theta_d(theta), independently.
+      const double t2 = th * th;
+      const double th_d = th * (1 + t2 * (0.01 + t2 * (-0.003 + t2 * 0.0005)));
+      EXPECT_NEAR((px - Eigen::Vector2d(k.cx, k.cy)).norm(), k.fx * th_d, 1e-9) << th_deg;
+      max_err = std::max(max_err, (cam.rayThroughPixel(px) - p.normalized()).norm());
+      Eigen::Matrix<double, 2, 3> Jn;
+      for (int c = 0; c < 3; ++c) {
+        Eigen::Vector3d a = p, b = p;
+        a[c] += 1e-6;
+        b[c] -= 1e-6;
+        Eigen::Vector2d pa, pb;
+        ASSERT_TRUE(cam.project(a, &pa) && cam.project(b, &pb));
+        Jn.col(c) = (pa - pb) / 2e-6;
+      }
+      max_rel = std::max(max_rel, (J - Jn).norm() / Jn.norm());
+    }
+  EXPECT_LT(max_err, 1e-9) << "max |rayThroughPixel(project(p)) - p/|p||";
+  EXPECT_LT(max_rel, 1e-6) << "max relative |J - finite differences|";
+  // No X/Z exists at or beyond 90 deg: undistortToNormalized says so.
+  Eigen::Vector2d px;
+  ASSERT_TRUE(cam.project(Eigen::Vector3d(1.0, 0.0, -0.05), &px));
+  EXPECT_FALSE(cam.undistortToNormalized(px).allFinite());
+  EXPECT_GT(cam.rayThroughPixel(px).x(), 0.99);
 }
 
 TEST(CameraModel, BadIntrinsicsThrow) {

@@ -2,7 +2,8 @@
 # with AGV errors, sightings and rendered images.
 target_sources(visualloc_core PRIVATE
   scenario_yaml.cc scenario_parser.cc scenario_search.cc world.cc visibility.cc
-  route_trajectory.cc odometry_simulator.cc simulator.cc image_renderer.cc dataset_writer.cc)
+  route_trajectory.cc odometry_simulator.cc simulator.cc image_renderer.cc dataset_writer.cc
+  random_world.cc)
 # Built-in scenarios: the source tree's folder, and the installed one.
 target_compile_definitions(visualloc_core PRIVATE
   VISUALLOC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
@@ -13,3 +14,4 @@ visualloc_add_test(sim_odometry_test odometry_simulator_test.cc)
 visualloc_add_test(sim_simulator_test simulator_test.cc)
 visualloc_add_test(sim_image_renderer_test image_renderer_test.cc)
 visualloc_add_test(long_sim_images_test simulated_images_test.cc)
+visualloc_add_test(sim_random_world_test random_world_test.cc)

@@ -55,7 +55,7 @@ struct CellCoords {
 struct CameraImageRenderer::Impl {
   CameraModel camera;
   int W = 0, H = 0;
-  std::vector<Eigen::Vector2d> corner_rays;  // (W+1)*(H+1) undistorted normalized coords at pixel corners
+  std::vector<Eigen::Vector3d> corner_rays;  // (W+1)*(H+1) unit rays (optical frame) at pixel corners; NaN: none
   std::vector<cv::Mat> backgrounds;          // CV_8U texture, unlit
   std::vector<cv::Mat> lighting;             // CV_32F shape in about [-1, 1]
   cv::Mat noise;                             // CV_32F standard normal, padded
@@ -166,7 +166,7 @@ CameraImageRenderer::CameraImageRenderer(const CameraModel& camera, std::uint64_
   px.reserve(static_cast<std::size_t>((m.W + 1) * (m.H + 1)));
   for (int j = 0; j <= m.H; ++j)
     for (int i = 0; i <= m.W; ++i) px.emplace_back(i - 0.5, j - 0.5);
-  m.corner_rays = camera.undistortToNormalized(px);
+  m.corner_rays = camera.raysThroughPixels(px);  // valid beyond 90 deg for fisheyes
   m.families["tag36h11"] = tag36h11_create();
   m.families["tag25h9"] = tag25h9_create();
   m.families["tag16h5"] = tag16h5_create();
@@ -273,9 +273,9 @@ cv::Mat CameraImageRenderer::render(const Pose3& T_map_camera, const TagMap& tag
     if (roi.width <= 0 || roi.height <= 0) continue;
     const double nzt = nz.dot(t);
     auto cellsAt = [&](int i, int j) {
-      const Eigen::Vector2d& n = m.corner_rays[static_cast<std::size_t>(j * (m.W + 1) + i)];
-      const Eigen::Vector3d ray(n.x(), n.y(), 1.0);
+      const Eigen::Vector3d& ray = m.corner_rays[static_cast<std::size_t>(j * (m.W + 1) + i)];
       CellCoords c;
+      if (!ray.allFinite()) return c;  // beyond the lens's field: background
       const double denom = nz.dot(ray);
       if (denom > -1e-9) return c;
       const double lambda = nzt / denom;

@@ -113,6 +113,53 @@ TEST(ImageRenderer, IndependentDetectorFindsTagsAtTheirProjectedCornersWithDisto
   }
 }
 
+// A 180 deg equidistant fisheye (800x800): tags 20..100 deg off the optical
+// axis, the last ones beyond 90 deg (behind the camera's centre plane, in the
+// image's corners), 2.5 m away (closer, the curved edges bend libapriltag's
+// straight-line fit). Drawn through the same model, the independent detector
+// finds them where the model projects their corners.
+TEST(ImageRenderer, EquidistantFisheyeBeyondNinetyDegrees) {
+  RobotSpec robot;
+  CameraSpec spec;
+  spec.name = "fisheye";
+  spec.width_px = spec.height_px = 800;
+  spec.model = DistortionModel::kEquidistant;
+  spec.hfov_deg = 180.0;
+  spec.distortion = {0.01, -0.003, 0.0005, 0.0};
+  robot.cameras.push_back(spec);
+  const CameraModel cam = buildRig(robot).cameras[0].model;
+  CameraImageRenderer renderer(cam, 5);
+  sim_internal::Rng rng(12);
+  int found = 0;
+  for (double theta_deg : {20.0, 45.0, 70.0, 85.0, 95.0, 100.0}) {
+    const double th = theta_deg * M_PI / 180.0, az = M_PI / 4.0 + 0.1;
+    const Eigen::Vector3d d(std::sin(th) * std::cos(az), std::sin(th) * std::sin(az), std::cos(th));
+    MapTag t;
+    t.id = 3;
+    t.size_m = 0.20;
+    const Eigen::Vector3d z = -d;
+    const Eigen::Vector3d x = Eigen::Vector3d(0, 1, 0).cross(z).normalized();  // camera y is down
+    Eigen::Matrix3d R;
+    R.col(0) = x;
+    R.col(1) = z.cross(x);
+    R.col(2) = z;
+    t.T_map_tag.linear() = R;
+    t.T_map_tag.translation() = 2.5 * d;
+    TagMap map;
+    map.add(t);
+    const TagView view = viewTag(cam, Pose3::Identity(), map.tags()[0], nullptr, quietOptions().visibility);
+    ASSERT_EQ(view.visibility, TagVisibility::kVisible) << theta_deg << " deg off the axis";
+    const cv::Mat img = renderer.render(Pose3::Identity(), map, quietOptions(), rng);
+    const auto dets = detectDirectly(img);
+    ASSERT_EQ(dets.size(), 1u) << theta_deg << " deg off the axis";
+    const double err = maxCornerError(dets[0].corners, view.corners_px);
+    EXPECT_LT(err, 0.75) << theta_deg << " deg off the axis";
+    std::printf("fisheye, %.0f deg off the axis: max corner error %.3f px\n", theta_deg, err);
+    ++found;
+  }
+  EXPECT_EQ(found, 6);
+}
+
 // The renderer itself, without a detector: the black border's edges sit
 // where the pinhole projection puts them, read from the pixel coverage of
 // the edge pixels (no noise, no lighting, no distortion: exact levels).

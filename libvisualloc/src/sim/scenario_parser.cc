@@ -4,6 +4,7 @@
 #include <set>
 
 #include "sim/scenario_yaml.h"
+#include "visualloc/camera/camera_model.h"
 #include "visualloc/core/error.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/sim/scenario.h"
@@ -140,9 +141,23 @@ void applyRoute(const ScenarioNode& node, RouteSpec* r) {
 }
 
 void applyCamera(const ScenarioNode& node, CameraSpec* c) {
-  const auto m = node.mapping({"name", "image_size", "hfov_deg", "principal_offset", "distortion", "position",
-                               "yaw_deg", "pitch_deg"});
+  const auto m = node.mapping({"name", "image_size", "hfov_deg", "model", "principal_offset", "distortion",
+                               "position", "yaw_deg", "pitch_deg"});
   c->name = m.required("name").string();
+  m.on("model", [&](const ScenarioNode& n) {
+    const std::string name = n.string();
+    if (name == "pinhole") {
+      c->model = DistortionModel::kNone;
+    } else if (name == "plumb_bob") {
+      c->model = DistortionModel::kPlumbBob;
+    } else if (name == "equidistant") {
+      c->model = DistortionModel::kEquidistant;
+    } else {
+      n.fail("expected pinhole, plumb_bob or equidistant, got '" + name + "'");
+    }
+  });
+  const int want = distortionCoefficientCount(c->model);
+  if (static_cast<int>(c->distortion.size()) != want) c->distortion.assign(static_cast<std::size_t>(want), 0.0);
   m.on("image_size", [&](const ScenarioNode& n) {
     const auto v = n.numbers(2);
     if (v[0] < 16 || v[1] < 16 || v[0] > 8192 || v[1] > 8192 || v[0] != std::floor(v[0]) ||
@@ -151,12 +166,15 @@ void applyCamera(const ScenarioNode& node, CameraSpec* c) {
     c->width_px = static_cast<int>(v[0]);
     c->height_px = static_cast<int>(v[1]);
   });
-  m.on("hfov_deg", [&](const ScenarioNode& n) { c->hfov_deg = n.inRange(10.0, 150.0); });
+  m.on("hfov_deg", [&](const ScenarioNode& n) {
+    c->hfov_deg = c->model == DistortionModel::kEquidistant ? n.inRange(10.0, 180.0) : n.inRange(10.0, 150.0);
+  });
   m.on("principal_offset", [&](const ScenarioNode& n) { c->principal_offset_px = n.vec2(); });
   m.on("distortion", [&](const ScenarioNode& n) {
-    c->distortion = n.numbers(5);
+    if (want == 0) n.fail("a pinhole camera takes no distortion coefficients");
+    c->distortion = n.numbers(want);
     for (double k : c->distortion)
-      if (std::fabs(k) > 0.5) n.fail("plumb_bob coefficients beyond +-0.5 are not 'mild'");
+      if (std::fabs(k) > 0.5) n.fail("distortion coefficients beyond +-0.5 are not 'mild'");
   });
   m.on("position", [&](const ScenarioNode& n) { c->position_m = n.vec3(); });
   m.on("yaw_deg", [&](const ScenarioNode& n) { c->yaw_deg = n.inRange(-180.0, 180.0); });
@@ -343,6 +361,15 @@ void validateScenario(const Scenario& s) {
   if (s.route.corner_speed_mps > s.route.max_speed_mps)
     fail("route.corner_speed", "must not exceed route.max_speed");
   if (s.robot.cameras.empty()) fail("robot.cameras", "the robot needs at least one camera");
+  for (std::size_t i = 0; i < s.robot.cameras.size(); ++i) {
+    const CameraSpec& c = s.robot.cameras[i];
+    const std::string key = "robot.cameras[" + std::to_string(i) + "]";
+    if (static_cast<int>(c.distortion.size()) != distortionCoefficientCount(c.model))
+      fail(key + ".distortion", distortionModelName(c.model) + " takes " +
+                                    std::to_string(distortionCoefficientCount(c.model)) + " coefficients");
+    if (c.hfov_deg > (c.model == DistortionModel::kEquidistant ? 180.0 : 150.0) || c.hfov_deg < 10.0)
+      fail(key + ".hfov_deg", "out of range (10..150 deg, equidistant 10..180 deg)");
+  }
   for (const auto& [name, phase] : s.rates.camera_phase_ms) {
     bool known = false;
     for (const auto& c : s.robot.cameras) known = known || c.name == name;

@@ -85,10 +85,12 @@ Rig buildRig(const RobotSpec& robot) {
     CameraIntrinsics k;
     k.width_px = c.width_px;
     k.height_px = c.height_px;
-    k.fx = k.fy = 0.5 * c.width_px / std::tan(0.5 * c.hfov_deg * kDeg);
+    // Equidistant: r = f theta, so the half width sees hfov/2.
+    k.fx = k.fy = c.model == DistortionModel::kEquidistant ? 0.5 * c.width_px / (0.5 * c.hfov_deg * kDeg)
+                                                            : 0.5 * c.width_px / std::tan(0.5 * c.hfov_deg * kDeg);
     k.cx = 0.5 * (c.width_px - 1) + c.principal_offset_px.x();
     k.cy = 0.5 * (c.height_px - 1) + c.principal_offset_px.y();
-    k.model = DistortionModel::kPlumbBob;
+    k.model = c.model;
     k.coefficients = c.distortion;
     RigCamera rc;
     rc.name = c.name;

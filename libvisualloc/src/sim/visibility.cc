@@ -25,9 +25,15 @@ TagView viewTag(const CameraModel& camera, const Pose3& T_map_camera, const MapT
   const Pose3 T_camera_tag = T_map_camera.inverse() * tag.T_map_tag;
   const auto corners = tagCornersInTag(tag.size_m);
   const Eigen::Vector3d centre_cam = T_camera_tag.translation();
+  // Outside the lens's field (pinhole: behind the camera; fisheye: beyond
+  // its largest angle off the axis, 5 deg kept as a margin).
+  auto seen = [&](const Eigen::Vector3d& p) {
+    if (camera.intrinsics().model != DistortionModel::kEquidistant) return p.z() > 1e-3;
+    return camera.canProject(p) && std::atan2(p.head<2>().norm(), p.z()) < camera.maxThetaRad() - 5.0 * M_PI / 180.0;
+  };
   for (const auto& c : corners)
-    if ((T_camera_tag * c).z() <= 1e-3) return view;  // kBehindCamera
-  if (centre_cam.z() <= 1e-3) return view;
+    if (!seen(T_camera_tag * c)) return view;  // kBehindCamera
+  if (!seen(centre_cam)) return view;
 
   // Ray from the tag to the camera, in the map.
   const Eigen::Vector3d to_camera = T_map_camera.translation() - tag.T_map_tag.translation();

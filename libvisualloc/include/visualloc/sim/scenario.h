@@ -20,6 +20,8 @@
 
 #include <Eigen/Core>
 
+#include "visualloc/camera/distortion.h"
+
 namespace visualloc {
 
 // A wall: a vertical plane of infinite height over the segment from -> to.
@@ -91,17 +93,22 @@ struct RouteSpec {
 };
 
 // One camera of the simulated rig. Intrinsics from the field of view:
-// fx = fy = (width/2) / tan(hfov/2), principal point at the image centre
-// plus principal_offset_px. Mounted at position_m in base_link, looking
-// along base_link's x axis turned by yaw_deg about z (positive = left) and
-// pitched up by pitch_deg.
+// pinhole and plumb_bob fx = fy = (width/2) / tan(hfov/2) (hfov <= 150 deg),
+// equidistant (fisheye) fx = fy = (width/2) / (hfov/2 in rad) (hfov <= 180
+// deg: the image's corners may see beyond 90 deg off the axis), principal
+// point at the image centre plus principal_offset_px. Mounted at position_m
+// in base_link, looking along base_link's x axis turned by yaw_deg about z
+// (positive = left) and pitched up by pitch_deg.
 struct CameraSpec {
   std::string name;
   int width_px = 640;
   int height_px = 480;
   double hfov_deg = 60.0;
+  // kNone = "pinhole", kPlumbBob = "plumb_bob", kEquidistant = "equidistant".
+  DistortionModel model = DistortionModel::kPlumbBob;
   Eigen::Vector2d principal_offset_px = Eigen::Vector2d::Zero();
-  std::vector<double> distortion{0.0, 0.0, 0.0, 0.0, 0.0};  // plumb_bob k1 k2 p1 p2 k3
+  // plumb_bob: k1 k2 p1 p2 k3; equidistant: k1 k2 k3 k4; pinhole: none.
+  std::vector<double> distortion{0.0, 0.0, 0.0, 0.0, 0.0};
   Eigen::Vector3d position_m = Eigen::Vector3d(0.3, 0.0, 0.5);
   double yaw_deg = 0.0;
   double pitch_deg = 0.0;
