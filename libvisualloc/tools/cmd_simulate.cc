@@ -90,7 +90,7 @@ int runSimulate(int argc, char** argv) {
   const Pose2 end_odo = compose(start_truth, toPose2(run.odometry.back().pose));  // aligned at the start
   std::printf("scenario %s (%s), seed %llu\n", scenario.name.c_str(), scenario.source_file.c_str(),
               static_cast<unsigned long long>(sim.seed));
-  if (args.has("random-world")) std::printf("%s", describeRig(scenario).c_str());
+  if (args.has("random-world")) std::printf("%s", describeWorld(scenario).c_str());
   std::printf("  %.1f s simulated, %.1f m driven, %zu tags, %zu camera frames, %zu sightings%s\n", duration_s,
               run.driven_m, run.map.size(), run.frames.size(), run.sightings.size(),
               run.kidnap_stamp_ns ? ", kidnapped" : "");

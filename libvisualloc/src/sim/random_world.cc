@@ -188,10 +188,10 @@ Scenario randomWorldScenario(std::uint64_t seed, const RandomWorldOptions& optio
   s.noise.pixel_noise_px = uniform(noise, 0.15, 0.4);
   o.scale_error = uniform(noise, -0.02, 0.02);
   o.turn_scale_error = uniform(noise, -0.03, 0.03);
-  o.yaw_drift_deg_per_m = uniform(noise, -0.3, 0.3);
+  o.yaw_drift_deg_per_m = uniform(noise, -0.25, 0.25);
   o.distance_noise_m_per_sqrt_m = uniform(noise, 0.002, 0.02);
-  o.yaw_noise_deg_per_sqrt_m = uniform(noise, 0.02, 0.3);
-  o.yaw_noise_deg_per_sqrt_rad = uniform(noise, 0.1, 1.0);
+  o.yaw_noise_deg_per_sqrt_m = uniform(noise, 0.02, 0.15);
+  o.yaw_noise_deg_per_sqrt_rad = uniform(noise, 0.1, 0.6);
   // TODO(calib13): draw distance_noise_m_per_sqrt_rad (0-0.02 m/sqrt(rad))
   // once OdometryNoiseSpec has it (the four-term model of issue #13).
 
@@ -216,6 +216,20 @@ std::string describeRig(const Scenario& s) {
     out << buf;
   }
   return out.str();
+}
+
+std::string describeWorld(const Scenario& s) {
+  char buf[512];
+  const OdometryNoiseSpec& o = s.noise.odometry;
+  bool sync = true;
+  for (const auto& [name, phase] : s.rates.camera_phase_ms) sync = sync && phase == 0.0;
+  std::snprintf(buf, sizeof(buf),
+                "tags %.2f m; cameras %.1f Hz %s; corners %.2f px; odometry scale %+.2f %%, turn %+.2f %%, drift "
+                "%+.3f deg/m, noise %.4f m/sqrt(m), %.3f deg/sqrt(m), %.3f deg/sqrt(rad)\n",
+                s.world.tags.size_m, s.rates.camera_hz, sync ? "synchronized" : "unsynchronized",
+                s.noise.pixel_noise_px, 100 * o.scale_error, 100 * o.turn_scale_error, o.yaw_drift_deg_per_m,
+                o.distance_noise_m_per_sqrt_m, o.yaw_noise_deg_per_sqrt_m, o.yaw_noise_deg_per_sqrt_rad);
+  return describeRig(s) + buf;
 }
 
 std::string rigModelsLabel(const Scenario& s) {

@@ -63,7 +63,9 @@ TEST(RandomWorld, DrawsCoverTheRanges) {
     const OdometryNoiseSpec& o = s.noise.odometry;
     EXPECT_LE(std::fabs(o.scale_error), 0.02);
     EXPECT_LE(std::fabs(o.turn_scale_error), 0.03);
-    EXPECT_LE(std::fabs(o.yaw_drift_deg_per_m), 0.3);
+    EXPECT_LE(std::fabs(o.yaw_drift_deg_per_m), 0.25);
+    EXPECT_LE(o.yaw_noise_deg_per_sqrt_m, 0.15);
+    EXPECT_LE(o.yaw_noise_deg_per_sqrt_rad, 0.6);
     EXPECT_GT(o.distance_noise_m_per_sqrt_m, 0.0);
     EXPECT_GT(o.yaw_noise_deg_per_sqrt_m, 0.0);
     EXPECT_GT(o.yaw_noise_deg_per_sqrt_rad, 0.0);

@@ -127,11 +127,11 @@ void saveWorldYaml(const World& world, const std::string& path) {
   out.precision(17);
   out << "# The simulated building (visualloc simulate): walls (vertical planes over\n"
          "# segments) and columns (boxes), map frame, metres. Tags are in map.yaml.\n";
-  out << "walls:\n";
+  out << (world.walls().empty() ? "walls: []\n" : "walls:\n");
   for (const auto& w : world.walls())
     out << "  - {name: " << w.name << ", from: [" << w.from.x() << ", " << w.from.y() << "], to: [" << w.to.x()
         << ", " << w.to.y() << "]}\n";
-  out << "columns:\n";
+  out << (world.columns().empty() ? "columns: []\n" : "columns:\n");
   for (const auto& c : world.columns())
     out << "  - {name: " << c.name << ", center: [" << c.center.x() << ", " << c.center.y() << "], size: ["
         << c.size_m.x() << ", " << c.size_m.y() << "]}\n";

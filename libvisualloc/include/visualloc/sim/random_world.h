@@ -14,8 +14,9 @@
 //   rates: cameras 5-30 Hz, synchronized (40 %) or at random phases;
 //        odometry 20-100 Hz
 //   noise: corners 0.15-0.4 px; odometry scale +-2 %, turn scale +-3 %,
-//        yaw drift +-0.3 deg/m, distance noise 0.002-0.02 m/sqrt(m), heading
-//        noise 0.02-0.3 deg/sqrt(m) and 0.1-1.0 deg/sqrt(rad)
+//        yaw drift +-0.25 deg/m, distance noise 0.002-0.02 m/sqrt(m), heading
+//        noise 0.02-0.15 deg/sqrt(m) and 0.1-0.6 deg/sqrt(rad) (2.5 deg of
+//        heading random walk per 100 m driven at most)
 //   speed 0.6-1.5 m/s
 // The same seed gives the same world with any standard library (sim/random.h).
 #pragma once
@@ -44,6 +45,8 @@ Scenario randomWorldScenario(std::uint64_t seed, const RandomWorldOptions& optio
 
 // One line per camera: "front plumb_bob 640x480 hfov 72 deg, yaw 10 pitch 12 deg, z 0.61 m".
 std::string describeRig(const Scenario& scenario);
+// describeRig plus a line with the tags, rates and noise.
+std::string describeWorld(const Scenario& scenario);
 // A short label of a rig by camera model: "plumb_bob", "equidistant+pinhole", ...
 // (the distinct models, sorted, joined by '+').
 std::string rigModelsLabel(const Scenario& scenario);

@@ -1,0 +1,81 @@
+#include "localizer/world_sweep.h"
+
+#include <cmath>
+#include <set>
+
+#include "visualloc/core/error.h"
+#include "visualloc/dataset_replay.h"
+#include "visualloc/sim/simulator.h"
+
+namespace visualloc {
+
+WorldSweepRow runRandomWorld(std::uint64_t seed, const WorldSweepOptions& options) {
+  RandomWorldOptions world_options;
+  world_options.models = options.models;
+  Scenario scenario = randomWorldScenario(seed, world_options);
+  if (options.adjust) options.adjust(&scenario);
+  SimulationOptions sim;
+  sim.seed = options.noise_seed;
+  sim.duration_s = options.duration_s;
+  const SimulatedRun run = simulate(scenario, sim);
+
+  WorldSweepRow row;
+  row.seed = seed;
+  row.models = rigModelsLabel(scenario);
+  row.cameras = static_cast<int>(scenario.robot.cameras.size());
+  row.tag_size_m = scenario.world.tags.size_m;
+  row.driven_m = run.driven_m;
+  {
+    const TimeNs t0 = run.groundtruth.front().stamp_ns, t1 = run.groundtruth.back().stamp_ns;
+    const TimeNs bin = 500000000;
+    const long bins = std::max<long>(1, static_cast<long>((t1 - t0) / bin));
+    std::set<long> seen;
+    for (const Sighting& s : run.sightings)
+      if (run.map.find(s.family, s.tag_id)) seen.insert(static_cast<long>((s.stamp_ns - t0) / bin));
+    row.coverage = std::min(1.0, static_cast<double>(seen.size()) / static_cast<double>(bins));
+  }
+
+  Dataset d;
+  d.dir = scenario.source_file;
+  d.map = run.map;
+  d.rig = run.rig;
+  d.odometry = run.odometry;
+  d.groundtruth = run.groundtruth;
+  d.sightings = run.sightings;
+  d.initial_pose = run.initial_pose;
+  std::vector<ReplayVariant> variants(2);
+  variants[0].options = variants[1].options = options.localizer;
+  if (options.odometry_noise_from_world) {
+    // As configured by a user who calibrated the robot's odometry noise
+    // (visualloc calibrate estimates it): the world's random-walk terms,
+    // never below the defaults.
+    const OdometryNoiseSpec& n = scenario.noise.odometry;
+    constexpr double kDeg = M_PI / 180.0;
+    for (ReplayVariant& v : variants) {
+      EkfOptions& e = v.options.ekf;
+      e.a_tt = std::max(e.a_tt, n.distance_noise_m_per_sqrt_m);
+      e.a_rt = std::max(e.a_rt, n.yaw_noise_deg_per_sqrt_m * kDeg);
+      e.a_rr = std::max(e.a_rr, n.yaw_noise_deg_per_sqrt_rad * kDeg);
+      // TODO(calib13): a_tr from distance_noise_m_per_sqrt_rad once the spec has it.
+    }
+  }
+  variants[0].options.mode = FusionMode::kEkf;
+  variants[1].options.mode = FusionMode::kSeed;
+  ReplayOptions replay;
+  replay.use_images = false;
+  const std::vector<ReplayResult> results = replayDataset(d, variants, replay);
+  auto evaluate = [&](const ReplayResult& r, TrajectoryMetrics* m) {
+    if (r.estimates.empty()) return false;
+    try {
+      *m = evaluateTrajectory(run.groundtruth, r.estimates);
+    } catch (const InputError&) {
+      return false;
+    }
+    return m->n > 0;
+  };
+  row.ekf_ok = evaluate(results[0], &row.ekf);
+  row.seed_ok = evaluate(results[1], &row.seed_fusion);
+  return row;
+}
+
+}  // namespace visualloc

@@ -1,0 +1,48 @@
+// Internal: one randomized world (sim/random_world.h) simulated and localized
+// from its sightings by the ekf and by seed, against the simulator's ground
+// truth: what the sweep test (world_sweep_test.cc) asserts and `visualloc
+// bench sweep` prints.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "visualloc/eval/trajectory_metrics.h"
+#include "visualloc/localizer.h"
+#include "visualloc/sim/random_world.h"
+
+namespace visualloc {
+
+struct WorldSweepOptions {
+  double duration_s = 60.0;      // of the drive (one lap takes 80-150 s)
+  std::uint64_t noise_seed = 1;  // the run's noise (SimulationOptions::seed)
+  RandomRigModels models = RandomRigModels::kAny;
+  // Changes the drawn world before it is simulated (null: none).
+  std::function<void(Scenario*)> adjust;
+  LocalizerOptions localizer;  // mode is set per run (ekf, seed)
+  // The ekf's odometry random-walk terms (a_tt, a_rr, a_rt) raised to the
+  // world's own where those are larger, as after `visualloc calibrate`
+  // measured them; false: the defaults whatever the robot.
+  bool odometry_noise_from_world = true;
+};
+
+struct WorldSweepRow {
+  std::uint64_t seed = 0;
+  std::string models;  // rigModelsLabel: "plumb_bob", "equidistant+pinhole", ...
+  int cameras = 0;
+  double tag_size_m = 0.0;
+  double driven_m = 0.0;
+  // Tag coverage: the share of the drive's 0.5 s intervals in which some
+  // camera sees at least one mapped tag (a sighting, by the simulator's
+  // visibility rules). The bounds apply from 0.7.
+  double coverage = 0.0;
+  bool ekf_ok = false, seed_ok = false;  // initialized and evaluated
+  TrajectoryMetrics ekf, seed_fusion;
+};
+
+// Throws InputError only when the world cannot be simulated (a bug: every
+// draw is valid). A localizer that never initializes gives ok = false.
+WorldSweepRow runRandomWorld(std::uint64_t seed, const WorldSweepOptions& options = {});
+
+}  // namespace visualloc
