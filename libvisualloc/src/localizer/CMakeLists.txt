@@ -1,3 +1,4 @@
 # localizer: detect -> measure -> fuse for live data, and the replay of a dataset folder.
-target_sources(visualloc_core PRIVATE localizer.cc dataset_replay.cc)
+target_sources(visualloc_core PRIVATE localizer.cc dataset_replay.cc world_sweep.cc)
 visualloc_add_test(localizer_test localizer_test.cc)
+visualloc_add_test(localizer_world_sweep_test world_sweep_test.cc)
