@@ -2,6 +2,8 @@
 // schedule of whole-frame searches (see the header).
 #include "visualloc/detection/guided_detector.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -154,9 +156,9 @@ void predictTagRegions(const TagMap& map, const TagGrid* grid, const CameraModel
   regions->clear();
   const auto& tags = map.tags();
   const Pose3 T_camera_map = T_map_camera.inverse();
-  const double fx = camera.intrinsics().fx;
-  // The image moves by about fx * dyaw px for a heading error dyaw, at any depth.
-  const double yaw_margin_px = fx * o.n_sigma * std::max(0.0, sigma_yaw_rad);
+  const double yaw_sigmas_rad = o.n_sigma * std::max(0.0, sigma_yaw_rad);
+  // The map's vertical in the camera: the axis a heading error turns about.
+  const Eigen::Vector3d up_camera = T_camera_map.linear().col(2);
   const double position_m = o.position_margin_m + o.n_sigma * std::max(0.0, sigma_m);
   if (grid) {
     const Eigen::Vector3d c = T_map_camera.translation();
@@ -168,7 +170,11 @@ void predictTagRegions(const TagMap& map, const TagGrid* grid, const CameraModel
     const double size = tag.size_m > 0.0 ? tag.size_m : map.default_size_m;
     const Pose3 T_camera_tag = T_camera_map * tag.T_map_tag;
     const Eigen::Vector3d centre = T_camera_tag.translation();
-    if (centre.z() < 0.1 || centre.norm() > o.max_range_m) continue;  // behind the camera, too far
+    // Outside the lens's field (behind a pinhole camera; beyond a fisheye's
+    // largest angle, which may be past 90 deg), at the camera, too far.
+    Eigen::Vector2d centre_px;
+    Eigen::Matrix<double, 2, 3> J;  // d(px)/d(point in the camera) at the tag centre
+    if (centre.norm() < 0.1 || centre.norm() > o.max_range_m || !camera.project(centre, &centre_px, &J)) continue;
     // The face (tag +z) must point towards the camera: normal . (camera - tag) > 0.
     const Eigen::Vector3d normal = T_camera_tag.linear().col(2);
     if (normal.dot(-centre.normalized()) < 0.05) continue;
@@ -186,9 +192,16 @@ void predictTagRegions(const TagMap& map, const TagGrid* grid, const CameraModel
     const double extent = std::max(x1 - x0, y1 - y0);
     if (extent < o.min_tag_px) continue;
     // Margin: the tag's own size (a tag that moved by a fraction of itself
-    // stays inside), the pose's uncertainty at the tag's depth, a floor.
-    const double margin =
-        std::max({o.min_margin_px, o.margin_fraction * extent, fx * position_m / centre.z() + yaw_margin_px});
+    // stays inside), the pose's uncertainty propagated through the camera
+    // model at the tag (pixels per metre of shift: the largest singular value
+    // of J; pixels per radian of heading: J (up x centre)), a floor. For a
+    // pinhole camera at the image centre these are fx / z and fx; at a
+    // fisheye's border they are smaller (the lens compresses the periphery).
+    const double px_per_m =
+        std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(J * J.transpose()).eigenvalues()(1)));
+    const double px_per_rad = (J * up_camera.cross(centre)).norm();
+    const double margin = std::max(
+        {o.min_margin_px, o.margin_fraction * extent, px_per_m * position_m + px_per_rad * yaw_sigmas_rad});
     PixelRegion r;
     if (clippedRegion(x0, y0, x1, y1, margin, camera.width(), camera.height(), &r)) regions->push_back(r);
   }

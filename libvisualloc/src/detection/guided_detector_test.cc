@@ -75,9 +75,17 @@ TEST(GuidedRegions, GrowWithThePriorsUncertainty) {
   o.min_margin_px = 0.0;
   o.position_margin_m = 0.05;
   o.n_sigma = 3.0;
+  // A level camera (its y axis down the map's z): a heading error turns the
+  // view about the image's vertical. The tag was placed in the camera frame.
+  Pose3 level = Pose3::Identity();
+  level.linear() << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  TagMap level_map;
+  MapTag t = map.tags()[0];
+  t.T_map_tag = level * t.T_map_tag;
+  level_map.add(t);
   // By hand: half size 500 * 0.1 / 5 = 10 px around (320, 240); margin
   // 500 * (0.05 + 3 * 0.1) / 5 + 500 * 3 * 0.01 = 35 + 15 = 50 px.
-  const auto r = predictTagRegions(map, pinhole(), Pose3::Identity(), o, 0.1, 0.01);
+  const auto r = predictTagRegions(level_map, pinhole(), level, o, 0.1, 0.01);
   ASSERT_EQ(r.size(), 1u);
   EXPECT_EQ(r[0].x, 320 - 10 - 50);
   EXPECT_EQ(r[0].y, 240 - 10 - 50);

@@ -20,7 +20,7 @@ struct CornerReprojectionCost {
   bool operator()(const T* q, const T* t, T* r) const {
     const Eigen::Map<const Eigen::Quaternion<T>> R(q);
     const Eigen::Matrix<T, 3, 1> p = R * p_map_.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(t);
-    if (!(p.z() > T(1e-6))) return false;  // behind the camera: reject the step
+    if (!camera_->canProjectT(p.data())) return false;  // outside the model's domain: reject the step
     T px[2];
     camera_->projectT(p.data(), px);
     r[0] = px[0] - T(u_.x());
@@ -72,7 +72,7 @@ bool refine(const CameraModel& camera, const std::vector<MappedObservation>& map
   for (int j : subset) {
     const auto& m = mapped[j];
     bool in_front = true;
-    for (const auto& p : m.corners_map) in_front = in_front && ((*T_camera_map) * p).z() > 1e-6;
+    for (const auto& p : m.corners_map) in_front = in_front && camera.canProject((*T_camera_map) * p);
     if (!in_front) continue;
     for (int k = 0; k < 4; ++k) {
       ceres::LossFunction* loss = robust ? static_cast<ceres::LossFunction*>(new ceres::CauchyLoss(options.huber_px))

@@ -4,8 +4,10 @@
 //   p_base = R(yaw)^T (p_map - (x, y, 0))        (base_link on the floor)
 //   p_cam  = R_cam_base p_base + t_cam_base       (T_camera_base = inv(T_base_camera))
 //   r      = (pi(p_cam) - u_observed) / sigma_px  (raw pixels, distortion included)
-// A point that falls behind the camera makes the evaluation fail, which Ceres
-// treats as an unusable step.
+// A point outside the camera model's domain (CameraModel::canProjectT: behind
+// a pinhole camera, beyond a fisheye's largest angle; a fisheye's points
+// beyond 90 deg off its axis are inside it) makes the evaluation fail, which
+// Ceres treats as an unusable step.
 #pragma once
 
 #include <cmath>
@@ -41,7 +43,7 @@ class PlanarReprojectionCost {
     for (int i = 0; i < 3; ++i)
       p_cam[i] = T(R_cam_base_(i, 0)) * p_base[0] + T(R_cam_base_(i, 1)) * p_base[1] +
                  T(R_cam_base_(i, 2)) * p_base[2] + T(t_cam_base_(i));
-    if (!(p_cam[2] > T(1e-3))) return false;
+    if (!camera_->canProjectT(p_cam)) return false;
     T px[2];
     camera_->projectT(p_cam, px);
     residual[0] = (px[0] - T(observed_px_.x())) * T(inv_sigma_);

@@ -1,6 +1,10 @@
-// Per-tag pose: undistort the four corners, solve the planar square with
-// OpenCV's IPPE_SQUARE on normalized coordinates (identity camera matrix, no
-// distortion), then score each candidate through the full camera model.
+// Per-tag pose: the four corners' rays through the camera model, turned into
+// a virtual camera looking along their mean (so that a tag near the border of
+// a wide-angle image, or beyond 90 deg off a fisheye's axis, is solved from
+// well-conditioned normalized coordinates: X/Z does not exist there, and near
+// it the corners' X/Z stretch without bound), the planar square solved there
+// with OpenCV's IPPE_SQUARE (identity camera matrix, no distortion), turned
+// back, and each candidate scored through the full camera model in pixels.
 //
 // Corner order and frames. OpenCV's IPPE_SQUARE wants its object points in
 // this order (calib3d docs, SOLVEPNP_IPPE_SQUARE), in a frame we call F:
@@ -29,6 +33,7 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
@@ -64,9 +69,10 @@ bool isProperQuad(const std::array<Eigen::Vector2d, 4>& q) {
 
 // T_camera_tag from one IPPE_SQUARE solve. shift = 0: OpenCV's point i is
 // our corner i (frame F); shift = 1: our corner (i + 1) % 4 (frame G).
+// `normalized`: in the virtual camera V; R_camera_virtual turns V into the camera.
 std::vector<TagPoseCandidate> solveIppe(const CameraModel& camera, const TagCornersPx& corners_px,
-                                        const std::array<Eigen::Vector2d, 4>& normalized, double tag_size_m,
-                                        int shift) {
+                                        const std::array<Eigen::Vector2d, 4>& normalized,
+                                        const Eigen::Matrix3d& R_camera_virtual, double tag_size_m, int shift) {
   const double h = 0.5 * tag_size_m;
   const std::vector<cv::Point3d> object = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
   std::vector<cv::Point2d> image(4);
@@ -98,8 +104,9 @@ std::vector<TagPoseCandidate> solveIppe(const CameraModel& camera, const TagCorn
     cv::cv2eigen(R_cv, R_camera_solved);
     TagPoseCandidate c;
     c.T_camera_tag = Pose3::Identity();
-    c.T_camera_tag.linear() = R_camera_solved * R_solved_tag;
-    c.T_camera_tag.translation() = Eigen::Vector3d(tv.at<double>(0), tv.at<double>(1), tv.at<double>(2));
+    c.T_camera_tag.linear() = R_camera_virtual * R_camera_solved * R_solved_tag;
+    c.T_camera_tag.translation() =
+        R_camera_virtual * Eigen::Vector3d(tv.at<double>(0), tv.at<double>(1), tv.at<double>(2));
     c.reprojection_rms_px = tagReprojectionRms(camera, c.T_camera_tag, corners_px, tag_size_m);
     if (!std::isfinite(c.reprojection_rms_px)) continue;  // a corner behind the camera
     out.push_back(c);
@@ -129,12 +136,21 @@ std::vector<TagPoseCandidate> solveTagPoseCandidates(const CameraModel& camera, 
     if (!c.allFinite()) return {};
   if (!isProperQuad(corners_px)) return {};
 
-  const std::vector<Eigen::Vector2d> normalized =
-      camera.undistortToNormalized(std::vector<Eigen::Vector2d>(corners_px.begin(), corners_px.end()));
+  const std::vector<Eigen::Vector3d> rays =
+      camera.raysThroughPixels(std::vector<Eigen::Vector2d>(corners_px.begin(), corners_px.end()));
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  for (const auto& r : rays) {
+    if (!r.allFinite()) return {};  // beyond the lens's field
+    axis += r;
+  }
+  if (!(axis.norm() > 1e-9)) return {};
+  const Eigen::Matrix3d R_virtual_camera =
+      Eigen::Quaterniond::FromTwoVectors(axis.normalized(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   std::array<Eigen::Vector2d, 4> n_ours;
   for (int k = 0; k < 4; ++k) {
-    if (!normalized[k].allFinite()) return {};
-    n_ours[k] = normalized[k];
+    const Eigen::Vector3d v = R_virtual_camera * rays[k];
+    if (!(v.z() > 1e-6)) return {};  // a tag spanning 180 deg: not a tag
+    n_ours[k] = v.head<2>() / v.z();
   }
   if (!isProperQuad(n_ours)) return {};
 
@@ -142,7 +158,7 @@ std::vector<TagPoseCandidate> solveTagPoseCandidates(const CameraModel& camera, 
   std::vector<TagPoseCandidate> best;
   std::pair<std::size_t, double> best_score{3, 0.0};
   for (int shift = 0; shift < 2; ++shift) {
-    std::vector<TagPoseCandidate> c = solveIppe(camera, corners_px, n_ours, tag_size_m, shift);
+    std::vector<TagPoseCandidate> c = solveIppe(camera, corners_px, n_ours, R_virtual_camera.transpose(), tag_size_m, shift);
     std::pair<std::size_t, double> score{2 - std::min<std::size_t>(2, c.size()), 0.0};
     for (const auto& x : c) score.second += x.reprojection_rms_px;
     if (score < best_score) {
