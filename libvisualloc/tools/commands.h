@@ -12,5 +12,6 @@ int runEvaluate(int argc, char** argv);   // cmd_evaluate.cc
 int runCalibrate(int argc, char** argv);  // cmd_calibrate.cc
 int runBench(int argc, char** argv);      // cmd_bench.cc
 int runBenchLocalize(int argc, char** argv);  // bench_localize.cc (`bench localize`, from runBench)
+int runBenchSweep(int argc, char** argv);     // bench_sweep.cc (`bench sweep`, from runBench)
 
 }  // namespace visualloc::cli

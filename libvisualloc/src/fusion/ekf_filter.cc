@@ -87,7 +87,10 @@ void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_t
 }
 
 MeasurementOutcome EkfFilter::update(EkfState* s, const PlanarMeasurement& m, double* d2_out) {
-  if (m.tags < 2) {
+  // A lone tag is used once the filter is sure of its position, or, before
+  // that, when its planar flip was ruled out (a sparse hall, small tags, a
+  // fisheye's periphery: lone tags may be all there is to start from).
+  if (m.tags < 2 && !m.unambiguous) {
     const double max_var_xy = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(s->P.topLeftCorner<2, 2>()).eigenvalues().maxCoeff();
     if (max_var_xy > options_.lone_tag_max_sigma_m * options_.lone_tag_max_sigma_m) return MeasurementOutcome::kIgnoredLost;
   }

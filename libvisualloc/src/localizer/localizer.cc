@@ -346,7 +346,8 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   }
 
   const double t1 = threadCpuMs();
-  const PlanarMeasurement meas{stamp_ns, joint.T_map_base, joint.covariance, joint.tags_used};
+  PlanarMeasurement meas{stamp_ns, joint.T_map_base, joint.covariance, joint.tags_used};
+  meas.unambiguous = joint.tags_used == 1 && !joint.ambiguous;
   const auto prior_state = m.ekf.current();
   const MeasurementOutcome outcome = m.ekf.addMeasurement(meas);
   report.fuse_ms = msSince(t1);

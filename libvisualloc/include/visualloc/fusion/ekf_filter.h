@@ -67,6 +67,10 @@ struct PlanarMeasurement {
   Pose2 z;
   Cov3 R = Cov3::Identity();
   int tags = 0;           // agreeing tags behind it
+  // A lone tag whose planar flip was ruled out (pose/joint_pose.h: not
+  // `ambiguous`): usable while the filter is still unsure of its position
+  // (sparse tags, small tags, a fisheye's periphery), gated as any other.
+  bool unambiguous = false;
 };
 
 enum class MeasurementOutcome { kApplied, kGated, kInitialized, kRelocalized, kTooOld, kIgnoredLost };

@@ -1,0 +1,98 @@
+// `visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]`:
+// the randomized worlds (sim/random_world.h) simulated and localized from
+// their sightings by the ekf and by seed (localizer/world_sweep.h), against
+// the simulator's ground truth. One row per world (its rig by camera model,
+// tag size, coverage: the share of 0.5 s intervals with a mapped tag in some
+// camera's view), then the summary by camera model that README's "Any rig"
+// table shows: worlds, covered (>= 70 %), covered worlds within the bounds
+// (ekf pos RMSE <= 2 cm, max <= 10 cm, yaw RMSE <= 0.3 deg), the worst
+// covered ekf figures, and worlds where the ekf is worse than seed. Last
+// line: one JSON object.
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "cli_args.h"
+#include "commands.h"
+#include "json_writer.h"
+#include "localizer/world_sweep.h"
+
+namespace visualloc::cli {
+
+int runBenchSweep(int argc, char** argv) {
+  Args args("visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]",
+            {{"seeds", true, false, "number of worlds (default 24)", "N"},
+             {"first", true, false, "first world (default 1)", "S"},
+             {"duration", true, false, "seconds of each drive (default 60)", "S"},
+             {"models", true, false,
+              "camera models of the rigs: any (default, as drawn), pinhole or equidistant (every camera)", "M"}},
+            argc, argv);
+  if (args.help()) {
+    std::printf("%s", args.helpText().c_str());
+    return 0;
+  }
+  if (!args.positional().empty()) throw CliError("unexpected argument '" + args.positional().front() + "'");
+  const long long seeds = args.getInt("seeds", 24), first = args.getInt("first", 1);
+  if (seeds < 1 || seeds > 10000) throw CliError("--seeds must be in 1..10000");
+  if (first < 0) throw CliError("--first must be >= 0");
+  WorldSweepOptions o;
+  o.duration_s = args.getDouble("duration", 60.0);
+  if (!(o.duration_s > 0.0)) throw CliError("--duration must be > 0 seconds");
+  const std::string models = args.has("models") ? args.required("models") : "any";
+  if (models == "pinhole") {
+    o.models = RandomRigModels::kPinholeOnly;
+  } else if (models == "equidistant") {
+    o.models = RandomRigModels::kEquidistantOnly;
+  } else if (models != "any") {
+    throw CliError("--models must be any, pinhole or equidistant, got '" + models + "'");
+  }
+
+  struct Group {
+    int worlds = 0, covered = 0, within = 0, worse_than_seed = 0;
+    double worst_rmse = 0, worst_max = 0, worst_yaw = 0;
+  };
+  std::map<std::string, Group> groups;
+  std::printf("%5s %-30s %4s %6s %6s | %9s %9s %9s | %9s %9s\n", "world", "rig", "cams", "tag m", "cover",
+              "ekf mm", "max mm", "yaw deg", "seed mm", "yaw deg");
+  for (long long s = first; s < first + seeds; ++s) {
+    const WorldSweepRow r = runRandomWorld(static_cast<std::uint64_t>(s), o);
+    std::printf("%5lld %-30s %4d %6.2f %5.0f%% | %9.1f %9.1f %9.3f | %9.1f %9.3f\n", s, r.models.c_str(), r.cameras,
+                r.tag_size_m, 100 * r.coverage, r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0,
+                r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0, r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0,
+                r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0, r.seed_ok ? r.seed_fusion.yaw_rmse_deg : -1.0);
+    // Each world counts under its camera-model label and under "all".
+    for (const std::string& key : {r.models, std::string("all")}) {
+      Group& g = groups[key];
+      ++g.worlds;
+      if (r.seed_ok && (!r.ekf_ok || r.ekf.pos_rmse_m > r.seed_fusion.pos_rmse_m)) ++g.worse_than_seed;
+      if (r.coverage < 0.7) continue;
+      ++g.covered;
+      if (!r.ekf_ok) continue;
+      g.within += r.ekf.pos_rmse_m <= 0.02 && r.ekf.pos_max_m <= 0.10 && r.ekf.yaw_rmse_deg <= 0.3;
+      g.worst_rmse = std::max(g.worst_rmse, r.ekf.pos_rmse_m);
+      g.worst_max = std::max(g.worst_max, r.ekf.pos_max_m);
+      g.worst_yaw = std::max(g.worst_yaw, r.ekf.yaw_rmse_deg);
+    }
+  }
+  std::printf("\n%-30s %6s %8s %7s %14s %12s %12s %12s\n", "camera models", "worlds", "covered", "within",
+              "worst rmse mm", "worst max mm", "worst yaw deg", "ekf > seed");
+  JsonObject json;
+  json.add("seeds", seeds).add("first", first).add("duration_s", o.duration_s).add("models", models);
+  for (const auto& [key, g] : groups) {
+    std::printf("%-30s %6d %8d %7d %14.1f %12.1f %12.3f %12d\n", key.c_str(), g.worlds, g.covered, g.within,
+                1e3 * g.worst_rmse, 1e3 * g.worst_max, g.worst_yaw, g.worse_than_seed);
+    if (key == "all")
+      json.add("worlds", static_cast<long long>(g.worlds))
+          .add("covered", static_cast<long long>(g.covered))
+          .add("within_bounds", static_cast<long long>(g.within))
+          .add("worst_pos_rmse_m", g.worst_rmse)
+          .add("worst_pos_max_m", g.worst_max)
+          .add("worst_yaw_rmse_deg", g.worst_yaw)
+          .add("ekf_worse_than_seed", static_cast<long long>(g.worse_than_seed));
+  }
+  std::printf("%s\n", json.str().c_str());
+  return 0;
+}
+
+}  // namespace visualloc::cli
