@@ -53,13 +53,16 @@ int runBenchSweep(int argc, char** argv) {
     double worst_rmse = 0, worst_max = 0, worst_yaw = 0;
   };
   std::map<std::string, Group> groups;
-  std::printf("%5s %-30s %4s %6s %6s | %9s %9s %9s | %9s %9s\n", "world", "rig", "cams", "tag m", "cover",
-              "ekf mm", "max mm", "yaw deg", "seed mm", "yaw deg");
+  std::printf("%5s %-30s %4s %6s %6s | %9s %9s %6s %9s | %9s %9s\n", "world", "rig", "cams", "tag m", "cover",
+              "ekf mm", "max mm", "at s", "yaw deg", "seed mm", "yaw deg");
   for (long long s = first; s < first + seeds; ++s) {
     const WorldSweepRow r = runRandomWorld(static_cast<std::uint64_t>(s), o);
-    std::printf("%5lld %-30s %4d %6.2f %5.0f%% | %9.1f %9.1f %9.3f | %9.1f %9.3f\n", s, r.models.c_str(), r.cameras,
-                r.tag_size_m, 100 * r.coverage, r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0,
-                r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0, r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0,
+    const double max_at_s = r.ekf_ok && !r.ekf.errors.empty()
+                                ? 1e-9 * static_cast<double>(r.ekf.pos_max_stamp_ns - r.ekf.errors.front().stamp_ns)
+                                : -1.0;
+    std::printf("%5lld %-30s %4d %6.2f %5.0f%% | %9.1f %9.1f %6.1f %9.3f | %9.1f %9.3f\n", s, r.models.c_str(),
+                r.cameras, r.tag_size_m, 100 * r.coverage, r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0,
+                r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0, max_at_s, r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0,
                 r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0, r.seed_ok ? r.seed_fusion.yaw_rmse_deg : -1.0);
     // Each world counts under its camera-model label and under "all".
     for (const std::string& key : {r.models, std::string("all")}) {
