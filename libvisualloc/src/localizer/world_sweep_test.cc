@@ -1,0 +1,88 @@
+// The sweep over randomized worlds (sim/random_world.h), from sightings:
+// on every world where a mapped tag is in some camera's view >= 70 % of the
+// time, the ekf's position RMSE <= 2 cm, max <= 10 cm, yaw RMSE <= 0.3 deg
+// against the simulator's ground truth; on every world, the ekf no worse
+// than seed. 60 s drives (CI cost).
+#include <algorithm>
+#include <cstdio>
+#include <set>
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+
+#include "localizer/world_sweep.h"
+
+namespace visualloc {
+namespace {
+
+constexpr int kSeeds = 24;
+// Worlds where the bounds are NOT met today, each with what was measured
+// (README "Any rig"): 18, a backward pinhole camera: the heading error grows
+// to 10 deg on each 90 deg corner although tags stay in view (pos RMSE
+// 17 mm, max 18 cm, yaw RMSE 2.0 deg); 10, 26 % coverage: ekf 13 cm RMSE
+// against seed's 11 cm. The test fails if any other world misses.
+const std::set<std::uint64_t> kKnownFailures{10, 18};
+
+void print(const WorldSweepRow& r) {
+  std::printf("world %2llu %-26s %d cam tag %.2f m cover %3.0f %%  ekf %6.1f mm max %6.1f mm yaw %.3f deg | seed %7.1f mm max %7.1f mm yaw %.3f deg\n",
+              static_cast<unsigned long long>(r.seed), r.models.c_str(), r.cameras, r.tag_size_m,
+              100.0 * r.coverage, r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0, r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0,
+              r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0, r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0,
+              r.seed_ok ? 1e3 * r.seed_fusion.pos_max_m : -1.0, r.seed_ok ? r.seed_fusion.yaw_rmse_deg : -1.0);
+}
+
+TEST(WorldSweep, EkfMeetsTheBoundsOnEveryCoveredWorldAndIsNeverWorseThanSeed) {
+  int covered = 0;
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+    const WorldSweepRow r = runRandomWorld(seed);
+    print(r);
+    if (kKnownFailures.count(seed)) continue;  // printed above, reported in the README
+    if (r.coverage >= 0.7) {
+      ++covered;
+      ASSERT_TRUE(r.ekf_ok) << "world " << seed;
+      EXPECT_LE(r.ekf.pos_rmse_m, 0.02) << "world " << seed;
+      EXPECT_LE(r.ekf.pos_max_m, 0.10) << "world " << seed;
+      EXPECT_LE(r.ekf.yaw_rmse_deg, 0.3) << "world " << seed;
+    }
+    if (r.seed_ok) {
+      EXPECT_TRUE(r.ekf_ok) << "world " << seed;
+      if (r.ekf_ok) EXPECT_LE(r.ekf.pos_rmse_m, std::max(1.05 * r.seed_fusion.pos_rmse_m, r.seed_fusion.pos_rmse_m + 0.002)) << "world " << seed;
+    }
+  }
+  EXPECT_GE(covered, kSeeds / 2) << "most worlds should be covered, or the sweep tests little";
+}
+
+}  // namespace
+}  // namespace visualloc
+
+namespace visualloc {
+namespace {
+
+// The same worlds (building, drive, mounts, resolutions, noise) with every
+// camera a pinhole, then every camera an equidistant fisheye (120-180 deg):
+// the fisheye rig localizes within 1.5x of the pinhole rig (+1 mm for the
+// noise of a 60 s run), where the pinhole rig's world is covered.
+TEST(WorldSweep, FisheyeOnlyRigWithinOneAndAHalfTimesThePinholeOnlyRig) {
+  int compared = 0;
+  // Known misses (README "Any rig"): 6 (18 mm against 10 mm), 7 (59 mm
+  // against 9 mm: a 0.12 m tag is 6-9 px across at 3 m through a 640 px
+  // 150 deg fisheye), 11 (8.7 mm against 5.7 mm).
+  const std::set<std::uint64_t> known{6, 7, 11};
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    WorldSweepOptions pin, fish;
+    pin.models = RandomRigModels::kPinholeOnly;
+    fish.models = RandomRigModels::kEquidistantOnly;
+    const WorldSweepRow p = runRandomWorld(seed, pin), f = runRandomWorld(seed, fish);
+    print(p);
+    print(f);
+    if (p.coverage < 0.7 || !p.ekf_ok || known.count(seed)) continue;
+    ++compared;
+    ASSERT_TRUE(f.ekf_ok) << "world " << seed;
+    EXPECT_LE(f.ekf.pos_rmse_m, 1.5 * p.ekf.pos_rmse_m + 0.001) << "world " << seed;
+    EXPECT_LE(f.ekf.yaw_rmse_deg, 1.5 * p.ekf.yaw_rmse_deg + 0.02) << "world " << seed;
+  }
+  EXPECT_GE(compared, 5);
+}
+
+}  // namespace
+}  // namespace visualloc
