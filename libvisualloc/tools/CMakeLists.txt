@@ -1,7 +1,7 @@
 # The `visualloc` command-line tool: one file per sub-command.
 add_executable(visualloc
   visualloc_main.cc cli_args.cc output_guard.cc
-  cmd_simulate.cc cmd_detect.cc cmd_localize.cc cmd_evaluate.cc cmd_calibrate.cc cmd_bench.cc bench_localize.cc)
+  cmd_simulate.cc cmd_detect.cc cmd_localize.cc cmd_evaluate.cc cmd_calibrate.cc cmd_survey.cc cmd_bench.cc bench_localize.cc)
 target_include_directories(visualloc PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(visualloc SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(visualloc PRIVATE visualloc_core ${OpenCV_LIBS} apriltag::apriltag yaml-cpp Threads::Threads)

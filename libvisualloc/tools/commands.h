@@ -10,6 +10,7 @@ int runDetect(int argc, char** argv);     // cmd_detect.cc
 int runLocalize(int argc, char** argv);   // cmd_localize.cc
 int runEvaluate(int argc, char** argv);   // cmd_evaluate.cc
 int runCalibrate(int argc, char** argv);  // cmd_calibrate.cc
+int runSurvey(int argc, char** argv);     // cmd_survey.cc
 int runBench(int argc, char** argv);      // cmd_bench.cc
 int runBenchLocalize(int argc, char** argv);  // bench_localize.cc (`bench localize`, from runBench)
 

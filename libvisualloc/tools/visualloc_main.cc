@@ -23,6 +23,7 @@ const Command kCommands[] = {
     {"localize", visualloc::cli::runLocalize, "run the localizer over a dataset folder"},
     {"evaluate", visualloc::cli::runEvaluate, "compare estimates with ground truth"},
     {"calibrate", visualloc::cli::runCalibrate, "refine camera extrinsics from sightings (Ceres)"},
+    {"survey", visualloc::cli::runSurvey, "build the tag map from a drive's sightings (Ceres)"},
     {"bench", visualloc::cli::runBench, "per-stage timing (detect, localize)"},
 };
 

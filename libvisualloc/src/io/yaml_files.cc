@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "io/strict_yaml.h"
+#include "io/tag_map_yaml.h"
 #include "io/text_format.h"
 #include "visualloc/core/error.h"
 #include "visualloc/io/atomic_file.h"
@@ -105,7 +106,9 @@ void checkGenerated(const std::string& text, const char* what, Parse parse) {
 
 // ---------------------------------------------------------------- map.yaml
 
-TagMap parseTagMap(const std::string& yaml_text, const std::string& source_name) {
+TagMap io_internal::parseTagMapWithExtraKeys(const std::string& yaml_text, const std::string& source_name,
+                                             const std::vector<std::string>& extra_tag_keys,
+                                             const std::function<void(std::size_t, const YamlMapping&)>& on_tag) {
   const YAML::Node root = io_internal::parseYamlDocument(yaml_text, source_name);
   const YamlField root_field(source_name, root, "", std::max(1, root.Mark().line + 1));
   const YamlMapping top(root_field, {"frame_id", "default_family", "default_size", "tags"});
@@ -120,7 +123,9 @@ TagMap parseTagMap(const std::string& yaml_text, const std::string& source_name)
   std::unordered_map<std::string, int> first_line;  // "family#id" -> line
   for (std::size_t i = 0; i < n; ++i) {
     const YamlField entry = tags.element(i);
-    const YamlMapping tag_keys(entry, {"id", "family", "size", "position", "orientation"});
+    std::vector<std::string> allowed = {"id", "family", "size", "position", "orientation"};
+    allowed.insert(allowed.end(), extra_tag_keys.begin(), extra_tag_keys.end());
+    const YamlMapping tag_keys(entry, allowed);
     MapTag tag;
     const YamlField id = tag_keys.required("id");
     tag.id = id.asInt();
@@ -136,8 +141,13 @@ TagMap parseTagMap(const std::string& yaml_text, const std::string& source_name)
     if (!inserted || !map.add(tag))
       id.fail("duplicate tag id " + std::to_string(tag.id) + " in family " + tag.family +
               " (first at line " + std::to_string(it->second) + ")");
+    if (on_tag) on_tag(i, tag_keys);
   }
   return map;
+}
+
+TagMap parseTagMap(const std::string& yaml_text, const std::string& source_name) {
+  return io_internal::parseTagMapWithExtraKeys(yaml_text, source_name, {}, nullptr);
 }
 
 TagMap loadTagMap(const std::string& path) { return parseTagMap(readWholeFile(path), path); }

@@ -1,0 +1,10 @@
+# survey: the tag map from a drive's sightings (+ odometry), Ceres; reuses
+# the calibration's problem, costs and odometry links (log -> survey -> map).
+target_sources(visualloc_core PRIVATE
+  map_comparison.cc
+  survey_anchors.cc
+  survey_initialization.cc
+  survey_problem.cc
+  tag_survey.cc
+  survey_result.cc
+  survey_report.cc)

@@ -1,0 +1,31 @@
+// Internal: the survey's start, with no prior knowledge of the map (maths in
+// include/visualloc/survey/tag_survey.h, "Start").
+#pragma once
+
+#include <vector>
+
+#include "calibration/calibration_state.h"
+#include "visualloc/camera/rig.h"
+#include "visualloc/io/csv_files.h"
+#include "visualloc/map/tag_map.h"
+
+namespace visualloc::survey {
+
+struct InitResult {
+  std::vector<bool> frame_posed;  // per state frame
+  std::vector<bool> tag_placed;   // per map tag
+  int replaced = 0;               // tags re-placed from a better candidate
+};
+
+// Poses the frames (state->frames, stamp order) and places the tags
+// (state->tags, `map` gives their sizes) in a local frame whose origin is
+// the first frame's base_link: frames from placed tags or carried by the
+// odometry (T_odom_base, may be empty), tags from the first frame that
+// sees them. Observations with alive[i] false are ignored. Frames no placed
+// tag and no odometry can pose are retried in up to two more passes (tags
+// placed later in the log may pose them); those left are not posed.
+InitResult initialiseSurvey(const Rig& rig, const TagMap& map, const std::vector<calib::Observation>& observations,
+                            const std::vector<bool>& alive, const std::vector<StampedPose>& odometry,
+                            TimeNs max_odometry_gap_ns, calib::State* state);
+
+}  // namespace visualloc::survey

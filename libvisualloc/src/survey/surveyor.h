@@ -1,0 +1,79 @@
+// Internal: the steps of one survey (include/visualloc/survey/tag_survey.h),
+// as one class whose methods are split over tag_survey.cc (set-up, start,
+// solves, outliers) and survey_result.cc (alignment, moved tags, figures).
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "calibration/calibration_problem.h"
+#include "calibration/calibration_state.h"
+#include "survey/survey_problem.h"
+#include "visualloc/survey/tag_survey.h"
+
+namespace visualloc::survey {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kCoarseTolerance = 1e-5;  // Ceres function_tolerance of the intermediate solves
+constexpr double kFineTolerance = 1e-8;    // and of the final ones
+constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner noise
+
+inline std::string tagKey(const std::string& family, int id) { return family + ":" + std::to_string(id); }
+
+class Surveyor {
+ public:
+  Surveyor(const Rig& rig, const std::vector<Sighting>& sightings, const std::vector<StampedPose>& odometry,
+           const std::vector<SurveyAnchor>& anchors, const SurveyOptions& options)
+      : rig_(rig), sightings_(sightings), odometry_(odometry), anchors_(anchors), options_(options) {}
+
+  SurveyResult run();
+
+ private:
+  void say(const std::string& message) const;
+  void reject(std::size_t sighting, const std::string& reason, double rms_px = 0.0);
+  void buildWorkMap();
+  void resolveSightings();
+  std::vector<int> active() const;
+  std::vector<calib::OdometryLink> linksFor(const std::vector<int>& active) const;
+  std::unique_ptr<calib::CalibrationProblem> solve(const std::string& stage, double tolerance, double loss_scale_px,
+                                                   const std::vector<AnchorPrior>& anchors);
+  bool updateOutliers();
+  void dropThinTags();
+  double estimatePixelSigma(const std::vector<int>& active) const;
+  // survey_result.cc
+  void applyTransform(const Pose3& T_new_old);
+  Pose3 robustFitOntoExisting(double min_gate_m) const;
+  std::vector<AnchorPrior> givenAnchorPriors() const;
+  void computeCovariances(calib::CalibrationProblem* problem);
+  void detectMoved();
+  void fillResult();
+
+  const Rig& rig_;
+  const std::vector<Sighting>& sightings_;
+  const std::vector<StampedPose>& odometry_;
+  const std::vector<SurveyAnchor>& anchors_;
+  const SurveyOptions& options_;
+  const Clock::time_point start_ = Clock::now();
+
+  SurveyResult result_;
+  TagMap work_;                       // every tag seen, sized; poses live in state_.tags
+  std::vector<int> anchor_of_tag_;    // per work tag: index into anchors_, or -1
+  std::vector<calib::Observation> obs_;
+  std::vector<bool> alive_;           // usable row, posed frame, placed tag
+  std::vector<bool> outlier_;
+  std::vector<double> rms_;           // last residual RMS per observation
+  std::vector<bool> tag_dropped_;     // too few inlier frames
+  double outlier_threshold_px_ = 0.0;
+  calib::State state_;
+  bool planar_ = false;
+  int gauge_frame_ = -1;
+  double pixel_sigma_px_ = 1.0;
+  std::vector<Cov6> tag_cov_;         // per work tag (valid where tag_has_cov_)
+  std::vector<bool> tag_has_cov_;
+  std::vector<bool> moved_;           // per work tag
+  std::vector<AnchorPrior> final_anchors_;
+};
+
+}  // namespace visualloc::survey
