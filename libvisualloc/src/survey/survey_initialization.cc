@@ -23,6 +23,14 @@ constexpr double kScoreCapPx = 20.0;       // a sighting's RMS counts at most th
 constexpr double kRefineLossPx = 2.0;      // Cauchy scale of a frame's refinement
 constexpr double kReplaceGatePx = 8.0;     // a placed tag that fits a later sighting worse is re-examined
 constexpr std::size_t kReplaceWindow = 8;  // from its first sightings only
+constexpr double kCloserFactor = 1.5;      // a sighting this much larger re-places its tag
+
+// Mean edge of the corner quadrilateral [px].
+double edgePx(const TagCornersPx& c) {
+  double e = 0.0;
+  for (int k = 0; k < 4; ++k) e += (c[(k + 1) % 4] - c[k]).norm();
+  return 0.25 * e;
+}
 
 // T_map_tag candidates of one observation through its frame's pose.
 std::vector<Pose3> tagCandidates(const Rig& rig, const TagMap& map, const State& state, const Observation& o) {
@@ -50,13 +58,15 @@ double tagScore(const Rig& rig, const TagMap& map, State* state, const std::vect
 
 InitResult initialiseSurvey(const Rig& rig, const TagMap& map, const std::vector<Observation>& observations,
                             const std::vector<bool>& alive, const std::vector<StampedPose>& odometry,
-                            TimeNs max_gap_ns, State* state) {
+                            TimeNs max_gap_ns, bool planar, double planar_z_m, State* state) {
   InitResult init;
   init.frame_posed.assign(state->frames.size(), false);
   init.tag_placed.assign(map.size(), false);
   std::vector<std::vector<int>> history(map.size());  // a tag's first sightings in posed frames
   const std::vector<bool> all_trusted(rig.cameras.size(), true);
   bool any_posed = false;
+  std::vector<int> placer(map.size(), -1);     // the frame that placed each tag
+  std::vector<double> placed_edge(map.size(), 0.0);  // the mean edge [px] of the sighting that placed it
 
   for (int pass = 0; pass < 3; ++pass) {
     bool changed = false;
@@ -77,42 +87,40 @@ InitResult initialiseSurvey(const Rig& rig, const TagMap& map, const std::vector
       }
       if (!has_live) continue;
 
-      // Candidates: the odometry's prediction from the last posed frame, and
-      // the best per-tag pose of the placed tags, each refined on them.
-      std::vector<Pose3> candidates;
+      // With odometry, frames follow it alone from the frame before: from
+      // one frame to the next it drifts by millimetres, while a frame posed
+      // on the few (often far, lone) tags in view is off by centimetres and
+      // degrees, and each such error would be handed on to the tags placed
+      // from it. The drift is the solve's to remove (the surveyor's growing
+      // windows). Without it (or across a gap), the best per-tag pose of the
+      // placed tags, refined on them; the very first frame is the origin.
+      std::optional<Pose3> best;
       if (!odometry.empty() && last_posed >= 0) {
         const auto a = calib::interpolateOdometry(odometry, state->frames[last_posed].stamp_ns, max_gap_ns);
         const auto b = calib::interpolateOdometry(odometry, frame.stamp_ns, max_gap_ns);
-        if (a && b) candidates.push_back(fromFramePose(state->frames[last_posed].pose) * a->inverse() * *b);
+        if (a && b) best = fromFramePose(state->frames[last_posed].pose) * a->inverse() * *b;
       }
-      if (!placed.observations.empty()) {
+      if (!best && !placed.observations.empty()) {
         double rms = 0.0;
         std::vector<int> pool;
         const std::optional<Pose3> v = calib::initialFramePose(rig, map, *state, placed, observations, all_trusted,
                                                                kScoreCapPx, &rms, &pool);
-        if (v) candidates.push_back(*v);
+        if (v) best = calib::refineFramePose(rig, map, *state, observations, placed.observations, *v, kRefineLossPx);
       }
-      std::optional<Pose3> best;
-      if (placed.observations.empty()) {
-        if (!candidates.empty()) best = candidates.front();       // odometry only
-        else if (!any_posed) best = Pose3::Identity();            // the first frame: the local origin
-      } else {
-        double best_score = std::numeric_limits<double>::infinity();
-        for (const Pose3& c : candidates) {
-          const Pose3 refined =
-              calib::refineFramePose(rig, map, *state, observations, placed.observations, c, kRefineLossPx);
-          const double s = calib::cappedRms(rig, map, *state, observations, placed.observations, refined, kScoreCapPx);
-          if (s < best_score) {
-            best_score = s;
-            best = refined;
-          }
-        }
-      }
+      if (!best && !any_posed) best = Pose3::Identity();
       if (!best) continue;
+      if (planar) {
+        // base_link on the floor: a lone tag tilts a frame's pose slightly,
+        // and the odometry would carry the tilt on to every tag after it.
+        Pose3 flat = toPose3(toPose2(*best));
+        flat.translation().z() = planar_z_m;
+        best = flat;
+      }
       frame.pose = toFramePose(*best);
       init.frame_posed[f] = true;
       any_posed = changed = true;
       last_posed = static_cast<int>(f);
+
 
       // Tags: new ones placed from this frame, young ones checked against it.
       for (int oi : frame.observations) {
@@ -124,8 +132,20 @@ InitResult initialiseSurvey(const Rig& rig, const TagMap& map, const std::vector
           if (c.empty()) continue;
           state->tags[o.tag] = toQuatPose(c.front());  // the lower reprojection error first
           init.tag_placed[o.tag] = true;
+          placer[o.tag] = static_cast<int>(f);
+          placed_edge[o.tag] = edgePx(o.corners_px);
           h.push_back(oi);
           continue;
+        }
+        // A closer view places a tag better than the far one that placed it.
+        const double edge = edgePx(o.corners_px);
+        if (edge >= kCloserFactor * placed_edge[o.tag]) {
+          const std::vector<Pose3> c = tagCandidates(rig, map, *state, o);
+          if (!c.empty()) {
+            state->tags[o.tag] = toQuatPose(c.front());
+            placed_edge[o.tag] = edge;
+            placer[o.tag] = static_cast<int>(f);
+          }
         }
         if (h.size() >= kReplaceWindow || std::find(h.begin(), h.end(), oi) != h.end()) continue;
         h.push_back(oi);

@@ -19,13 +19,15 @@ struct InitResult {
 
 // Poses the frames (state->frames, stamp order) and places the tags
 // (state->tags, `map` gives their sizes) in a local frame whose origin is
-// the first frame's base_link: frames from placed tags or carried by the
-// odometry (T_odom_base, may be empty), tags from the first frame that
-// sees them. Observations with alive[i] false are ignored. Frames no placed
+// the first frame's base_link: frames carried by the odometry (T_odom_base)
+// from the frame before, or without it (or across a gap in it) from the
+// placed tags in view; tags from the first frame that sees them, again
+// from a sighting 1.5 times as large (closer) when one comes. Observations with alive[i] false are ignored. Frames no placed
 // tag and no odometry can pose are retried in up to two more passes (tags
-// placed later in the log may pose them); those left are not posed.
+// placed later in the log may pose them); those left are not posed. With
+// `planar`, frame poses are kept on the floor (z = planar_z_m, level).
 InitResult initialiseSurvey(const Rig& rig, const TagMap& map, const std::vector<calib::Observation>& observations,
                             const std::vector<bool>& alive, const std::vector<StampedPose>& odometry,
-                            TimeNs max_odometry_gap_ns, calib::State* state);
+                            TimeNs max_odometry_gap_ns, bool planar, double planar_z_m, calib::State* state);
 
 }  // namespace visualloc::survey

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +20,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kCoarseTolerance = 1e-5;  // Ceres function_tolerance of the intermediate solves
 constexpr double kFineTolerance = 1e-8;    // and of the final ones
 constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner noise
+constexpr double kWindowS = 20.0;          // with odometry: the log is solved in windows growing by this
+constexpr double kWindowLossPx = 10.0;     // robust loss scale of those solves
 
 inline std::string tagKey(const std::string& family, int id) { return family + ":" + std::to_string(id); }
 
@@ -40,6 +43,7 @@ class Surveyor {
   std::unique_ptr<calib::CalibrationProblem> solve(const std::string& stage, double tolerance, double loss_scale_px,
                                                    const std::vector<AnchorPrior>& anchors);
   bool updateOutliers();
+  void seedTail(TimeNs end_ns);
   void dropThinTags();
   double estimatePixelSigma(const std::vector<int>& active) const;
   // survey_result.cc
@@ -69,6 +73,7 @@ class Surveyor {
   calib::State state_;
   bool planar_ = false;
   int gauge_frame_ = -1;
+  TimeNs stamp_limit_ = std::numeric_limits<TimeNs>::max();  // active(): frames up to this stamp
   double pixel_sigma_px_ = 1.0;
   std::vector<Cov6> tag_cov_;         // per work tag (valid where tag_has_cov_)
   std::vector<bool> tag_has_cov_;

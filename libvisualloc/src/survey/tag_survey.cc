@@ -1,6 +1,7 @@
 // The survey: set-up, start, solves and outlier rounds (maths in
 // include/visualloc/survey/tag_survey.h).
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include "survey/survey_initialization.h"
 #include "survey/surveyor.h"
 #include "visualloc/core/error.h"
+#include "visualloc/pose/tag_pose.h"
 #include "visualloc/survey/map_comparison.h"
 
 namespace visualloc::survey {
@@ -23,6 +25,8 @@ double quadArea(const TagCornersPx& c) {
   for (int k = 0; k < 4; ++k) a += c[k].x() * c[(k + 1) % 4].y() - c[(k + 1) % 4].x() * c[k].y();
   return std::abs(0.5 * a);
 }
+
+constexpr double kWideLossCapPx = 50.0;  // scale of the first solve's loss at most
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -121,7 +125,9 @@ void Surveyor::resolveSightings() {
 std::vector<int> Surveyor::active() const {
   std::vector<int> a;
   for (std::size_t oi = 0; oi < obs_.size(); ++oi)
-    if (alive_[oi] && !outlier_[oi] && !tag_dropped_[obs_[oi].tag]) a.push_back(static_cast<int>(oi));
+    if (alive_[oi] && !outlier_[oi] && !tag_dropped_[obs_[oi].tag] &&
+        state_.frames[obs_[oi].frame].stamp_ns <= stamp_limit_)
+      a.push_back(static_cast<int>(oi));
   return a;
 }
 
@@ -168,6 +174,55 @@ std::unique_ptr<calib::CalibrationProblem> Surveyor::solve(const std::string& st
   result_.converged = report.converged;
   result_.odometry_links = static_cast<int>(config.links.size());
   return problem;
+}
+
+// After a window's solve: the frames after end_ns carried by the odometry
+// from the last solved frame, and the tags no solved frame sees placed
+// from their largest sighting through those frames.
+void Surveyor::seedTail(TimeNs end_ns) {
+  const std::vector<int> a = active();
+  int last = -1;
+  std::vector<bool> solved_tag(work_.size(), false);
+  for (int oi : a) {
+    last = std::max(last, obs_[oi].frame);
+    solved_tag[obs_[oi].tag] = true;
+  }
+  if (last < 0) return;
+  const TimeNs gap = secondsToNs(options_.solver.max_odometry_gap_s);
+  const auto odo_last = calib::interpolateOdometry(odometry_, state_.frames[last].stamp_ns, gap);
+  if (!odo_last) return;
+  const Pose3 T_map_odom = calib::fromFramePose(state_.frames[last].pose) * odo_last->inverse();
+  for (calib::Frame& f : state_.frames) {
+    if (f.stamp_ns <= end_ns) continue;
+    if (const auto odo = calib::interpolateOdometry(odometry_, f.stamp_ns, gap)) f.pose = calib::toFramePose(T_map_odom * *odo);
+  }
+  std::vector<int> largest(work_.size(), -1);
+  std::vector<double> edge(work_.size(), 0.0);
+  for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
+    const calib::Observation& o = obs_[oi];
+    if (!alive_[oi] || solved_tag[o.tag] || state_.frames[o.frame].stamp_ns <= end_ns) continue;
+    double e = 0.0;
+    for (int k = 0; k < 4; ++k) e += (o.corners_px[(k + 1) % 4] - o.corners_px[k]).norm();
+    if (e > edge[o.tag]) {
+      edge[o.tag] = e;
+      largest[o.tag] = static_cast<int>(oi);
+    }
+  }
+  for (std::size_t t = 0; t < work_.size(); ++t) {
+    if (largest[t] < 0) continue;
+    const calib::Observation& o = obs_[largest[t]];
+    const auto c = solveTagPoseCandidates(rig_.cameras[o.camera].model, o.corners_px, work_.tags()[t].size_m);
+    if (c.empty()) continue;
+    const Pose3 T_map_camera = calib::fromFramePose(state_.frames[o.frame].pose) * rig_.cameras[o.camera].T_base_camera;
+    state_.tags[t] = calib::toQuatPose(T_map_camera * c.front().T_camera_tag);
+  }
+  // A corner behind its camera cannot enter the problem.
+  for (std::size_t oi = 0; oi < obs_.size(); ++oi)
+    if (alive_[oi] && state_.frames[obs_[oi].frame].stamp_ns > end_ns &&
+        !std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) {
+      alive_[oi] = false;
+      reject(obs_[oi].sighting, "behind the camera at the start");
+    }
 }
 
 // A tag needs inlier sightings in options_.min_frames frames to be placed.
@@ -262,7 +317,7 @@ SurveyResult Surveyor::run() {
   // The start, in the first frame's local frame.
   std::vector<bool> row_ok(obs_.size(), true);
   const InitResult init = initialiseSurvey(rig_, work_, obs_, row_ok, odometry_,
-                                           secondsToNs(o.max_odometry_gap_s), &state_);
+                                           secondsToNs(o.max_odometry_gap_s), planar_, o.planar_z_m, &state_);
   alive_.assign(obs_.size(), true);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     if (!init.frame_posed[obs_[oi].frame]) {
@@ -271,6 +326,9 @@ SurveyResult Surveyor::run() {
     } else if (!init.tag_placed[obs_[oi].tag]) {
       alive_[oi] = false;
       reject(obs_[oi].sighting, "tag could not be placed (no pose from its corners)");
+    } else if (!std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) {
+      alive_[oi] = false;  // the problem cannot hold a corner behind its camera
+      reject(obs_[oi].sighting, "behind the camera at the start");
     }
   }
   say("start: " + std::to_string(std::count(init.frame_posed.begin(), init.frame_posed.end(), true)) +
@@ -281,8 +339,46 @@ SurveyResult Surveyor::run() {
   tag_dropped_.assign(work_.size(), false);
   dropThinTags();
 
-  // Onto the anchors (a rigid fit of their corners), else, in an update,
-  // onto the existing map; else the map stays relative to the first frame.
+  // 0. With odometry, the log in growing windows: each solve closes the
+  // loops its window's end makes with what came before, starting from the
+  // solved past and at most kWindowS of odometry drift, instead of the
+  // drift of the whole drive.
+  if (!odometry_.empty()) {
+    const TimeNs first = state_.frames.front().stamp_ns, last = state_.frames.back().stamp_ns;
+    int windows = 0;
+    for (TimeNs end = first + secondsToNs(kWindowS); end < last; end += secondsToNs(kWindowS)) {
+      stamp_limit_ = end;
+      if (active().empty()) continue;
+      solve("window", kCoarseTolerance, kWindowLossPx, {});
+      seedTail(end);
+      ++windows;
+    }
+    stamp_limit_ = std::numeric_limits<TimeNs>::max();
+    say(std::to_string(windows) + " growing windows solved");
+  }
+  // 1. Relative to the first frame (held): a wide loss first, then the
+  // outlier rounds, reweighted by the corner noise the inliers show.
+  std::vector<double> initial;
+  for (int oi : active()) initial.push_back(calib::observationRms(rig_, work_, state_, obs_[oi]));
+  // The start is off by up to the drift of a lap where a loop closes: a
+  // sighting there is far out in the loss's linear part, where it pulls
+  // weakly; the first solve lets the 90 % of the sightings pull fully.
+  std::nth_element(initial.begin(), initial.begin() + initial.size() * 9 / 10, initial.end());
+  const double wide = std::min(std::max(o.loss_scale_px, initial.empty() ? 0.0 : initial[initial.size() * 9 / 10]),
+                               kWideLossCapPx);
+  std::unique_ptr<calib::CalibrationProblem> problem;
+  if (wide > 2.0 * o.loss_scale_px && o.loss != RobustLoss::kNone)
+    problem = solve("solve (wide loss)", kCoarseTolerance, wide, {});
+  problem = solve("solve", kCoarseTolerance, o.loss_scale_px, {});
+  for (int round = 0; round < o.outlier_rounds && updateOutliers(); ++round) {
+    pixel_sigma_px_ = estimatePixelSigma(active());
+    problem = solve("re-solve", kCoarseTolerance, o.loss_scale_px, {});
+  }
+  pixel_sigma_px_ = estimatePixelSigma(active());
+  say("corner noise estimated from the residuals: " + std::to_string(pixel_sigma_px_).substr(0, 5) + " px");
+
+  // 2. Onto the anchors (a rigid fit of their corners, then their priors),
+  // else, in an update, onto the existing map; else the map stays relative.
   const std::vector<AnchorPrior> given = givenAnchorPriors();
   result_.anchors_used = static_cast<int>(given.size());
   if (!given.empty()) {
@@ -293,26 +389,16 @@ SurveyResult Surveyor::run() {
         b.push_back(calib::fromQuatPose(state_.tags[p.tag]) * c);
       }
     applyTransform(fitRigidTransform(a, b));
+    problem = solve("anchored", kCoarseTolerance, o.loss_scale_px, given);
+    if (updateOutliers()) {
+      pixel_sigma_px_ = estimatePixelSigma(active());
+      problem = solve("anchored re-solve", kCoarseTolerance, o.loss_scale_px, given);
+    }
   } else if (options_.has_existing) {
-    applyTransform(robustFitOntoExisting(0.25));
+    applyTransform(robustFitOntoExisting(0.02));
   }
   result_.relative = given.empty() && !options_.has_existing;
-
-  // Solve: a wide loss first (the start may be decimetres off), then the
-  // outlier rounds, reweighted by the corner noise the inliers show.
-  std::vector<double> initial;
-  for (int oi : active()) initial.push_back(calib::observationRms(rig_, work_, state_, obs_[oi]));
-  const double wide = std::max(o.loss_scale_px, median(initial));
-  std::unique_ptr<calib::CalibrationProblem> problem;
-  if (wide > 2.0 * o.loss_scale_px && o.loss != RobustLoss::kNone)
-    problem = solve("solve (wide loss)", kCoarseTolerance, wide, given);
-  problem = solve("solve", kCoarseTolerance, o.loss_scale_px, given);
-  for (int round = 0; round < o.outlier_rounds && updateOutliers(); ++round) {
-    pixel_sigma_px_ = estimatePixelSigma(active());
-    problem = solve("re-solve", kCoarseTolerance, o.loss_scale_px, given);
-  }
   pixel_sigma_px_ = estimatePixelSigma(active());
-  say("corner noise estimated from the residuals: " + std::to_string(pixel_sigma_px_).substr(0, 5) + " px");
   problem = solve("final", kFineTolerance, o.loss_scale_px, given);
   final_anchors_ = given;
   if (options_.has_existing) {
@@ -327,7 +413,6 @@ SurveyResult Surveyor::run() {
       anchors.push_back({static_cast<int>(t), e->T_map_tag, options_.existing_sigma_m, options_.existing_sigma_rad});
     }
     if (anchors.size() > given.size()) {
-      if (given.empty()) applyTransform(robustFitOntoExisting(0.02));
       problem = solve("update", kFineTolerance, o.loss_scale_px, anchors);
       final_anchors_ = anchors;
       result_.relative = false;
