@@ -8,3 +8,4 @@ target_sources(visualloc_core PRIVATE
   tag_survey.cc
   survey_result.cc
   survey_report.cc)
+visualloc_add_test(survey_map_comparison_test map_comparison_test.cc)

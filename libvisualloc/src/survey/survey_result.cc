@@ -139,7 +139,7 @@ void Surveyor::fillResult() {
     const calib::Observation& o = obs_[oi];
     frames[o.tag].insert(o.frame);
     ++used[o.tag];
-    const double r = calib::observationRms(rig_, work_, state_, o);
+    const double r = std::min(calib::observationRms(rig_, work_, state_, o), 1e3);  // behind the camera: 1000 px
     sq[o.tag] += r * r;
     cam_sq[o.camera] += r * r;
     ++cam_used[o.camera];
