@@ -9,3 +9,5 @@ target_sources(visualloc_core PRIVATE
   survey_result.cc
   survey_report.cc)
 visualloc_add_test(survey_map_comparison_test map_comparison_test.cc)
+# Against the simulator's truth (a 100 s drive each).
+visualloc_add_test(survey_test tag_survey_test.cc)

@@ -44,6 +44,8 @@ class Surveyor {
                                                    const std::vector<AnchorPrior>& anchors);
   bool updateOutliers();
   void seedTail(TimeNs end_ns);
+  bool placeTag(int tag, std::vector<int> sightings);
+  int repairTags();
   void dropThinTags();
   double estimatePixelSigma(const std::vector<int>& active) const;
   // survey_result.cc

@@ -225,6 +225,59 @@ void Surveyor::seedTail(TimeNs end_ns) {
     }
 }
 
+// The pose of tag t that best explains `sightings` (indices into obs_, in
+// posed frames): its current pose, or either IPPE candidate of one of its
+// largest sightings through that sighting's frame, whichever has the lowest
+// median RMS over them all (a far or grazing view's two candidates fit it
+// alike, and a solve does not get from one to the other; the other views
+// tell them apart). Returns whether the tag changed.
+bool Surveyor::placeTag(int t, std::vector<int> sightings) {
+  auto edge = [&](int oi) {
+    const TagCornersPx& c = obs_[oi].corners_px;
+    double e = 0.0;
+    for (int k = 0; k < 4; ++k) e += (c[(k + 1) % 4] - c[k]).norm();
+    return e;
+  };
+  std::sort(sightings.begin(), sightings.end(), [&](int x, int y) { return edge(x) > edge(y); });
+  constexpr std::size_t kCandidateViews = 4, kScoreViews = 60;
+  const std::vector<int> scoring(sightings.begin(), sightings.begin() + std::min(sightings.size(), kScoreViews));
+  auto score = [&]() {
+    std::vector<double> r;
+    for (int oi : scoring) r.push_back(std::min(calib::observationRms(rig_, work_, state_, obs_[oi]), 1e3));
+    return median(r);
+  };
+  const calib::QuatPose current = state_.tags[t];
+  double best = score();
+  calib::QuatPose best_pose = current;
+  for (std::size_t k = 0; k < std::min(sightings.size(), kCandidateViews); ++k) {
+    const calib::Observation& o = obs_[sightings[k]];
+    const Pose3 T_map_camera = calib::fromFramePose(state_.frames[o.frame].pose) * rig_.cameras[o.camera].T_base_camera;
+    for (const TagPoseCandidate& c : solveTagPoseCandidates(rig_.cameras[o.camera].model, o.corners_px,
+                                                            work_.tags()[t].size_m)) {
+      state_.tags[t] = calib::toQuatPose(T_map_camera * c.T_camera_tag);
+      const double s = score();
+      if (s < 0.7 * best) {  // clearly better
+        best = s;
+        best_pose = state_.tags[t];
+      }
+    }
+  }
+  state_.tags[t] = best_pose;
+  return calib::fromQuatPose(best_pose).isApprox(calib::fromQuatPose(current), 1e-12) == false;
+}
+
+// Every tag re-examined against its sightings (placeTag); returns how many changed.
+int Surveyor::repairTags() {
+  std::vector<std::vector<int>> by_tag(work_.size());
+  for (int oi : active()) by_tag[obs_[oi].tag].push_back(oi);
+  for (std::size_t oi = 0; oi < obs_.size(); ++oi)  // outliers too: a flipped tag makes its sightings outliers
+    if (alive_[oi] && outlier_[oi] && !tag_dropped_[obs_[oi].tag]) by_tag[obs_[oi].tag].push_back(oi);
+  int changed = 0;
+  for (std::size_t t = 0; t < work_.size(); ++t)
+    if (!by_tag[t].empty() && placeTag(static_cast<int>(t), by_tag[t])) ++changed;
+  return changed;
+}
+
 // A tag needs inlier sightings in options_.min_frames frames to be placed.
 void Surveyor::dropThinTags() {
   std::vector<std::set<int>> frames(work_.size());
@@ -376,6 +429,18 @@ SurveyResult Surveyor::run() {
   }
   pixel_sigma_px_ = estimatePixelSigma(active());
   say("corner noise estimated from the residuals: " + std::to_string(pixel_sigma_px_).substr(0, 5) + " px");
+  // Tags stuck in the wrong one of their two planar poses: placed again
+  // from the solved frames, and the problem solved again.
+  for (int round = 0; round < 2; ++round) {
+    const int repaired = repairTags();
+    say(std::to_string(repaired) + " tags placed again from the solved frames (planar ambiguity)");
+    if (repaired == 0) break;
+    problem = solve("re-solve (tags placed again)", kCoarseTolerance, o.loss_scale_px, {});
+    if (updateOutliers()) {
+      pixel_sigma_px_ = estimatePixelSigma(active());
+      problem = solve("re-solve", kCoarseTolerance, o.loss_scale_px, {});
+    }
+  }
 
   // 2. Onto the anchors (a rigid fit of their corners, then their priors),
   // else, in an update, onto the existing map; else the map stays relative.
