@@ -14,6 +14,9 @@ namespace visualloc::survey {
 
 namespace {
 
+constexpr double kMovedFitFactor = 2.0;    // moved: the existing pose fits its sightings this much worse
+constexpr double kMovedFitMarginPx = 1.0;  // plus this
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -94,6 +97,39 @@ void Surveyor::computeCovariances(calib::CalibrationProblem* problem) {
 void Surveyor::detectMoved() {
   moved_.assign(work_.size(), false);
   const Pose3 T = final_anchors_.empty() ? robustFitOntoExisting(0.02) : Pose3::Identity();
+  const Pose3 T_inv = T.inverse();
+  std::vector<std::vector<int>> by_tag(work_.size());
+  for (std::size_t oi = 0; oi < obs_.size(); ++oi)
+    if (alive_[oi] && !tag_dropped_[obs_[oi].tag]) by_tag[obs_[oi].tag].push_back(static_cast<int>(oi));
+  // Median RMS of a tag's sightings with the tag at T_survey_tag.
+  auto fit = [&](std::size_t t, const Pose3& T_survey_tag) {
+    const calib::QuatPose saved = state_.tags[t];
+    state_.tags[t] = calib::toQuatPose(T_survey_tag);
+    std::vector<double> r;
+    for (int oi : by_tag[t]) r.push_back(std::min(calib::observationRms(rig_, work_, state_, obs_[oi]), 1e3));
+    state_.tags[t] = saved;
+    return median(r);
+  };
+  // How well the two maps agree where nothing moved: the RMS misfit of the
+  // common tags after the alignment (trimmed of the worst 10 %), a noise
+  // term of the test beside the tag's own sigma and the existing map's.
+  std::vector<double> dp, dr;
+  for (std::size_t t = 0; t < work_.size(); ++t) {
+    const MapTag* e = options_.existing.find(work_.tags()[t].family, work_.tags()[t].id);
+    if (!e || tag_dropped_[t]) continue;
+    const Pose3 surveyed = T * calib::fromQuatPose(state_.tags[t]);
+    dp.push_back((surveyed.translation() - e->T_map_tag.translation()).norm());
+    dr.push_back(rotationAngleBetween(e->T_map_tag.linear(), surveyed.linear()));
+  }
+  auto trimmedRms = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    v.resize(std::max<std::size_t>(1, v.size() * 9 / 10));
+    double s = 0.0;
+    for (double x : v) s += x * x;
+    return std::sqrt(s / v.size());
+  };
+  const double scatter_m = trimmedRms(dp), scatter_rad = trimmedRms(dr);
   for (std::size_t t = 0; t < work_.size(); ++t) {
     const MapTag& w = work_.tags()[t];
     const MapTag* e = options_.existing.find(w.family, w.id);
@@ -101,11 +137,22 @@ void Surveyor::detectMoved() {
     const Pose3 surveyed = T * calib::fromQuatPose(state_.tags[t]);
     const double sm = tag_has_cov_[t] ? std::sqrt(tag_cov_[t].topLeftCorner<3, 3>().trace()) : 0.0;
     const double sr = tag_has_cov_[t] ? std::sqrt(tag_cov_[t].bottomRightCorner<3, 3>().trace()) : 0.0;
-    const double gate_m = options_.moved_k * std::hypot(sm, options_.existing_sigma_m);
-    const double gate_rad = options_.moved_k * std::hypot(sr, options_.existing_sigma_rad);
+    const double gate_m = options_.moved_k * std::sqrt(sm * sm + std::pow(options_.existing_sigma_m, 2) + scatter_m * scatter_m);
+    const double gate_rad =
+        options_.moved_k * std::sqrt(sr * sr + std::pow(options_.existing_sigma_rad, 2) + scatter_rad * scatter_rad);
     const double dpos = (surveyed.translation() - e->T_map_tag.translation()).norm();
     const double drot = rotationAngleBetween(e->T_map_tag.linear(), surveyed.linear());
-    if (dpos <= gate_m && drot <= gate_rad) continue;
+    // The sightings decide too: a tag is moved only if its existing pose
+    // fits them clearly worse than the surveyed one. One that fits as well
+    // (a far, grazing tag whose two planar poses both fit) takes the
+    // existing pose: the data do not contradict the map there.
+    const double fit_surveyed = fit(t, calib::fromQuatPose(state_.tags[t]));
+    const double fit_existing = fit(t, T_inv * e->T_map_tag);
+    const bool contradicts = fit_existing > kMovedFitFactor * fit_surveyed + kMovedFitMarginPx;
+    if ((dpos <= gate_m && drot <= gate_rad) || !contradicts) {
+      if (drot > gate_rad && !contradicts) state_.tags[t] = calib::toQuatPose(T_inv * e->T_map_tag);
+      continue;
+    }
     moved_[t] = true;
     MovedTag m;
     m.family = w.family;
@@ -118,7 +165,8 @@ void Surveyor::detectMoved() {
     std::ostringstream msg;
     msg.precision(3);
     msg << "tag " << tagKey(w.family, w.id) << " moved by " << dpos << " m, " << drot * 180.0 / M_PI
-        << " deg (threshold " << gate_m << " m)";
+        << " deg (threshold " << gate_m << " m; its sightings fit the existing pose at " << fit_existing
+        << " px, the surveyed one at " << fit_surveyed << " px)";
     say(msg.str());
   }
 }
