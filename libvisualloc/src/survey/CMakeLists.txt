@@ -1,0 +1,15 @@
+# survey: the tag map from a drive's sightings (+ odometry), Ceres; reuses
+# the calibration's problem, costs and odometry links (log -> survey -> map).
+target_sources(visualloc_core PRIVATE
+  map_comparison.cc
+  survey_anchors.cc
+  survey_initialization.cc
+  survey_problem.cc
+  tag_survey.cc
+  survey_result.cc
+  survey_report.cc)
+visualloc_add_test(survey_map_comparison_test map_comparison_test.cc)
+# Against the simulator's truth (a 100 s drive each).
+visualloc_add_test(survey_test tag_survey_test.cc)
+# On the real data sets (skipped where ../shared/data is absent).
+visualloc_add_test(survey_real_data_test survey_real_data_test.cc)
