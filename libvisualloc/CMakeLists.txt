@@ -58,7 +58,12 @@ if(VISUALLOC_BUILD_TESTS)
 endif()
 
 # visualloc_add_test(<name> <sources>...): a gtest next to the code it tests.
-# A test that skips itself (GTEST_SKIP) is reported by ctest as skipped, not passed.
+# One ctest entry a binary (several binaries simulate a drive once for all
+# their cases in a shared fixture: an entry a case would redo it a case), run
+# whole: any failed case fails the entry, whatever else was skipped. Each run
+# writes its cases to <build>/gtest_results/<name>.xml (GTEST_OUTPUT), from
+# which scripts/test (scripts/lib/count_tests.py) counts passed, failed and
+# skipped cases, each skip with its reason.
 function(visualloc_add_test name)
   if(NOT VISUALLOC_BUILD_TESTS)
     return()
@@ -74,7 +79,8 @@ function(visualloc_add_test name)
     VISUALLOC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/test_tmp"
     VISUALLOC_CLI="$<TARGET_FILE:visualloc>")
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 900)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 900
+    ENVIRONMENT "GTEST_OUTPUT=xml:${CMAKE_BINARY_DIR}/gtest_results/${name}.xml")
 endfunction()
 
 # The pipeline, one folder a stage: detect -> measure (pose) -> fuse; log ->

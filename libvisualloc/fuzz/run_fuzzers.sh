@@ -36,7 +36,8 @@ if [ -n "$shared" ]; then
     [ -f "$d/groundtruth.csv" ] && csv_seed 1 "$d/groundtruth.csv" "${n}_groundtruth"
     for img in "$d"/*.jpg; do
       [ -f "$img" ] && [ -f "${img%.jpg}.txt" ] || continue
-      "$build/fuzz/fuzz_detector_seeds" "$img" "${img%.jpg}.txt" "$seeds/detector" || exit 1
+      "$build/fuzz/fuzz_detector_seeds" "$img" "${img%.jpg}.txt" "$seeds/detector" || {
+        echo "fuzz detector: FAILED, fuzz_detector_seeds could not make seeds from $img"; exit 1; }
     done
   done
 fi
