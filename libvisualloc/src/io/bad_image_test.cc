@@ -151,10 +151,24 @@ TEST(BadImages, TheLoaderNamesTheFileAndTheProblem) {
     expectLoadError(tmp(b.name), ImageRead::kGrey, b.says);
   }
   expectLoadError(tmp("sixteen_bit.png"), ImageRead::kStrict, "16-bit");
-  expectLoadError(tmp("four_channel.png"), ImageRead::kStrict, "4 channels");
-  // Grey + alpha: OpenCV decodes it as BGRA, so the strict reader asks for
-  // the alpha to go, and for detection it is grey again.
-  expectLoadError(tmp("grey_alpha.png"), ImageRead::kStrict, "drop the alpha channel");
+}
+
+// An alpha channel (screenshots, ViSP's benchmark images) is dropped, not
+// refused: BGRA reads as BGR with the same colours, grey + alpha (which
+// OpenCV decodes as BGRA) as its grey value in every channel, and as grey
+// for detection.
+TEST(BadImages, AnAlphaChannelIsDropped) {
+  writeBadImages();
+  const cv::Mat bgra = readImageFile(tmp("four_channel.png"), ImageRead::kStrict);
+  EXPECT_EQ(bgra.type(), CV_8UC3);
+  cv::Mat expected;
+  cv::cvtColor(tagImage(), expected, cv::COLOR_GRAY2BGR);
+  EXPECT_EQ(cv::norm(bgra, expected, cv::NORM_INF), 0.0);
+  const cv::Mat ga_strict = readImageFile(tmp("grey_alpha.png"), ImageRead::kStrict);
+  ASSERT_TRUE(ga_strict.type() == CV_8UC3 || ga_strict.type() == CV_8UC1) << ga_strict.channels() << " channels";
+  EXPECT_EQ(ga_strict.cols, 64);
+  EXPECT_EQ(ga_strict.rows, 48);
+  for (int c = 0; c < ga_strict.channels(); ++c) EXPECT_EQ(ga_strict.ptr<std::uint8_t>(10)[10 * ga_strict.channels() + c], 100);
   const cv::Mat ga = readImageFile(tmp("grey_alpha.png"), ImageRead::kGrey);
   EXPECT_EQ(ga.type(), CV_8UC1);
   EXPECT_EQ(ga.cols, 64);
@@ -230,8 +244,6 @@ TEST(BadImages, TheDetectorAndTheLocalizerRefuseThemAndCarryOn) {
 TEST(BadImages, VisuallocDetectSaysWhichImageAndWhyAndGoesOn) {
   std::vector<BadImage> images = writeBadImages();
   images.push_back({"sixteen_bit.png", "16-bit"});
-  images.push_back({"four_channel.png", "4 channels"});
-  images.push_back({"grey_alpha.png", "drop the alpha channel"});
   images.push_back({"one_pixel.png", "smaller than the 8x8"});
   cv::imwrite(tmp("good.png"), tagImage());
   for (const BadImage& b : images) {
@@ -240,6 +252,18 @@ TEST(BadImages, VisuallocDetectSaysWhichImageAndWhyAndGoesOn) {
     EXPECT_NE(r.err.find(tmp(b.name)), std::string::npos) << b.name << ": " << r.err;
     EXPECT_NE(r.err.find(b.says), std::string::npos) << b.name << ": " << r.err << "\n  lacks: " << b.says;
     EXPECT_NE(r.out.find(",tag36h11,3,"), std::string::npos) << b.name << ": the good image after it: " << r.out;
+  }
+  // With an alpha channel: read, and the tag found, as in the same image without it.
+  for (const char* name : {"four_channel.png", "grey_alpha.png"}) {
+    const testing::ToolRun r = testing::runTool({"detect", tmp(name), tmp("good.png")}, tmp("detect_run"), 60.0);
+    EXPECT_TRUE(r.exitedWith(0)) << name << ": " << r.describe() << "\n" << r.err;
+    const std::size_t first = r.out.find(",tag36h11,3,");
+    if (std::string(name) == "four_channel.png") {
+      ASSERT_NE(first, std::string::npos) << r.out;
+      EXPECT_NE(r.out.find(",tag36h11,3,", first + 1), std::string::npos) << "the tag in both images: " << r.out;
+    } else {
+      EXPECT_NE(first, std::string::npos) << "the good image after it: " << r.out;
+    }
   }
 }
 
@@ -279,6 +303,10 @@ TEST(BadImages, VisuallocLocalizeOnImagesNamesTheImageOrReportsTheRejection) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("\"images_rejected\":1"), std::string::npos) << r.out;
+  // A BGRA frame (alpha dropped) is used, not rejected.
+  const testing::ToolRun rgba = runWith("four_channel.png");
+  EXPECT_TRUE(rgba.exitedWith(0)) << rgba.describe() << "\n" << rgba.err;
+  EXPECT_NE(rgba.out.find("\"images_rejected\":0"), std::string::npos) << rgba.out;
 }
 
 }  // namespace

@@ -60,10 +60,22 @@ cv::Mat readImageFile(const std::string& path, ImageRead mode) {
     if (m.depth() != CV_8U)
       throw InputError(path, 0, "", std::string("only 8-bit images are supported, this one is ") + depth +
                                         " (convert it first)");
+    // An alpha channel (most screenshots; OpenCV decodes grey + alpha as
+    // BGRA too) carries nothing a tag detector reads: it is dropped.
+    if (channels == 4) {
+      cv::Mat bgr;
+      cv::cvtColor(m, bgr, cv::COLOR_BGRA2BGR);
+      return bgr;
+    }
+    if (channels == 2) {  // grey + alpha, should a decoder keep it so
+      cv::Mat grey;
+      cv::extractChannel(m, grey, 0);
+      return grey;
+    }
     if (channels != 1 && channels != 3)
       throw InputError(path, 0, "",
-                       "expected a grey (1 channel) or colour (3 channel) image, got " + std::to_string(channels) +
-                           " channels" + (channels == 4 ? " (drop the alpha channel first)" : ""));
+                       "expected a grey (1 channel), colour (3 channel) or colour + alpha (4 channel) image, got " +
+                           std::to_string(channels) + " channels");
     return m;
   }
   if (m.depth() == CV_16U && channels == 1) {
