@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <vector>
 
 namespace visualloc {
 namespace {
@@ -76,6 +78,50 @@ TEST(EkfFilter, DelayedMeasurementEqualsInOrder) {
   EXPECT_NEAR(a.x.y, b.x.y, 1e-9);
   EXPECT_NEAR(a.x.yaw, b.x.yaw, 1e-9);
   EXPECT_NEAR((a.P - b.P).norm(), 0.0, 1e-12);
+}
+
+TEST(EkfFilter, SeveralLateMeasurementsAtOnceEqualInOrder) {
+  // Four measurements (two cameras' images of the last second) arrive together
+  // after the odometry has moved on, newest first and then shuffled: the
+  // filter inserts each at its stamp and replays, and ends exactly where
+  // applying them in time order ends, odometry-error states included. The
+  // path turns, so that the replayed increments are not all alike.
+  const std::vector<PlanarMeasurement> ms = {
+      {300 * kMs, Pose2{0.31, 0.02, 0.05}, diag(0.03, 0.03, 0.01), 2},
+      {420 * kMs, Pose2{0.43, 0.03, 0.08}, diag(0.02, 0.02, 0.01), 3},
+      {430 * kMs, Pose2{0.44, 0.04, 0.09}, diag(0.04, 0.04, 0.02), 2},  // the other camera, 10 ms later
+      {700 * kMs, Pose2{0.69, 0.08, 0.14}, diag(0.02, 0.02, 0.01), 2}};
+  auto odomAt = [](int k) { return Pose2{0.02 * k, 0.0001 * k * k, 0.004 * k}; };
+  auto run = [&](bool late) {
+    EkfFilter f;
+    f.setPose(0, Pose2{0, 0, 0}, diag(0.2, 0.2, 0.1));
+    std::size_t next = 0;
+    for (int k = 1; k <= 50; ++k) {
+      const TimeNs t = k * 20 * kMs;
+      f.addOdometry(t, toPose3(odomAt(k)));
+      // In order: each measurement as soon as the odometry reaches its stamp.
+      while (!late && next < ms.size() && ms[next].stamp_ns <= t) {
+        EXPECT_EQ(f.addMeasurement(ms[next]), MeasurementOutcome::kApplied) << next;
+        ++next;
+      }
+    }
+    if (late) {
+      for (const int i : {3, 0, 2, 1}) EXPECT_EQ(f.addMeasurement(ms[i]), MeasurementOutcome::kApplied) << i;
+    }
+    return *f.current();
+  };
+  const EkfState a = run(false), b = run(true);
+  EXPECT_EQ(a.stamp_ns, b.stamp_ns);
+  EXPECT_NEAR(a.x.x, b.x.x, 1e-9);
+  EXPECT_NEAR(a.x.y, b.x.y, 1e-9);
+  EXPECT_NEAR(a.x.yaw, b.x.yaw, 1e-9);
+  EXPECT_NEAR((a.odom_error - b.odom_error).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((a.P_full - b.P_full).norm(), 0.0, 1e-12);
+  // And they did move it: the state is not the odometry's dead reckoning.
+  EkfFilter dead;
+  dead.setPose(0, Pose2{0, 0, 0}, diag(0.2, 0.2, 0.1));
+  for (int k = 1; k <= 50; ++k) dead.addOdometry(k * 20 * kMs, toPose3(odomAt(k)));
+  EXPECT_GT(std::hypot(a.x.x - dead.current()->x.x, a.x.y - dead.current()->x.y), 0.01);
 }
 
 TEST(EkfFilter, GatesAFarMeasurementAndRelocalizesOnConsistentMultiTagEvidence) {
