@@ -286,9 +286,9 @@ TEST(CliDetect, BadInputExitsNonZeroAndSaysWhy) {
 
   const std::string rgba = tmpDir() + "/rgba.png";
   ASSERT_TRUE(cv::imwrite(rgba, cv::Mat(64, 64, CV_8UC4, cv::Scalar(1, 2, 3, 255))));
-  r = runCli("detect '" + rgba + "'");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("4 channels"), std::string::npos) << r.err;
+  r = runCli("detect '" + rgba + "'");  // the alpha is dropped (a screenshot): read, no tag in it
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(lines(r.out).size(), 1u) << "header only: " << r.out;
 
   const std::string small = tmpDir() + "/small.png";
   ASSERT_TRUE(cv::imwrite(small, cv::Mat(64, 64, CV_8UC1, cv::Scalar(128))));
