@@ -51,6 +51,7 @@ class Saboteur {
     std::lock_guard<std::mutex> lock(mutex_);
     return lap_;
   }
+  std::vector<const ros::Subscriber*> subscribers() const { return {&image_sub_, &truth_sub_}; }
   std::vector<ros::Time> convertedStamps() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return converted_;
@@ -155,7 +156,12 @@ TEST(BadInput, NodeSurvivesReportsAndRecovers) {
         if (m->camera == "right") right_detections.push_back(*m);
       });
 
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(250.0);
+  // Playback starts once this test listens (the sim's ~wait_for_start); the
+  // deadline is in robot time, the wall time only a safety net.
+  std::vector<const ros::Subscriber*> subs = saboteur.subscribers();
+  subs.insert(subs.end(), {&truth.subscriber(), &tf.subscriber(), &diagnostics.subscriber(), &est, &det});
+  ASSERT_TRUE(visualloc_test::startPlayback(subs));
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(400.0);
   while (ros::ok() && !(saboteur.lap() >= 1 && saboteur.robotTime() >= 22.0) && ros::WallTime::now() < deadline) {
     ros::WallDuration(0.5).sleep();
   }
@@ -164,9 +170,10 @@ TEST(BadInput, NodeSurvivesReportsAndRecovers) {
   EXPECT_TRUE(saboteur.allSent());
 
   // Survived: still publishing map -> odom at the end.
-  const auto wall = tf.wallArrivals();
-  ASSERT_FALSE(wall.empty());
-  EXPECT_LT((ros::WallTime::now() - wall.back()).toSec(), 1.0) << "map -> odom stopped: did the node die?";
+  // In robot time (the sim's /clock): a loaded machine may delay it, not fail it.
+  const auto arrivals = tf.arrivals();
+  ASSERT_FALSE(arrivals.empty());
+  EXPECT_LT((ros::Time::now() - arrivals.back()).toSec(), 1.0) << "map -> odom stopped: did the node die?";
 
   // Each problem in the diagnostics.
   const std::string cam = "visualloc: camera right", odom = "visualloc: odometry", loc = "visualloc: localizer";

@@ -157,6 +157,9 @@ class Saboteur {
   mutable std::mutex mutex_;
   ros::Time first_, last_;
   long odom_count_ = 0;
+ public:
+  std::vector<const ros::Subscriber*> subscribers() const { return {&left_sub_, &right_sub_, &odom_sub_, &truth_sub_}; }
+ private:
   sensor_msgs::ImageConstPtr held_image_;
   nav_msgs::OdometryConstPtr held_odom_;
   Counts counts_;
@@ -210,7 +213,12 @@ TEST(NodeFaults, FloodDisorderStalledOdometryAndAMovedTag) {
   // The node's memory during the flood, sampled each wall second.
   int pid = -1;
   std::vector<long> flood_rss_kb;
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(280.0);
+  // Playback starts once this test listens (the sim's ~wait_for_start); the
+  // deadline is in robot time, the wall time only a safety net.
+  std::vector<const ros::Subscriber*> subs = saboteur.subscribers();
+  subs.insert(subs.end(), {&truth.subscriber(), &tf.subscriber(), &diagnostics.subscriber(), &est, &det});
+  ASSERT_TRUE(visualloc_test::startPlayback(subs));
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(400.0);
   while (ros::ok() && saboteur.robotTime() < play_s - 1.0 && ros::WallTime::now() < deadline) {
     ros::WallDuration(1.0).sleep();
     if (pid < 0) pid = visualloc_test::nodePid("/visualloc");
@@ -219,9 +227,10 @@ TEST(NodeFaults, FloodDisorderStalledOdometryAndAMovedTag) {
   }
   ASSERT_GE(saboteur.robotTime(), play_s - 1.0) << "the simulated robot did not play far enough";
   // The node survived: map -> odom still published (the sim plays on for 1 s).
-  const auto wall = tf.wallArrivals();
-  ASSERT_FALSE(wall.empty());
-  EXPECT_LT((ros::WallTime::now() - wall.back()).toSec(), 1.0) << "map -> odom stopped: did the node die?";
+  // In robot time (the sim's /clock): a loaded machine may delay it, not fail it.
+  const auto arrivals = tf.arrivals();
+  ASSERT_FALSE(arrivals.empty());
+  EXPECT_LT((ros::Time::now() - arrivals.back()).toSec(), 1.0) << "map -> odom stopped: did the node die?";
   ros::WallDuration(1.5).sleep();  // the last diagnostics
   const Saboteur::Counts counts = saboteur.counts();
   const std::string left = "visualloc: camera left", right = "visualloc: camera right";

@@ -1,6 +1,7 @@
 // Recorders shared by the node's rostests: ground truth (for interpolation at
 // an estimate's stamp), the tf tree as published, and diagnostics. Each
 // subscribes on construction; callbacks run on the test's AsyncSpinner.
+// And the start of playback once the test is listening (startPlayback).
 #pragma once
 
 #include <algorithm>
@@ -17,10 +18,13 @@
 #include <sstream>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <gtest/gtest.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/master.h>
 #include <ros/network.h>
 #include <ros/ros.h>
+#include <ros/service.h>
+#include <std_srvs/Trigger.h>
 #include <tf2_msgs/TFMessage.h>
 #include <xmlrpcpp/XmlRpc.h>
 
@@ -74,6 +78,17 @@ class GroundTruth {
     std::lock_guard<std::mutex> lock(mutex_);
     return restarts_;
   }
+  // Stamp of the oldest sample (zero before the first).
+  ros::Time firstStamp() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return poses_.empty() ? ros::Time() : poses_.begin()->first;
+  }
+  // Stamp of the newest sample (zero before the first).
+  ros::Time lastStamp() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return poses_.empty() ? ros::Time() : poses_.rbegin()->first;
+  }
+  const ros::Subscriber& subscriber() const { return sub_; }
 
  private:
   void onPose(const geometry_msgs::PoseStamped& m) {
@@ -113,6 +128,7 @@ class TfRecorder {
     std::lock_guard<std::mutex> lock(mutex_);
     return wall_arrivals_;
   }
+  const ros::Subscriber& subscriber() const { return sub_; }  // /tf (/tf_static may have no publisher)
   // Stamp minus arrival time of the newest parent -> child [s].
   double lastFutureOffset_s() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -165,6 +181,7 @@ class DiagnosticsRecorder {
     }
     return false;
   }
+  const ros::Subscriber& subscriber() const { return sub_; }
   std::vector<std::string> names() const {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<std::string> out;
@@ -188,6 +205,41 @@ class DiagnosticsRecorder {
   std::map<std::string, std::vector<Entry>> entries_;
   ros::Subscriber sub_;
 };
+
+// Starts the sim node's playback (its ~wait_for_start): waits until each of
+// `subscribers` has a publisher connected (the localizer comes up only once the
+// sim node has simulated its dataset: slow on a loaded machine, hence the
+// generous wall-time safety net), then calls visualloc_sim/start. Whatever the
+// load, the test then sees the run from its first message; its deadlines are
+// in robot time (GroundTruth::span_s, the sim's /clock).
+inline ::testing::AssertionResult startPlayback(const std::vector<const ros::Subscriber*>& subscribers,
+                                                double wall_timeout_s = 600.0) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_timeout_s);
+  for (const ros::Subscriber* s : subscribers) {
+    while (ros::ok() && s->getNumPublishers() == 0 && ros::WallTime::now() < deadline) ros::WallDuration(0.05).sleep();
+    if (s->getNumPublishers() == 0) {
+      return ::testing::AssertionFailure() << "no publisher on " << s->getTopic() << " within " << wall_timeout_s
+                                           << " s of wall time";
+    }
+  }
+  const double left_s = std::max(1.0, (deadline - ros::WallTime::now()).toSec());
+  if (!ros::service::waitForService("visualloc_sim/start", ros::Duration(left_s))) {
+    return ::testing::AssertionFailure() << "no service visualloc_sim/start (the sim node's ~wait_for_start)";
+  }
+  std_srvs::Trigger start;
+  if (!ros::service::call("visualloc_sim/start", start) || !start.response.success) {
+    return ::testing::AssertionFailure() << "visualloc_sim/start failed: " << start.response.message;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// Waits, up to a wall-time safety net, until `done()`; true if it came true.
+template <class Done>
+bool waitFor(Done done, double wall_timeout_s, double poll_s = 0.2) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_timeout_s);
+  while (ros::ok() && !done() && ros::WallTime::now() < deadline) ros::WallDuration(poll_s).sleep();
+  return done();
+}
 
 // The process id of a running node (its XML-RPC getPid), or -1.
 inline int nodePid(const std::string& node_name) {

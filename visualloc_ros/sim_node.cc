@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <rosgraph_msgs/Clock.h>
+#include <std_srvs/Trigger.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -46,6 +47,8 @@ SimOptions loadSimOptions(const ros::NodeHandle& pnh) {
   p.get("loop_continue", &o.loop_continue);
   p.get("start_delay_s", &o.start_delay_s);
   p.nonNegative("start_delay_s", o.start_delay_s);
+  p.get("wait_for_start", &o.wait_for_start);
+  p.get("wait_for_subscribers", &o.wait_for_subscribers);
   p.get("clock_rate_hz", &o.clock_rate_hz);
   p.positive("clock_rate_hz", o.clock_rate_hz);
   p.get("exit_when_done", &o.exit_when_done);
@@ -148,6 +151,25 @@ SimNode::SimNode(ros::NodeHandle nh, ros::NodeHandle pnh)
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 50);
   truth_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("ground_truth", 50);
   if (sim_time_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  for (const std::string& t : o_.wait_for_subscribers) {
+    bool known = t == "odom" || t == "ground_truth";
+    for (std::size_t i = 0; i < camera_slot_.size(); ++i) {
+      known = known || (camera_slot_[i] >= 0 && t == data_.rig.cameras[i].name + "/image_raw");
+    }
+    if (!known) {
+      throw std::runtime_error(pnh_.resolveName("wait_for_subscribers") + ": '" + t +
+                               "' is not a topic of this node (odom, ground_truth, <camera>/image_raw)");
+    }
+  }
+  if (o_.wait_for_start) {
+    start_srv_ = pnh_.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+        "start", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+          started_ = true;
+          res.success = true;
+          res.message = "playback starts once the subscribers are connected";
+          return true;
+        });
+  }
 
   timeline_ = buildTimeline(data_, visualloc::secondsToNs(o_.duration_s));
   if (timeline_.empty()) throw std::runtime_error(dir + ": nothing to play");
@@ -232,6 +254,44 @@ bool SimNode::waitUntil(double wall_s, visualloc::TimeNs from_ns, visualloc::Tim
     const double sleep_s = std::max(0.0, std::min(wall_s, next_clock) - steadyNow());
     std::this_thread::sleep_for(std::chrono::duration<double>(std::min(sleep_s, 0.05)));
   }
+}
+
+std::string SimNode::missingSubscribers() const {
+  std::string missing;
+  for (const std::string& t : o_.wait_for_subscribers) {
+    std::uint32_t n = 0;
+    if (t == "odom") n = odom_pub_.getNumSubscribers();
+    if (t == "ground_truth") n = truth_pub_.getNumSubscribers();
+    for (std::size_t i = 0; i < camera_slot_.size(); ++i) {
+      if (camera_slot_[i] >= 0 && t == data_.rig.cameras[i].name + "/image_raw") {
+        n = camera_pubs_[camera_slot_[i]].getNumSubscribers();
+      }
+    }
+    if (n == 0) missing += (missing.empty() ? "" : ", ") + t;
+  }
+  return missing;
+}
+
+bool SimNode::waitForAudience(visualloc::TimeNs clock_ns) {
+  if (!o_.wait_for_start && o_.wait_for_subscribers.empty()) return true;
+  const double t0 = steadyNow();
+  double next_log = t0;
+  for (;;) {
+    if (!ros::ok()) return false;
+    const std::string missing = missingSubscribers();
+    if ((!o_.wait_for_start || started_) && missing.empty()) break;
+    const double now = steadyNow();
+    if (now >= next_log) {
+      ROS_INFO("visualloc_sim: waiting for %s%s%s before playing", o_.wait_for_start && !started_ ? "~start" : "",
+               o_.wait_for_start && !started_ && !missing.empty() ? " and " : "",
+               missing.empty() ? "" : ("subscribers on " + missing).c_str());
+      next_log = now + 10.0;
+    }
+    publishClock(clock_ns);  // nodes starting meanwhile get a time (/clock is not latched)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ROS_INFO("visualloc_sim: playing after %.1f s of waiting for the subscribers", steadyNow() - t0);
+  return true;
 }
 
 sensor_msgs::ImagePtr SimNode::loadImage(const PlaybackEvent& e, visualloc::TimeNs offset_ns) const {
@@ -335,7 +395,9 @@ void SimNode::run() {
   if (sim_time_) {
     offset_ns = t0 < 1000000000LL ? 1000000000LL - t0 : 0;  // ROS time 0 means "unset"
     publishClock(t0 + offset_ns);  // other nodes' clocks start here during the start delay
+    if (!waitForAudience(t0 + offset_ns)) return;
   } else {
+    if (!waitForAudience(0)) return;
     offset_ns = toTimeNs(ros::Time::now()) + visualloc::secondsToNs(o_.start_delay_s) - t0;
   }
   double wall0 = steadyNow() + o_.start_delay_s;

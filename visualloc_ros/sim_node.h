@@ -10,11 +10,17 @@
 // first is at >= 1 s, in wall time so that the first is "now". With ~loop the
 // dataset restarts at its end: with sim time /clock jumps back (a bag loop),
 // or with ~loop_continue time goes on and the odometry continues.
+// Playback can wait for its audience (rostests, so that a loaded machine
+// cannot make a test miss the start): with ~wait_for_start until the ~start
+// service (std_srvs/Trigger) is called, and with ~wait_for_subscribers until
+// each listed topic of this node ("odom", "ground_truth", "<camera>/image_raw")
+// has a subscriber connected; meanwhile /clock stays at the first stamp.
 // A simulated dataset appears in ~output_dir only when complete (written
 // beside it, then renamed), so a localizer waiting for its map.yaml and
 // rig.yaml (~wait_for_files_s) never reads a half-written one.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -45,6 +51,8 @@ struct SimOptions {
   // route that ends where and as it starts (soak runs, test/soak.sh).
   bool loop_continue = false;
   double start_delay_s = 1.0;       // wall time before the first message (subscribers connect)
+  bool wait_for_start = false;      // play only once ~start (std_srvs/Trigger) was called
+  std::vector<std::string> wait_for_subscribers;  // play only once each of these topics has a subscriber
   double clock_rate_hz = 100.0;     // /clock publication rate between events
   bool exit_when_done = false;
   std::string map_frame = "map";
@@ -73,6 +81,11 @@ class SimNode {
   sensor_msgs::ImagePtr loadImage(const PlaybackEvent& e, visualloc::TimeNs offset_ns) const;
   void publishClock(visualloc::TimeNs stamp_ns);
   bool waitUntil(double wall_s, visualloc::TimeNs from_ns, visualloc::TimeNs to_ns, visualloc::TimeNs offset_ns);
+  // Subscribers missing on the ~wait_for_subscribers topics ("" when all are there).
+  std::string missingSubscribers() const;
+  // Blocks until ~start was called and ~wait_for_subscribers are connected
+  // (publishing /clock at `clock_ns` meanwhile); false on shutdown.
+  bool waitForAudience(visualloc::TimeNs clock_ns);
 
   SimOptions o_;
   ros::NodeHandle nh_, pnh_;
@@ -90,6 +103,8 @@ class SimNode {
   std::vector<sensor_msgs::CameraInfo> camera_infos_;
   std::vector<std::string> camera_frames_;
   ros::Publisher odom_pub_, truth_pub_, clock_pub_;
+  ros::ServiceServer start_srv_;
+  std::atomic<bool> started_{false};
   tf2_ros::TransformBroadcaster tf_;
 };
 

@@ -8,7 +8,8 @@ wrote (one entry per ctest test). Each ctest test's own cases are read from the
 JUnit XML its command writes: the file named by GTEST_OUTPUT=xml:FILE in its
 ENVIRONMENT (the core's gtests, libvisualloc/CMakeLists.txt) or the .xml file
 given on its command line (catkin's gtests and rostests, written by catkin's
-run_tests.py). A test without such a file (a shell test) counts as one case.
+run_tests.py; for a rostest, the rosunit-<test-name>.xml of each <test> node
+of its launch file). A test without such a file (a shell test) counts as one case.
 
 A case counts as failed if its XML says <failure> or <error>; skipped (with the
 reason printed) if it says <skipped>. A ctest test that failed (crash, timeout,
@@ -39,6 +40,26 @@ def results_file(test):
         if arg.endswith(".xml") and "test_results" in arg:
             return arg
     return None
+
+
+def rostest_parts(test, results):
+    """The gtest results of a rostest's test nodes: rosunit-<test-name>.xml
+    beside its rostest-*.xml, one per <test> of its launch file (rostest's own
+    file holds one case per launch file, not the cases of the test nodes)."""
+    launch = next((a for a in test.get("command", []) if a.endswith(".test")), None)
+    if launch is None:
+        for arg in test.get("command", []):      # the rostest command is one string
+            for word in arg.split():
+                if word.endswith(".test"):
+                    launch = word
+    if launch is None or not os.path.isfile(launch):
+        return []
+    try:
+        names = [t.get("test-name") for t in ET.parse(launch).getroot().iter("test")]
+    except ET.ParseError:
+        return []
+    folder = os.path.dirname(results)
+    return [os.path.join(folder, "rosunit-%s.xml" % n) for n in names if n]
 
 
 def read_cases(path):
@@ -112,7 +133,20 @@ def main():
                 cases = [(name, "skipped", reason)]
             else:
                 cases = [(name, "passed", "")]
-        elif ctest_failed and not any(c[1] == "failed" for c in cases):
+        if cases is not None and os.path.basename(path).startswith("rostest-"):
+            # Each test node's cases (from its gtest XML) instead of the
+            # launch file's one case; the launch file's failure (a node died,
+            # time-limit) stays if no case of a test node says it.
+            parts = []
+            for part in rostest_parts(tests.get(name, {}), path):
+                if os.path.isfile(part) and os.path.getmtime(part) >= start:
+                    parts += read_cases(part)
+                else:
+                    parts.append((os.path.basename(part), "failed", "no results: the test node did not run"))
+            if parts:
+                launch_failures = [c for c in cases if c[1] == "failed"]
+                cases = parts + ([] if any(c[1] == "failed" for c in parts) else launch_failures)
+        if cases is not None and ctest_failed and not any(c[1] == "failed" for c in cases):
             cases.append((name, "failed", "ctest: failed (crash, timeout or exit code) with no failed case in %s" % path))
         for case, result, reason in cases:
             counts[result] += 1
