@@ -133,7 +133,7 @@ def main():
                 cases = [(name, "skipped", reason)]
             else:
                 cases = [(name, "passed", "")]
-        if cases is not None and os.path.basename(path).startswith("rostest-"):
+        if cases is not None and path and os.path.basename(path).startswith("rostest-"):
             # Each test node's cases (from its gtest XML) instead of the
             # launch file's one case; the launch file's failure (a node died,
             # time-limit) stays if no case of a test node says it.

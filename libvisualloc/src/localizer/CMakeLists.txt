@@ -1,3 +1,4 @@
 # localizer: detect -> measure -> fuse for live data, and the replay of a dataset folder.
 target_sources(visualloc_core PRIVATE localizer.cc dataset_replay.cc)
 visualloc_add_test(localizer_test localizer_test.cc)
+visualloc_add_test(long_relocalization_images_test relocalization_images_test.cc)
