@@ -2,3 +2,4 @@
 target_sources(visualloc_core PRIVATE localizer.cc dataset_replay.cc world_sweep.cc)
 visualloc_add_test(localizer_test localizer_test.cc)
 visualloc_add_test(localizer_world_sweep_test world_sweep_test.cc)
+visualloc_add_test(long_relocalization_images_test relocalization_images_test.cc)
