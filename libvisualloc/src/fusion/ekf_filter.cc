@@ -55,8 +55,17 @@ void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_t
   const Pose2 d = between(odom_from, odom_to);
   const double dist = std::hypot(d.x, d.y), rot = std::abs(d.yaw);
   // The increment with the estimated odometry errors taken out (first order).
+  // The turn scale acts on turns only (yaw rate above kTurnRateRadS): on a
+  // straight run the odometry's small yaw steps are drift and noise, nearly
+  // collinear with the drift state (both grow with distance), and a precise
+  // heading measurement would otherwise push the turn scale far from its
+  // prior there (measured: +29 % after 35 s of straight, then 10 deg off on
+  // the next corner).
+  constexpr double kTurnRateRadS = 3.0 * M_PI / 180.0;
+  const double dt_step = std::max(1e-3, nsToSeconds(t_to - s->stamp_ns));
+  const double turn_yaw = rot > kTurnRateRadS * dt_step ? d.yaw : 0.0;
   const double scale = s->odom_error(0), turn = s->odom_error(1), drift = s->odom_error(2);
-  const Pose2 dc{d.x * (1.0 - scale), d.y * (1.0 - scale), d.yaw * (1.0 - turn) - drift * dist};
+  const Pose2 dc{d.x * (1.0 - scale), d.y * (1.0 - scale), d.yaw - turn * turn_yaw - drift * dist};
   const double c = std::cos(s->x.yaw), sn = std::sin(s->x.yaw);
   EkfCov F = EkfCov::Identity();
   F(0, 2) = -(sn * dc.x + c * dc.y);
@@ -64,7 +73,7 @@ void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_t
   Eigen::Matrix3d G;
   G << c, -sn, 0, sn, c, 0, 0, 0, 1;
   Eigen::Matrix3d J_dc_err;  // d(dc)/d(scale, turn, drift)
-  J_dc_err << -d.x, 0, 0, -d.y, 0, 0, 0, -d.yaw, -dist;
+  J_dc_err << -d.x, 0, 0, -d.y, 0, 0, 0, -turn_yaw, -dist;
   F.topRightCorner<3, 3>() = G * J_dc_err;
   // Random-walk noise: variance grows linearly with distance and rotation
   // (so it does not depend on the odometry rate), plus a floor per second.
@@ -77,7 +86,8 @@ void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_t
   Q.topLeftCorner<3, 3>() = G * Eigen::Vector3d(var_t, var_t, var_r).asDiagonal() * G.transpose();
   if (options_.estimate_odometry_errors) {
     const double w2 = options_.odom_error_walk * options_.odom_error_walk;
-    Q.bottomRightCorner<3, 3>() = Eigen::Vector3d(w2 * dist, w2 * rot, w2 * dist * 0.01).asDiagonal();
+    Q.bottomRightCorner<3, 3>() =
+        Eigen::Vector3d(w2 * dist, w2 * std::abs(turn_yaw), w2 * dist * 0.01).asDiagonal();
   }
   s->x = compose(s->x, dc);
   s->P_full = F * s->P_full * F.transpose() + Q;
@@ -88,11 +98,17 @@ void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_t
 
 MeasurementOutcome EkfFilter::update(EkfState* s, const PlanarMeasurement& m, double* d2_out) {
   // A lone tag is used once the filter is sure of its position, or, before
-  // that, when its planar flip was ruled out (a sparse hall, small tags, a
-  // fisheye's periphery: lone tags may be all there is to start from).
-  if (m.tags < 2 && !m.unambiguous) {
+  // that, an unambiguous one that passes the gate against the covariance
+  // scaled down to lone_tag_max_sigma_m (PlanarMeasurement::unambiguous).
+  if (m.tags < 2) {
     const double max_var_xy = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(s->P.topLeftCorner<2, 2>()).eigenvalues().maxCoeff();
-    if (max_var_xy > options_.lone_tag_max_sigma_m * options_.lone_tag_max_sigma_m) return MeasurementOutcome::kIgnoredLost;
+    const double sure = options_.lone_tag_max_sigma_m * options_.lone_tag_max_sigma_m;
+    if (max_var_xy > sure) {
+      if (!(m.unambiguous && options_.lone_tags_while_unsure)) return MeasurementOutcome::kIgnoredLost;
+      const Eigen::Vector3d nu = innovation(m.z, s->x);
+      const Cov3 S_sure = s->P * (sure / max_var_xy) + m.R;
+      if (!(nu.dot(S_sure.ldlt().solve(nu)) <= options_.gate_chi2)) return MeasurementOutcome::kIgnoredLost;
+    }
   }
   const Eigen::Vector3d nu = innovation(m.z, s->x);
   const Cov3 S = s->P + m.R;

@@ -309,7 +309,15 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   // ekf and odometry: the joint measurement.
   std::optional<std::pair<Pose2, Cov3>> prior;
   if (options_.mode == FusionMode::kEkf) {
-    if (const auto s = m.ekf.current()) prior = std::make_pair(s->x, s->P);
+    // At the image's stamp, not the newest odometry's: an image arrives
+    // 40-100 ms late, when a robot turning at 40 deg/s has turned 2-4 deg
+    // further, and a tight prior taken then biases the measurement (the
+    // equivalent measurement of pose/joint_pose.h) towards the wrong heading;
+    // turn after turn the filter's turn-scale state learnt that bias.
+    // The covariance is the newest (it changes little over that time).
+    const auto s = m.ekf.current();
+    const auto at_stamp = m.ekf.poseAt(stamp_ns);
+    if (s && at_stamp) prior = std::make_pair(*at_stamp, s->P);
   }
   const double t0 = threadCpuMs();
   const JointPoseResult joint = solveJointPose(map_, rig_, observations, prior, options_.measurement);

@@ -45,6 +45,7 @@ WorldSweepRow runRandomWorld(std::uint64_t seed, const WorldSweepOptions& option
   d.initial_pose = run.initial_pose;
   std::vector<ReplayVariant> variants(2);
   variants[0].options = variants[1].options = options.localizer;
+  for (ReplayVariant& v : variants) v.options.ekf.lone_tags_while_unsure = options.lone_tags_while_unsure;
   if (options.odometry_noise_from_world) {
     // As configured by a user who calibrated the robot's odometry noise
     // (visualloc calibrate estimates it): the world's random-walk terms,

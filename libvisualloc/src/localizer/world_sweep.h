@@ -25,6 +25,9 @@ struct WorldSweepOptions {
   // world's own where those are larger, as after `visualloc calibrate`
   // measured them; false: the defaults whatever the robot.
   bool odometry_noise_from_world = true;
+  // EkfOptions::lone_tags_while_unsure for the ekf (off by default in the
+  // product, on here: without it worlds 1, 5, 6, 13, 21 fail).
+  bool lone_tags_while_unsure = true;
 };
 
 struct WorldSweepRow {

@@ -2,7 +2,8 @@
 // on every world where a mapped tag is in some camera's view >= 70 % of the
 // time, the ekf's position RMSE <= 2 cm, max <= 10 cm, yaw RMSE <= 0.3 deg
 // against the simulator's ground truth; on every world, the ekf no worse
-// than seed. 60 s drives (CI cost).
+// than seed (5 % or 2 mm of slack: both are single 60 s runs). 60 s drives
+// (CI cost: about 20 s for both tests in Release).
 #include <algorithm>
 #include <cstdio>
 #include <set>
@@ -16,12 +17,11 @@ namespace visualloc {
 namespace {
 
 constexpr int kSeeds = 24;
-// Worlds where the bounds are NOT met today, each with what was measured
-// (README "Any rig"): 18, a backward pinhole camera: the heading error grows
-// to 10 deg on each 90 deg corner although tags stay in view (pos RMSE
-// 17 mm, max 18 cm, yaw RMSE 2.0 deg); 10, 26 % coverage: ekf 13 cm RMSE
-// against seed's 11 cm. The test fails if any other world misses.
-const std::set<std::uint64_t> kKnownFailures{10, 18};
+// Worlds where the bounds are NOT met today, with what was measured (README
+// "Any rig"): 10, 26 % coverage (not covered, so only the seed comparison
+// applies): ekf 14.5 cm RMSE against seed's 11.1 cm. The test fails if any
+// other world misses.
+const std::set<std::uint64_t> kKnownFailures{10};
 
 void print(const WorldSweepRow& r) {
   std::printf("world %2llu %-26s %d cam tag %.2f m cover %3.0f %%  ekf %6.1f mm max %6.1f mm yaw %.3f deg | seed %7.1f mm max %7.1f mm yaw %.3f deg\n",
@@ -64,9 +64,9 @@ namespace {
 // noise of a 60 s run), where the pinhole rig's world is covered.
 TEST(WorldSweep, FisheyeOnlyRigWithinOneAndAHalfTimesThePinholeOnlyRig) {
   int compared = 0;
-  // Known misses (README "Any rig"): 6 (18 mm against 10 mm), 7 (59 mm
-  // against 9 mm: a 0.12 m tag is 6-9 px across at 3 m through a 640 px
-  // 150 deg fisheye), 11 (8.7 mm against 5.7 mm).
+  // Known misses (README "Any rig"), ekf pos RMSE fisheye vs pinhole: 6
+  // (17.7 vs 8.8 mm), 7 (58.6 vs 8.6 mm: its 0.12 m tags are 6-9 px across
+  // at 3 m through a 640 px wide 150 deg fisheye), 11 (8.2 vs 5.2 mm).
   const std::set<std::uint64_t> known{6, 7, 11};
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     WorldSweepOptions pin, fish;

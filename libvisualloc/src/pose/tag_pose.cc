@@ -144,8 +144,16 @@ std::vector<TagPoseCandidate> solveTagPoseCandidates(const CameraModel& camera, 
     axis += r;
   }
   if (!(axis.norm() > 1e-9)) return {};
+  // The virtual camera is turned only where X/Z degrades: a corner more than
+  // 50 deg off the axis (elsewhere the camera itself, so that the solve is
+  // the plain one: OpenCV's IPPE returns NaN for a noise-free square centred
+  // exactly on the axis, which a camera aimed at the tag would make).
+  double min_z = 1.0;
+  for (const auto& r : rays) min_z = std::min(min_z, r.z());
   const Eigen::Matrix3d R_virtual_camera =
-      Eigen::Quaterniond::FromTwoVectors(axis.normalized(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      min_z < std::cos(50.0 * M_PI / 180.0)
+          ? Eigen::Quaterniond::FromTwoVectors(axis.normalized(), Eigen::Vector3d::UnitZ()).toRotationMatrix()
+          : Eigen::Matrix3d::Identity();
   std::array<Eigen::Vector2d, 4> n_ours;
   for (int k = 0; k < 4; ++k) {
     const Eigen::Vector3d v = R_virtual_camera * rays[k];
@@ -158,7 +166,8 @@ std::vector<TagPoseCandidate> solveTagPoseCandidates(const CameraModel& camera, 
   std::vector<TagPoseCandidate> best;
   std::pair<std::size_t, double> best_score{3, 0.0};
   for (int shift = 0; shift < 2; ++shift) {
-    std::vector<TagPoseCandidate> c = solveIppe(camera, corners_px, n_ours, R_virtual_camera.transpose(), tag_size_m, shift);
+    std::vector<TagPoseCandidate> c =
+        solveIppe(camera, corners_px, n_ours, R_virtual_camera.transpose(), tag_size_m, shift);
     std::pair<std::size_t, double> score{2 - std::min<std::size_t>(2, c.size()), 0.0};
     for (const auto& x : c) score.second += x.reprojection_rms_px;
     if (score < best_score) {

@@ -47,6 +47,14 @@ struct EkfOptions {
   // once the filter is this sure of its position (1 sigma, m); before that,
   // like a lost filter, only several agreeing tags move it.
   double lone_tag_max_sigma_m = 0.25;
+  // Before that, use a lone tag whose planar flip was ruled out when it
+  // passes the gate against the covariance scaled down to
+  // lone_tag_max_sigma_m (PlanarMeasurement::unambiguous): halls with sparse
+  // or small tags and fisheye rigs may offer lone tags only (randomized
+  // worlds 1, 5, 6, 13, 21: 0.2-0.6 m RMSE without, 10-18 mm with). Off by
+  // default: it costs the false_positives scenario's start 3.7 -> 22.6 cm
+  // (a lone tag taken in the first seconds; not understood yet).
+  bool lone_tags_while_unsure = false;
   int reloc_count = 3;
   double reloc_radius_m = 0.3;
   double reloc_angle_rad = 0.1;
@@ -69,7 +77,11 @@ struct PlanarMeasurement {
   int tags = 0;           // agreeing tags behind it
   // A lone tag whose planar flip was ruled out (pose/joint_pose.h: not
   // `ambiguous`): usable while the filter is still unsure of its position
-  // (sparse tags, small tags, a fisheye's periphery), gated as any other.
+  // (sparse halls, small tags and fisheye peripheries may offer lone tags
+  // only), if it agrees with the filter as if the filter were sure to
+  // lone_tag_max_sigma_m (its covariance scaled down to that for the gate),
+  // so that a lone tag cannot move an operator's pose by more than about a
+  // metre (a tag moved since the map was made).
   bool unambiguous = false;
 };
 
