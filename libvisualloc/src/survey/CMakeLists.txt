@@ -13,3 +13,8 @@ visualloc_add_test(survey_map_comparison_test map_comparison_test.cc)
 visualloc_add_test(survey_test tag_survey_test.cc)
 # On the real data sets (skipped where ../shared/data is absent).
 visualloc_add_test(survey_real_data_test survey_real_data_test.cc)
+# The CLI end to end (runs the built `visualloc`).
+visualloc_add_test(survey_cli_test survey_cli_test.cc)
+if(TARGET survey_cli_test)
+  add_dependencies(survey_cli_test visualloc)
+endif()
