@@ -13,6 +13,7 @@
 
 #include "visualloc/core/error.h"
 #include "visualloc/io/yaml_files.h"
+#include "visualloc/survey/map_comparison.h"
 
 namespace visualloc_rviz {
 namespace {
@@ -58,12 +59,26 @@ TagMapDisplay::TagMapDisplay() {
       SLOT(updateAppearance()));
   unseen_color_property_ = new rviz::ColorProperty("Unseen Color", QColor(150, 150, 150),
                                                    "Not seen within the decay time.", this, SLOT(updateAppearance()));
+  survey_file_property_ = new rviz::StringProperty(
+      "Survey Map File", "",
+      "A second map.yaml (e.g. from `visualloc survey`) drawn next to the current one, in the same frame; "
+      "empty: none.",
+      this, SLOT(updateSurvey()));
+  moved_threshold_property_ = new rviz::FloatProperty(
+      "Moved Threshold", 0.05f, "A tag whose position differs between the two maps by more than this [m] is moved.",
+      this, SLOT(updateSurvey()));
+  moved_threshold_property_->setMin(0.f);
+  survey_color_property_ = new rviz::ColorProperty("Survey Color", QColor(60, 120, 255), "Tags of the survey map.",
+                                                   this, SLOT(updateAppearance()));
+  moved_color_property_ = new rviz::ColorProperty(
+      "Moved Color", QColor(230, 0, 200), "Moved tags (in both maps).", this, SLOT(updateAppearance()));
 }
 
 TagMapDisplay::~TagMapDisplay() {
   map_sub_.shutdown();
   detections_sub_.shutdown();
   clearVisuals();
+  survey_visuals_.clear();
   if (map_node_) scene_manager_->destroySceneNode(map_node_);
 }
 
@@ -75,6 +90,7 @@ void TagMapDisplay::onInitialize() {
 
 void TagMapDisplay::onEnable() {
   updateMapSource();
+  updateSurvey();
   subscribeDetections();
 }
 
@@ -173,11 +189,55 @@ void TagMapDisplay::setMap(const visualloc::TagMap& map, const std::string& sour
   visuals_ = std::move(visuals);
   map_.reset(new visualloc::TagMap(map));
   map_source_ = source;
+  updateMoved();
   updateAppearance();
   status_->set(StatusProperty::Ok, "Map", std::to_string(map_->size()) + " tags from " + source);
 }
 
 void TagMapDisplay::clearVisuals() { visuals_.clear(); }
+
+void TagMapDisplay::updateSurvey() {
+  if (!status_ || !map_node_) return;  // before onInitialize (rviz loading a config)
+  survey_visuals_.clear();
+  survey_.reset();
+  const std::string file = survey_file_property_->getStdString();
+  if (file.empty()) {
+    status_->set(StatusProperty::Ok, "Survey", "none (Survey Map File is empty)");
+  } else {
+    try {
+      const visualloc::TagMap survey = visualloc::loadTagMap(file);
+      std::vector<std::unique_ptr<TagVisual>> visuals;
+      for (const visualloc::MapTag& tag : survey.tags())
+        visuals.emplace_back(new TagVisual(scene_manager_, map_node_, tag, std::to_string(tag.id) + "'"));
+      survey_visuals_ = std::move(visuals);
+      survey_.reset(new visualloc::TagMap(survey));
+    } catch (const std::exception& e) {
+      survey_visuals_.clear();
+      status_->set(StatusProperty::Error, "Survey", e.what());
+    }
+  }
+  updateMoved();
+  updateAppearance();
+}
+
+void TagMapDisplay::updateMoved() {
+  moved_.assign(map_ ? map_->size() : 0, false);
+  survey_moved_.assign(survey_ ? survey_->size() : 0, false);
+  if (!map_ || !survey_ || !status_) return;
+  int moved = 0;
+  for (const visualloc::TagDisplacement& d : visualloc::compareTagMaps(*map_, *survey_)) {
+    if (!visualloc::tagMoved(d, moved_threshold_property_->getFloat(), 0.0)) continue;
+    ++moved;
+    const visualloc::MapTag* a = map_->find(d.family, d.id);
+    const visualloc::MapTag* b = survey_->find(d.family, d.id);
+    moved_[a - map_->tags().data()] = true;
+    survey_moved_[b - survey_->tags().data()] = true;
+  }
+  status_->set(moved ? StatusProperty::Warn : StatusProperty::Ok, "Survey",
+               std::to_string(survey_->size()) + " tags from " + survey_file_property_->getStdString() + ", " +
+                   std::to_string(moved) + " moved beyond " +
+                   std::to_string(moved_threshold_property_->getFloat()).substr(0, 5) + " m");
+}
 
 void TagMapDisplay::onDetections(const visualloc::ImageDetections::ConstPtr& msg) {
   // Sightings are stamped with their arrival: the decay is about what the
@@ -214,9 +274,16 @@ void TagMapDisplay::update(float, float) {
 
   const visualloc::TimeNs now = nowNs();
   const std::vector<visualloc::MapTag>& tags = map_->tags();
+  Ogre::ColourValue moved = moved_color_property_->getOgreColor();
+  moved.a = alpha_property_->getFloat();
   for (std::size_t i = 0; i < tags.size(); ++i) {
-    visuals_[i]->setColor(colorOf(sightings_.state(tags[i].family, tags[i].id, now)));
+    const bool is_moved = i < moved_.size() && moved_[i];
+    visuals_[i]->setColor(is_moved ? moved : colorOf(sightings_.state(tags[i].family, tags[i].id, now)));
   }
+  Ogre::ColourValue survey = survey_color_property_->getOgreColor();
+  survey.a = alpha_property_->getFloat();
+  for (std::size_t i = 0; i < survey_visuals_.size(); ++i)
+    survey_visuals_[i]->setColor(i < survey_moved_.size() && survey_moved_[i] ? moved : survey);
 }
 
 Ogre::ColourValue TagMapDisplay::colorOf(visualloc::TagViewState state) const {
@@ -237,6 +304,10 @@ Ogre::ColourValue TagMapDisplay::colorOf(visualloc::TagViewState state) const {
 }
 
 void TagMapDisplay::updateAppearance() {
+  for (auto& v : survey_visuals_) {
+    v->setLabelSize(label_size_property_->getFloat());
+    v->setAxesVisible(show_axes_property_->getBool());
+  }
   for (auto& v : visuals_) {
     v->setLabelSize(label_size_property_->getFloat());
     v->setAxesVisible(show_axes_property_->getBool());

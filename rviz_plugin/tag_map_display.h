@@ -6,6 +6,12 @@
 //
 // Colours: green = used in a robot-pose measurement within the decay time,
 // orange = seen but rejected within it, grey = not seen lately.
+//
+// Optionally a second map (Survey Map File, e.g. the output of `visualloc
+// survey`) drawn next to the current one in the survey colour; a tag whose
+// position differs between the two by more than Moved Threshold (the core's
+// compareTagMaps / tagMoved, visualloc/survey/map_comparison.h) is drawn in
+// the moved colour in both maps.
 #pragma once
 
 #include <memory>
@@ -56,6 +62,7 @@ class TagMapDisplay : public rviz::Display {
   void updateDetectionsTopic();
   void updateAppearance();
   void updateDecay();
+  void updateSurvey();
 
  private:
   void subscribeMap();
@@ -65,6 +72,8 @@ class TagMapDisplay : public rviz::Display {
   // Replaces the map and rebuilds the visuals; reports errors in the status.
   void setMap(const visualloc::TagMap& map, const std::string& source);
   void clearVisuals();
+  // Which tags of the current map and of the survey moved (by the threshold).
+  void updateMoved();
   Ogre::ColourValue colorOf(visualloc::TagViewState state) const;
 
   rviz::RosTopicProperty* map_topic_property_;
@@ -77,6 +86,10 @@ class TagMapDisplay : public rviz::Display {
   rviz::ColorProperty* used_color_property_;
   rviz::ColorProperty* rejected_color_property_;
   rviz::ColorProperty* unseen_color_property_;
+  rviz::StringProperty* survey_file_property_;
+  rviz::FloatProperty* moved_threshold_property_;
+  rviz::ColorProperty* survey_color_property_;
+  rviz::ColorProperty* moved_color_property_;
 
   ros::Subscriber map_sub_;
   ros::Subscriber detections_sub_;
@@ -84,6 +97,10 @@ class TagMapDisplay : public rviz::Display {
   std::string map_source_;
   std::vector<std::unique_ptr<TagVisual>> visuals_;  // same order as map_->tags()
   visualloc::TagSightingMemory sightings_;
+  std::unique_ptr<visualloc::TagMap> survey_;  // the second map, or null
+  std::vector<std::unique_ptr<TagVisual>> survey_visuals_;  // same order as survey_->tags()
+  std::vector<bool> moved_;         // per current-map tag
+  std::vector<bool> survey_moved_;  // per survey tag
   Ogre::SceneNode* map_node_ = nullptr;  // the map frame in the fixed frame
   std::unique_ptr<DisplayStatus> status_;
   long detections_received_ = 0;
