@@ -46,6 +46,7 @@ class Surveyor {
   void seedTail(TimeNs end_ns);
   bool placeTag(int tag, std::vector<int> sightings);
   int repairTags();
+  void refineTag(int tag, const std::vector<int>& sightings);
   void dropThinTags();
   double estimatePixelSigma(const std::vector<int>& active) const;
   // survey_result.cc

@@ -8,7 +8,9 @@
 #include <unordered_set>
 
 #include "calibration/frame_initialization.h"
+#include "calibration/cost_functions.h"
 #include "calibration/odometry_links.h"
+#include "core/ceres_compat.h"
 #include "survey/survey_initialization.h"
 #include "survey/surveyor.h"
 #include "visualloc/core/error.h"
@@ -255,8 +257,9 @@ bool Surveyor::placeTag(int t, std::vector<int> sightings) {
     for (const TagPoseCandidate& c : solveTagPoseCandidates(rig_.cameras[o.camera].model, o.corners_px,
                                                             work_.tags()[t].size_m)) {
       state_.tags[t] = calib::toQuatPose(T_map_camera * c.T_camera_tag);
+      refineTag(t, scoring);  // to its own minimum, as the current pose is at its
       const double s = score();
-      if (s < 0.7 * best) {  // clearly better
+      if (s < 0.8 * best) {  // clearly better
         best = s;
         best_pose = state_.tags[t];
       }
@@ -264,6 +267,39 @@ bool Surveyor::placeTag(int t, std::vector<int> sightings) {
   }
   state_.tags[t] = best_pose;
   return calib::fromQuatPose(best_pose).isApprox(calib::fromQuatPose(current), 1e-12) == false;
+}
+
+// Tag t's pose refined on `sightings` with the frames and extrinsics held
+// (a Cauchy loss: a wrong sighting barely pulls); left as it is when a
+// corner is behind its camera or the solve fails.
+void Surveyor::refineTag(int t, const std::vector<int>& sightings) {
+  for (int oi : sightings)
+    if (!std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) return;
+  calib::State held = state_;  // frames and cameras held: copies
+  calib::QuatPose tag = state_.tags[t];
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  ceres::CauchyLoss loss(2.0 * 2.0);  // a sighting's 8 residuals: |r| = 2 RMS; scale 2 px
+  for (int oi : sightings) {
+    const calib::Observation& o = obs_[oi];
+    calib::QuatPose& cam = held.cameras[o.camera];
+    double* frame = held.frames[o.frame].pose.x;
+    problem.AddResidualBlock(calib::RefinedTagCost::Create(&rig_.cameras[o.camera].model, work_.tags()[t].size_m,
+                                                           o.corners_px),
+                             &loss, cam.q, cam.t, frame, tag.q, tag.t);
+    problem.SetParameterBlockConstant(cam.q);
+    problem.SetParameterBlockConstant(cam.t);
+    problem.SetParameterBlockConstant(frame);
+  }
+  ceres_compat::setEigenQuaternion(&problem, tag.q);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 15;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  if (summary.IsSolutionUsable()) state_.tags[t] = tag;
 }
 
 // Every tag re-examined against its sightings (placeTag); returns how many changed.
