@@ -285,6 +285,9 @@ void Surveyor::fillResult() {
     if (u.frames < options_.min_frames)
       why << "seen in " << u.frames << " frame" << (u.frames == 1 ? "" : "s") << " (need " << options_.min_frames
           << "): drive past it again, slowly, so that it is seen from several places";
+    else if (outliers[t] == 0)
+      why << "seen in " << u.frames << " frames, but in fewer than " << options_.min_frames
+          << " with a usable sighting: drive past it again, slowly";
     else
       why << "seen in " << u.frames << " frames but its sightings do not agree (" << outliers[t]
           << " outliers): a false decode, or a tag that moved during the drive; check it and drive past again";
