@@ -304,10 +304,11 @@ void Surveyor::refineTag(int t, const std::vector<int>& sightings) {
 
 // Every tag re-examined against its sightings (placeTag); returns how many changed.
 int Surveyor::repairTags() {
+  // Outliers too, and tags dropped for want of inlier frames: a tag placed
+  // wrong makes its sightings outliers, and a dropped tag is not solved.
   std::vector<std::vector<int>> by_tag(work_.size());
-  for (int oi : active()) by_tag[obs_[oi].tag].push_back(oi);
-  for (std::size_t oi = 0; oi < obs_.size(); ++oi)  // outliers too: a flipped tag makes its sightings outliers
-    if (alive_[oi] && outlier_[oi] && !tag_dropped_[obs_[oi].tag]) by_tag[obs_[oi].tag].push_back(oi);
+  for (std::size_t oi = 0; oi < obs_.size(); ++oi)
+    if (alive_[oi]) by_tag[obs_[oi].tag].push_back(static_cast<int>(oi));
   int changed = 0;
   for (std::size_t t = 0; t < work_.size(); ++t)
     if (!by_tag[t].empty() && placeTag(static_cast<int>(t), by_tag[t])) ++changed;

@@ -21,18 +21,24 @@
 // anchor, the first robot pose is held at the identity (T_map_base(t0) = I)
 // and the map is only relative (SurveyResult::relative).
 //
-// Start (no good guess needed): frames in stamp order; each frame's pose
-// from the tags already placed (both IPPE poses of each, scored on all its
-// placed tags, refined under a Cauchy loss) or carried by the odometry from
-// the frame before; a tag not yet placed is placed from the first frame
-// that sees it (its best IPPE pose through the frame's pose) and re-placed
-// from the candidate that best fits its first sightings while they
-// disagree. Then the local frame is fitted onto the anchors (corners,
-// least squares) and the whole problem solved; outlier rounds set aside
-// sightings whose RMS corner residual exceeds max(outlier_min_px, k *
-// median), readmit those that fit again; a tag left with fewer than
-// min_frames inlier frames (a false decode, a tag seen once) is not placed
-// and is listed with the reason.
+// Start (no good guess needed): frames in stamp order, each carried by the
+// odometry from the frame before (without odometry, or across a gap in it:
+// from the tags already placed, both IPPE poses of each scored on all of
+// them, refined under a Cauchy loss); a tag is placed from the first frame
+// that sees it (its best IPPE pose through the frame's pose), again from a
+// sighting 1.5 times as large when one comes, and from the candidate that
+// best fits its first sightings while they disagree. With odometry the log
+// is then solved in windows growing by 20 s (surveyor.h, kWindowS), each
+// closing the loops its end makes on a solved past, the frames after it
+// carried on by the odometry. Then the whole problem, relative to the first
+// frame: outlier rounds set aside sightings whose RMS corner residual
+// exceeds max(outlier_min_px, k * median) and readmit those that fit again;
+// a tag left with fewer than min_frames inlier frames (a false decode, a
+// tag seen once) is not placed and is listed with the reason; tags stuck in
+// the wrong one of their two planar poses are placed again from the solved
+// frames (each candidate refined, the clearly better fit kept). Last, the
+// solution is fitted rigidly onto the anchors (their corners) and solved
+// again with their priors.
 //
 // Survey update (an existing map given): tags in both are compared after
 // the survey (rigidly aligned onto the existing map when there is no
