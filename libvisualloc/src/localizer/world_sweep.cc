@@ -57,7 +57,7 @@ WorldSweepRow runRandomWorld(std::uint64_t seed, const WorldSweepOptions& option
       e.a_tt = std::max(e.a_tt, n.distance_noise_m_per_sqrt_m);
       e.a_rt = std::max(e.a_rt, n.yaw_noise_deg_per_sqrt_m * kDeg);
       e.a_rr = std::max(e.a_rr, n.yaw_noise_deg_per_sqrt_rad * kDeg);
-      // TODO(calib13): a_tr from distance_noise_m_per_sqrt_rad once the spec has it.
+      e.a_tr = std::max(e.a_tr, n.distance_noise_m_per_sqrt_rad);
     }
   }
   variants[0].options.mode = FusionMode::kEkf;
