@@ -179,7 +179,7 @@ ekf:  # fusion: ekf (fusion/ekf_filter.h); defaults: a warehouse AGV's wheel odo
   a_tt: 0.01                 # a1: distance noise, m per sqrt(m travelled) (1 sigma)
   a_tr: 0.002                # a2: distance noise, m per sqrt(rad turned)
   a_rr: 0.0055               # a3: heading noise, rad per sqrt(rad turned)
-  a_rt: 0.002                # a4: heading noise, rad per sqrt(m travelled)
+  a_rt: 0.0009               # a4: heading noise, rad per sqrt(m travelled)
   floor_trans_m_per_sqrt_s: 0.0005  # process noise while standing still
   floor_rot_rad_per_sqrt_s: 0.0001
   gate_chi2: 16.27           # Mahalanobis gate, 3 dof (99.9 %)

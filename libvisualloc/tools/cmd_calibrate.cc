@@ -157,7 +157,7 @@ int runCalibrate(int argc, char** argv) {
           {"odom-sigma-rad-per-sqrt-rad", true, false,
            "odometry noise a3: heading, rad per sqrt(rad turned) (default 0.0055)", "X"},
           {"odom-sigma-rad-per-sqrt-m", true, false,
-           "odometry noise a4: heading, rad per sqrt(m travelled) (default 0.002)", "X"},
+           "odometry noise a4: heading, rad per sqrt(m travelled) (default 0.0009)", "X"},
           {"fixed-odom-noise", false, false, "weight the odometry with the four terms as given (no estimate)"},
           {"max-move-m", true, false, "a camera moved farther than this from rig.yaml is an error (default 0.5)", "M"},
           {"max-move-deg", true, false, "a camera turned more than this from rig.yaml is an error (default 30)",

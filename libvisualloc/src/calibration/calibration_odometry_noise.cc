@@ -15,10 +15,10 @@
 //
 // The maths (variance component estimation). The covariance of span l's
 // planar error is a sum of terms, C_l = F_l + sum_k theta_k Q_kl: the floors
-// F, the four odometry terms at their current rates (odometry_links.h,
+// F, the four odometry terms at unit rates (odometry_links.h,
 // odometryCovarianceTerms), and two frame terms (position and yaw error of
 // the two ends, the same for every span); theta_k is the term's variance
-// factor. With W_l = C_l^-1 and e_l the residual at the solution,
+// (rate^2). With W_l = C_l^-1 and e_l the residual at the solution,
 // E[e^T W Q_k W e] = tr(W Q_k) when the model is right, so the fixed point of
 //   theta_k <- theta_k * sum_l e_l^T W_l Q_kl W_l e_l / sum_l tr(W_l Q_kl)
 // is the estimate (Foerstner 1979). A span whose chi^2 exceeds kMaxLinkChi2
@@ -79,6 +79,9 @@ bool Calibrator::estimateOdometryNoise(const FrameSelection& sel) {
     std::array<Eigen::Matrix3d, kTerms> Q;
   };
   std::vector<LinkData> data;
+  CalibrationOptions unit = options_;  // the four terms at unit rates
+  unit.odom_sigma_per_sqrt_m = unit.odom_sigma_m_per_sqrt_rad = 1.0;
+  unit.odom_sigma_rad_per_sqrt_rad = unit.odom_sigma_rad_per_sqrt_m = 1.0;
   for (double span : {kShortSpan, kLongSpan}) {
     std::vector<Frame> ends;
     std::vector<int> index;
@@ -96,7 +99,7 @@ bool Calibrator::estimateOdometryNoise(const FrameSelection& sel) {
       l.frame_j = index[l.frame_j];
       LinkData d;
       d.e = linkError(l);
-      const auto terms = odometryCovarianceTerms(l.steps, options_);
+      const auto terms = odometryCovarianceTerms(l.steps, unit);
       std::copy(terms.begin(), terms.end(), d.Q.begin());
       d.Q[kTermFrameXY] = Eigen::Vector3d(2 * kFrameSigmaM * kFrameSigmaM, 2 * kFrameSigmaM * kFrameSigmaM, 0).asDiagonal();
       d.Q[kTermFrameYaw] = Eigen::Vector3d(0, 0, 2 * kFrameSigmaRad * kFrameSigmaRad).asDiagonal();
@@ -104,9 +107,31 @@ bool Calibrator::estimateOdometryNoise(const FrameSelection& sel) {
     }
   }
   if (data.size() < 10) return false;
-  std::array<double, kTerms> theta;
+  // theta_k = rate_k^2 (the Q_k are at unit rates). Each term starts at
+  // the larger of its given value and the default (a term given far too
+  // small would otherwise be too small a share to be seen), moves within
+  // odom_noise_max_factor of that start, and returns to its given value
+  // when this drive does not show it.
+  double* rates[kOdomTerms] = {nullptr, &options_.odom_sigma_per_sqrt_m, &options_.odom_sigma_m_per_sqrt_rad, nullptr,
+                               &options_.odom_sigma_rad_per_sqrt_rad, &options_.odom_sigma_rad_per_sqrt_m};
+  const OdometryNoiseModel defaults;
+  const double default_rates[kOdomTerms] = {0.0, defaults.distance_m_per_sqrt_m, defaults.distance_m_per_sqrt_rad, 0.0,
+                                            defaults.heading_rad_per_sqrt_rad, defaults.heading_rad_per_sqrt_m};
+  std::array<double, kTerms> theta, given, lo, hi;
   theta.fill(1.0);
-  const double max_theta = options_.odom_noise_max_factor * options_.odom_noise_max_factor;
+  given.fill(1.0);
+  const double f2 = options_.odom_noise_max_factor * options_.odom_noise_max_factor;
+  for (int k = 0; k < kTerms; ++k) {
+    if (k < kOdomTerms && rates[k]) {
+      given[k] = *rates[k] * *rates[k];
+      theta[k] = std::max(given[k], default_rates[k] * default_rates[k]);
+    }
+    lo[k] = theta[k] / f2;
+    hi[k] = theta[k] * f2;
+  }
+  auto estimated = [&](int k) { return k != kTermFloor && k != kTermLateralPerM; };
+  std::array<bool, kTerms> shown;
+  shown.fill(true);
   for (int it = 0; it < kFixedPointIterations; ++it) {
     std::array<double, kTerms> num{}, den{};
     for (const LinkData& d : data) {
@@ -127,9 +152,10 @@ bool Calibrator::estimateOdometryNoise(const FrameSelection& sel) {
     for (int k = 1; k < kTerms; ++k) {
       // The sideways rate is a property of the base (wheels do not slide),
       // not estimated: what is left in y goes to the heading terms.
-      if (k == kTermLateralPerM) continue;
-      if (!(den[k] > kMinShare * den_sum) && k < kOdomTerms) continue;  // this drive does not show this term
-      const double next = std::clamp(theta[k] * num[k] / std::max(den[k], 1e-12), 1.0 / max_theta, max_theta);
+      if (!estimated(k)) continue;
+      shown[k] = k >= kOdomTerms || den[k] > kMinShare * den_sum;
+      if (!shown[k]) continue;
+      const double next = std::clamp(theta[k] * num[k] / std::max(den[k], 1e-30), lo[k], hi[k]);
       moved = moved || std::abs(next / theta[k] - 1.0) > 1e-4;
       theta[k] = next;
     }
@@ -139,15 +165,18 @@ bool Calibrator::estimateOdometryNoise(const FrameSelection& sel) {
   double chi2 = 0.0;
   for (const LinkData& d : data) {
     Eigen::Matrix3d C = d.Q[kTermFloor] + d.Q[kTermFrameXY] * theta[kTermFrameXY] + d.Q[kTermFrameYaw] * theta[kTermFrameYaw];
-    for (int k = 1; k < kOdomTerms; ++k) C += d.Q[k];
+    for (int k = 1; k < kOdomTerms; ++k) C += given[k] * d.Q[k];
     chi2 += std::min(d.e.dot(C.ldlt().solve(d.e)), kMaxLinkChi2);
   }
   const double chi2_per_dof = chi2 / (3.0 * data.size());
-  auto scale = [&](double* rate, int term) { *rate *= std::sqrt(theta[term]); };
-  scale(&options_.odom_sigma_per_sqrt_m, kTermDistPerM);
-  scale(&options_.odom_sigma_m_per_sqrt_rad, kTermDistPerRad);
-  scale(&options_.odom_sigma_rad_per_sqrt_rad, kTermHeadingPerRad);
-  scale(&options_.odom_sigma_rad_per_sqrt_m, kTermHeadingPerM);
+  bool changed = false;
+  for (int k = 1; k < kOdomTerms; ++k) {
+    if (!rates[k]) continue;
+    if (!shown[k]) theta[k] = given[k];
+    const double rate = std::sqrt(theta[k]);
+    changed = changed || std::abs(rate - *rates[k]) > 0.05 * *rates[k];
+    *rates[k] = rate;
+  }
   result_.odometry_chi2_per_dof = chi2_per_dof;
   std::ostringstream msg;
   msg.precision(3);
@@ -158,8 +187,6 @@ bool Calibrator::estimateOdometryNoise(const FrameSelection& sel) {
       << options_.odom_sigma_rad_per_sqrt_m << " rad/sqrt(m); frames " << kFrameSigmaM * std::sqrt(theta[kTermFrameXY]) * 1e3
       << " mm, " << kFrameSigmaRad * std::sqrt(theta[kTermFrameYaw]) * 180.0 / M_PI << " deg";
   say(msg.str());
-  bool changed = false;
-  for (int k = 1; k < kOdomTerms; ++k) changed = changed || std::abs(std::sqrt(theta[k]) - 1.0) > 0.05;
   return changed;
 }
 

@@ -147,11 +147,12 @@ struct CalibrationOptions {
   OdometryNoiseModel odometryNoise() const {
     return {odom_sigma_per_sqrt_m, odom_sigma_m_per_sqrt_rad, odom_sigma_rad_per_sqrt_rad, odom_sigma_rad_per_sqrt_m};
   }
-  // After a solve, scale the odometry noise (the distance terms by the
-  // forward residuals' chi^2 per dof, the heading terms by the yaw
-  // residuals', the sideways terms by theirs; each factor within
-  // [1/odom_noise_max_factor, odom_noise_max_factor] per estimate) and solve
-  // again, as the pixel noise is estimated from the sightings' residuals.
+  // After a solve, estimate the four terms from the odometry residuals over
+  // spans of 1 m and 4 m (variance component estimation, each term within
+  // odom_noise_max_factor of the larger of its given value and the default;
+  // a term the drive does not show keeps its given value; the sideways rate
+  // is not estimated) and solve again, twice: as the pixel noise is
+  // estimated from the sightings' residuals (calibration_odometry_noise.cc).
   bool estimate_odometry_noise = true;
   double odom_noise_max_factor = 30.0;
   double max_odometry_gap_s = 0.5;

@@ -19,10 +19,12 @@
 // The systematic errors (distance scale, turn scale, yaw drift per metre)
 // are not noise: the EKF and the calibration estimate them as states.
 //
-// Defaults: what a warehouse AGV's wheel odometry meets on a concrete floor
-// (1 cm after 1 m, 0.11 deg of heading after 1 m straight, 0.32 deg after a
-// full radian of turn); a model that is too small makes the odometry
-// over-confident, one too large only wastes some of its information.
+// Defaults: a warehouse AGV's wheel odometry on a smooth concrete floor
+// (1 cm after 1 m, 0.05 deg of heading after 1 m straight, 0.32 deg after a
+// full radian of turn; the EKF's tuning, fusion/ekf_filter.h). A model that
+// is too small makes the odometry over-confident, one too large wastes some
+// of its information: on a floor with joints a4 is several times larger;
+// `visualloc calibrate` estimates all four terms from a drive.
 #pragma once
 
 #include <cmath>
@@ -33,7 +35,7 @@ struct OdometryNoiseModel {
   double distance_m_per_sqrt_m = 0.010;    // a1 [m / sqrt(m driven)]
   double distance_m_per_sqrt_rad = 0.002;  // a2 [m / sqrt(rad turned)]
   double heading_rad_per_sqrt_rad = 0.0055;  // a3 [rad / sqrt(rad turned)]
-  double heading_rad_per_sqrt_m = 0.002;   // a4 [rad / sqrt(m driven)]
+  double heading_rad_per_sqrt_m = 0.0009;  // a4 [rad / sqrt(m driven)]
 };
 
 // Variances of one increment's errors: along its chord [m^2] and of its
