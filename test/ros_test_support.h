@@ -222,7 +222,10 @@ inline ::testing::AssertionResult startPlayback(const std::vector<const ros::Sub
                                            << " s of wall time";
     }
   }
-  const double left_s = std::max(1.0, (deadline - ros::WallTime::now()).toSec());
+  // Advertised as soon as the sim node has its dataset, before the localizer
+  // (whose publishers are connected now) could load it: 60 s (wall time in
+  // roscpp) is ample; a sim node without ~wait_for_start fails here.
+  const double left_s = std::min(60.0, std::max(1.0, (deadline - ros::WallTime::now()).toSec()));
   if (!ros::service::waitForService("visualloc_sim/start", ros::Duration(left_s))) {
     return ::testing::AssertionFailure() << "no service visualloc_sim/start (the sim node's ~wait_for_start)";
   }
