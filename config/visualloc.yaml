@@ -5,7 +5,7 @@
 # map_file and rig_file come from the launch arguments.
 
 # --- files -------------------------------------------------------------------
-# map_file: map.yaml (design.md): where the tags hang. Required.
+# map_file: map.yaml (doc/formats.md): where the tags hang. Required.
 # rig_file: rig.yaml: the cameras, intrinsics and T_base_camera. Required.
 # cameras: the rig cameras to use, by name; [] = all of them. Each camera
 #   <name> is read from <name>/image_raw (image_transport; remap as needed).

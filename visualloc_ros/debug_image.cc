@@ -8,7 +8,7 @@ namespace visualloc_ros {
 namespace {
 
 cv::Point toCv(const Eigen::Vector2d& p) {
-  // Pixel centres are at integer coordinates (design.md); cv::Point rounds.
+  // Pixel centres are at integer coordinates (doc/formats.md); cv::Point rounds.
   return cv::Point(cvRound(p.x()), cvRound(p.y()));
 }
 

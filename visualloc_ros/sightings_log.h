@@ -1,6 +1,6 @@
 // The sightings log the node writes on request (service ~log_sightings): one
 // row per tag detected, in the sightings.csv format `visualloc calibrate`
-// reads (design.md):
+// reads (doc/formats.md):
 //   stamp_ns,camera,family,tag_id,c0x,c0y,c1x,c1y,c2x,c2y,c3x,c3y
 // Raw (distorted) pixels, OpenCV convention, libapriltag corner order.
 //

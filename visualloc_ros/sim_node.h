@@ -1,5 +1,5 @@
 // visualloc_sim_node: a simulated robot. It plays a dataset folder
-// (design.md) into ROS, or first simulates a scenario into a temporary folder
+// (doc/formats.md) into ROS, or first simulates a scenario into a temporary folder
 // with the `visualloc simulate` tool, so that the localizer runs with no
 // robot and no bag:
 //   <camera>/image_raw + <camera>/camera_info   each camera at its own stamps

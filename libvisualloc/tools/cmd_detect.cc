@@ -1,7 +1,7 @@
 // visualloc detect IMAGE... [--family F]... [--decimate D]
 //   [--rig rig.yaml --camera NAME [--map map.yaml] [--tag-size M]] [--json]
 //
-// Detects AprilTags in each image (design.md, "The command-line tool").
+// Detects AprilTags in each image (README.md, "The command-line tool").
 // CSV (default): a header line, then one row per tag,
 //   path,family,tag_id,c0x,c0y,c1x,c1y,c2x,c2y,c3x,c3y
 // corners in raw pixels, our convention (centre of pixel (0,0) at (0,0)),

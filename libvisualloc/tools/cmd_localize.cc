@@ -1,7 +1,7 @@
 // visualloc localize DIR [--fusion ekf|seed|odometry] --out estimates.csv [--detection guided|full|d2]
 //   [--sightings-out sightings.csv] [--timing timing.csv] [--from-sightings] [--sightings F]
 //   [--pixel-sigma PX] [--image-latency-ms MS] [--force]
-// Runs the localizer over a dataset folder (design.md) and writes
+// Runs the localizer over a dataset folder (doc/formats.md) and writes
 // estimates.csv: the pose columns, then cov_xx,cov_xy,cov_xyaw,cov_yy,
 // cov_yyaw,cov_yawyaw,tags_used.
 #include <cstdio>

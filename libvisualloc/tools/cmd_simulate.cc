@@ -1,4 +1,4 @@
-// visualloc simulate: writes a simulated warehouse dataset (design.md).
+// visualloc simulate: writes a simulated warehouse dataset (doc/formats.md).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>

@@ -1,4 +1,4 @@
-// The visualloc sub-commands (design.md, "The command-line tool"). Each takes
+// The visualloc sub-commands (README.md, "The command-line tool"). Each takes
 // argv with argv[0] = its own name, prints a clear error and returns non-zero
 // on bad input, and prints its help on --help.
 #pragma once

@@ -1,4 +1,4 @@
-// A minimal JSON object writer for the tools' last output line (design.md:
+// A minimal JSON object writer for the tools' last output line (doc/formats.md:
 // "The last line that evaluate and calibrate print is one JSON object").
 // Output only; numbers are written with enough digits to round-trip, NaN and
 // infinities as null (JSON has none).

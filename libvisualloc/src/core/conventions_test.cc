@@ -1,4 +1,4 @@
-// Pins each convention of the project with a round trip (design.md,
+// Pins each convention of the project with a round trip (doc/formats.md,
 // "Frames and conventions").
 #include <gtest/gtest.h>
 

@@ -8,7 +8,7 @@
 // pixel corners and bilinear inside a pixel; no interpolation of the bitmap,
 // so edges are as sharp as the sub-sampling. Straight tag edges come out
 // curved under distortion, as in a real lens.
-// Pixel convention: the centre of pixel (u, v) is at (u, v) (design.md).
+// Pixel convention: the centre of pixel (u, v) is at (u, v) (doc/formats.md).
 #pragma once
 
 #include <string>
@@ -24,7 +24,7 @@ namespace visualloc::synthetic {
 struct SyntheticTag {
   std::string family = "tag36h11";
   int id = 0;
-  double size_m = 0.2;                     // black-border edge [m] (design.md)
+  double size_m = 0.2;                     // black-border edge [m] (doc/formats.md)
   Pose3 T_camera_tag = Pose3::Identity();  // tag frame in the optical frame
 };
 

@@ -19,7 +19,7 @@
 namespace visualloc {
 namespace {
 
-// libapriltag p[k], c -> our pixels (design.md, "Pixel coordinates").
+// libapriltag p[k], c -> our pixels (doc/formats.md, "Pixel coordinates").
 constexpr double kApriltagToOurs = -0.5;
 
 using apriltag_families::FamilyEntry;

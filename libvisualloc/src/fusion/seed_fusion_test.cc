@@ -1,4 +1,4 @@
-// The thesis algorithm, rule by rule (design.md, mode `seed`).
+// The thesis algorithm, rule by rule (doc/seed.md, mode `seed`).
 #include "visualloc/fusion/seed_fusion.h"
 
 #include <gtest/gtest.h>

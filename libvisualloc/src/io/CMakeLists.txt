@@ -1,4 +1,4 @@
-# io: the file formats of design.md (map.yaml, rig.yaml, the CSV files, a
+# io: the file formats of doc/formats.md (map.yaml, rig.yaml, the CSV files, a
 # dataset folder), strict readers and atomic writers.
 target_sources(visualloc_core PRIVATE
   atomic_file.cc

@@ -1,5 +1,5 @@
 // sightings.csv, poses (odometry / groundtruth / estimates / initial_pose)
-// and frames.csv (design.md "File formats"). Readers are strict
+// and frames.csv (doc/formats.md "File formats"). Readers are strict
 // (io/csv_reader.h); writers check what they write against the same rules,
 // so that a file this project writes is always one it reads back.
 #include "visualloc/io/csv_files.h"

@@ -1,4 +1,4 @@
-// Loading a dataset folder (design.md "A dataset folder").
+// Loading a dataset folder (doc/formats.md "A dataset folder").
 #include "visualloc/io/dataset.h"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// map.yaml and rig.yaml (design.md "File formats"): strict readers, writers
+// map.yaml and rig.yaml (doc/formats.md "File formats"): strict readers, writers
 // that check their own output with the readers.
 #include "visualloc/io/yaml_files.h"
 

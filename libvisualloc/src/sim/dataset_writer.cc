@@ -1,4 +1,4 @@
-// Writing a simulated run as a dataset folder (design.md), images rendered
+// Writing a simulated run as a dataset folder (doc/formats.md), images rendered
 // on several threads: each frame has its own random stream, so that the
 // output does not depend on the thread count or the scheduling.
 #include <atomic>

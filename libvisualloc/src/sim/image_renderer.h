@@ -10,7 +10,7 @@
 // during the exposure, partial occlusion of some tags, uneven lighting and
 // sensor noise over a textured background precomputed per camera.
 //
-// Pixels: the centre of pixel (0,0) is at (0,0) (design.md); pixel (i,j)
+// Pixels: the centre of pixel (0,0) is at (0,0) (doc/formats.md); pixel (i,j)
 // covers [i-0.5, i+0.5] x [j-0.5, j+0.5]. Output: 8-bit grey, camera size.
 #pragma once
 

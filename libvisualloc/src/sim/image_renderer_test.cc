@@ -1,7 +1,7 @@
 // Rendered images against the geometry: libapriltag, called directly (an
 // independent detector), must find each drawn tag where the camera model
 // projects its corners, within 0.5 px at close range, in this project's
-// pixel convention (libapriltag's p[k] minus 0.5, design.md).
+// pixel convention (libapriltag's p[k] minus 0.5, doc/formats.md).
 #include <cmath>
 #include <cstdio>
 #include <memory>

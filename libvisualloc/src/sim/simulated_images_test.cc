@@ -2,7 +2,7 @@
 // ground truth. A dataset is simulated with images and written; then, from
 // the files alone (map.yaml, rig.yaml, groundtruth.csv, frames.csv and the
 // PNGs), libapriltag called directly finds each close, well-resolved tag
-// where the camera model projects it, within 0.5 px, in design.md's pixel
+// where the camera model projects it, within 0.5 px, in doc/formats.md's pixel
 // convention. Long (renders and detects ~300 frames): named long_*.
 #include <cmath>
 #include <cstdio>

@@ -1,5 +1,5 @@
 // The 3-D view geometry against values computed by hand: a pinhole frustum
-// whose rays have round tangents, the design.md example tag on a wall, a
+// whose rays have round tangents, the doc/formats.md example tag on a wall, a
 // camera mounted looking forward. Distorted cameras are checked by the
 // property that matters for drawing: a rim point projects back onto the
 // image border (CameraModel::project is itself tested against OpenCV).
@@ -158,7 +158,7 @@ TEST(CameraFrustum, MovesWithTheExtrinsicsAndListsEdgesAndFaces) {
   }
 }
 
-// design.md's example: tag 5 at (10, 2.5, 1.2), q = [0.5, 0.5, 0.5, 0.5]
+// doc/formats.md's example: tag 5 at (10, 2.5, 1.2), q = [0.5, 0.5, 0.5, 0.5]
 // (120 deg about (1,1,1): x -> y, y -> z, z -> x): on a wall facing +x, its x
 // axis along +y (right, seen from the front) and y axis up.
 MapTag wallTag() {

@@ -1,4 +1,4 @@
-// Mode `seed`: the 2015 thesis algorithm, faithful to it (design.md), kept as
+// Mode `seed`: the 2015 thesis algorithm, faithful to it (doc/seed.md), kept as
 // the baseline every figure is compared with.
 //   per tag:  robot = T_map_tag * inv(T_camera_tag) * inv(T_base_camera)
 //             (T_camera_tag: the better-fitting IPPE solution, as solvePnP gave)

@@ -1,4 +1,4 @@
-// The CSV files of a dataset (design.md, "File formats"), strict.
+// The CSV files of a dataset (doc/formats.md, "File formats"), strict.
 //
 // Readers throw InputError naming the file, the 1-based line and the column
 // (InputError::key() is the column name) on: a missing or wrong header, a
@@ -31,7 +31,7 @@
 namespace visualloc {
 
 // One tag seen by one camera at one image stamp; corners in raw pixels of
-// that camera (distorted), design.md order and pixel convention.
+// that camera (distorted), doc/formats.md order and pixel convention.
 struct Sighting {
   TimeNs stamp_ns = 0;
   std::string camera;

@@ -1,4 +1,4 @@
-// A dataset folder (design.md): map.yaml, rig.yaml, odometry.csv, optionally
+// A dataset folder (doc/formats.md): map.yaml, rig.yaml, odometry.csv, optionally
 // groundtruth.csv and initial_pose.csv, and either sightings.csv or
 // frames.csv + images/<camera>/<stamp_ns>.png.
 #pragma once

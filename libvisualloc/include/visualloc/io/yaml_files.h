@@ -1,4 +1,4 @@
-// map.yaml and rig.yaml (design.md, "File formats"), strict.
+// map.yaml and rig.yaml (doc/formats.md, "File formats"), strict.
 //
 // Readers throw InputError naming the file, the 1-based line and the key
 // path (e.g. "tags[3].orientation", "cameras[1].camera_matrix[6]") on:
@@ -12,7 +12,7 @@
 // map.yaml: frame_id, default_family, default_size, tags are required; per
 // tag id, position, orientation are required, family and size fall back to
 // the defaults. Ids are >= 0. rig.yaml: base_frame and at least one camera;
-// every camera key of design.md is required. camera_matrix is row-major
+// every camera key of doc/formats.md is required. camera_matrix is row-major
 // [fx, 0, cx, 0, fy, cy, 0, 0, 1] (exact zeros and one: no skew); image sizes
 // are integers in 1..65536; distortion_coefficients: plumb_bob 5 (k1 k2 p1 p2 k3) or 4
 // (k3 = 0), equidistant 4, none 0 (model names as parseDistortionModel).

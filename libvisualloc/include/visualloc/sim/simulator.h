@@ -1,4 +1,4 @@
-// The simulator: runs a scenario and writes a dataset folder (design.md).
+// The simulator: runs a scenario and writes a dataset folder (doc/formats.md).
 //
 // Time: stamps are kStartStampNs + t, t in seconds from the start of the
 // run. Frames: T_map_base (ground truth), T_odom_base (odometry, identity

@@ -2,7 +2,7 @@
 // a tag hangs and the line from a camera to a tag it sees. Computed here, in
 // the ROS-free core, so that it is unit-tested; the displays only draw it.
 //
-// Frames follow design.md: a camera's optical frame is z forward, x right,
+// Frames follow doc/formats.md: a camera's optical frame is z forward, x right,
 // y down; a tag frame has z out of its face (core/tag_geometry.h). Lengths in
 // metres, pixels in the OpenCV convention (centre of pixel (0,0) at (0,0)).
 #pragma once
