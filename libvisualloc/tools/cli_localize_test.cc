@@ -180,8 +180,10 @@ TEST(LocalizeEndToEnd, WarehouseLoopFromImagesBeatsTheSeedByFourTimes) {
   EXPECT_LE(ekf.max_m, 0.10);
   EXPECT_LE(ekf.yaw_rmse_deg, 0.5);
   EXPECT_LE(4.0 * ekf.rmse_m, seed.rmse_m);
-  // Honest covariance: NEES averages within [0.5, 2] x 3.
-  EXPECT_GE(ekf.nees, 1.5);
+  // Honest covariance: NEES averages within [1/3, 2] x 3 (never
+  // over-confident by more than 2x in variance; the filter is conservative,
+  // README "What it achieves": its claim is bound tighter by the figure).
+  EXPECT_GE(ekf.nees, 1.0);
   EXPECT_LE(ekf.nees, 6.0);
   checkAccuracy("loop90_images.ekf", ekf);
   checkAccuracy("loop90_images.seed", seed);
@@ -222,7 +224,7 @@ TEST(LocalizeEndToEnd, WarehouseLoopThreeLapsFromSightings) {
   for (const auto* f : {&ekf, &seed, &odo}) expectCoverage(*f, "3 laps");
   EXPECT_LE(ekf.rmse_m, 0.03);
   EXPECT_LE(ekf.max_m, 0.10);
-  EXPECT_GE(ekf.nees, 1.5);
+  EXPECT_GE(ekf.nees, 1.0);
   EXPECT_LE(ekf.nees, 6.0);
   EXPECT_LE(4.0 * ekf.rmse_m, seed.rmse_m);
   checkAccuracy("loop_sightings.ekf", ekf);

@@ -79,10 +79,25 @@ void EkfFilter::predict(EkfState* s, const Pose2& odom_from, const Pose2& odom_t
   // (so it does not depend on the odometry rate), plus a floor per second.
   const double dt = std::max(0.0, nsToSeconds(t_to - s->stamp_ns));
   const OdometryIncrementVariance var = odometryIncrementVariance(options_.odometryNoise(), dist, rot);
-  const double var_t = var.distance_m2 + options_.floor_trans_m_per_sqrt_s * options_.floor_trans_m_per_sqrt_s * dt;
+  // The distance driven is uncertain along the increment's chord (a1: the
+  // wheels measure how far, not whether the base slid sideways, which a
+  // wheeled base does not); what a turn drags (a2) and the floor go in any
+  // direction. Across the chord the error comes from the heading (a3, a4),
+  // through F. (Applying a1 across the chord too made the covariance about
+  // 2x too large sideways: NEES per axis 0.2-0.4.)
+  const double floor_t = options_.floor_trans_m_per_sqrt_s * options_.floor_trans_m_per_sqrt_s * dt;
+  const double var_turn = options_.a_tr * options_.a_tr * rot;
+  const double var_along = var.distance_m2 + floor_t, var_across = var_turn + floor_t;
   const double var_r = var.heading_rad2 + options_.floor_rot_rad_per_sqrt_s * options_.floor_rot_rad_per_sqrt_s * dt;
+  const double chord = dist > 1e-12 ? std::atan2(d.y, d.x) : 0.0;  // the chord's direction in the base frame
+  const double cc = std::cos(chord), sc = std::sin(chord);
+  Eigen::Matrix3d Q_base = Eigen::Matrix3d::Zero();
+  Q_base(0, 0) = cc * cc * var_along + sc * sc * var_across;
+  Q_base(1, 1) = sc * sc * var_along + cc * cc * var_across;
+  Q_base(0, 1) = Q_base(1, 0) = cc * sc * (var_along - var_across);
+  Q_base(2, 2) = var_r;
   EkfCov Q = EkfCov::Zero();
-  Q.topLeftCorner<3, 3>() = G * Eigen::Vector3d(var_t, var_t, var_r).asDiagonal() * G.transpose();
+  Q.topLeftCorner<3, 3>() = G * Q_base * G.transpose();
   if (options_.estimate_odometry_errors) {
     const double w2 = options_.odom_error_walk * options_.odom_error_walk;
     Q.bottomRightCorner<3, 3>() =

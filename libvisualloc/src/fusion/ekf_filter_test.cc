@@ -30,10 +30,14 @@ double meanNees(unsigned seed) {
     const Pose2 step{0.02, 0.0, 0.004};  // 1 m/s, 0.2 rad/s at 50 Hz
     truth = compose(truth, step);
     const double dist = 0.02, rot = 0.004;
-    const double st = std::sqrt(o.a_tt * o.a_tt * dist + o.a_tr * o.a_tr * rot + o.floor_trans_m_per_sqrt_s * o.floor_trans_m_per_sqrt_s * 0.02);
+    const double floor_t = o.floor_trans_m_per_sqrt_s * o.floor_trans_m_per_sqrt_s * 0.02;
+    // Along the step's chord (here the base's x): distance and turn noise;
+    // across it, the turn's only (a wheeled base does not slide sideways).
+    const double s_along = std::sqrt(o.a_tt * o.a_tt * dist + o.a_tr * o.a_tr * rot + floor_t);
+    const double s_across = std::sqrt(o.a_tr * o.a_tr * rot + floor_t);
     const double sr = std::sqrt(o.a_rr * o.a_rr * rot + o.a_rt * o.a_rt * dist + o.floor_rot_rad_per_sqrt_s * o.floor_rot_rad_per_sqrt_s * 0.02);
     // odometry sees the step with noise (what the model assumes)
-    odom = compose(odom, Pose2{step.x + st * n(rng), step.y + st * n(rng), step.yaw + sr * n(rng)});
+    odom = compose(odom, Pose2{step.x + s_along * n(rng), step.y + s_across * n(rng), step.yaw + sr * n(rng)});
     f.addOdometry(t, toPose3(odom));
     if (k % 5 == 0) {
       const Cov3 R = diag(0.03, 0.03, 0.01);

@@ -4,9 +4,11 @@
 // Motion model. Between odometry samples the robot moves by the increment
 // d = inv(T_odom_base(t0)) * T_odom_base(t1) = (dx, dy, dyaw) in its own
 // frame; x(t1) = x(t0) (+) d, with the random walk of core/odometry_noise.h:
-// variances var_trans = a_tt^2 |d| + a_tr^2 |dyaw| (applied along and across
-// the motion) and var_rot = a_rr^2 |dyaw| + a_rt^2 |d|, plus a small floor
-// per second (so covariance grows even when standing). The
+// variances var_trans = a_tt^2 |d| + a_tr^2 |dyaw| (the a_tt part along the
+// increment's chord only: a wheeled base does not slide sideways; the a_tr
+// part and the floor in every direction) and var_rot = a_rr^2 |dyaw| +
+// a_rt^2 |d|, plus a small floor per second (so covariance grows even when
+// standing). The
 // odometry's scale, turn-scale and yaw-drift errors are states too (random
 // walks), corrected out of each increment before it is applied.
 // Measurement. z = (x, y, yaw) from pose/joint_pose.h with its covariance R;
