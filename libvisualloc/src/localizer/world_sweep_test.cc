@@ -19,7 +19,7 @@ namespace {
 constexpr int kSeeds = 24;
 // Worlds where the bounds are NOT met today, with what was measured (README
 // "Any rig"): 10, 26 % coverage (not covered, so only the seed comparison
-// applies): ekf 14.5 cm RMSE against seed's 11.1 cm. The test fails if any
+// applies): ekf 15.8 cm RMSE against seed's 11.1 cm. The test fails if any
 // other world misses.
 const std::set<std::uint64_t> kKnownFailures{10};
 
