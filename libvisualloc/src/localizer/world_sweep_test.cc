@@ -65,8 +65,8 @@ namespace {
 TEST(WorldSweep, FisheyeOnlyRigWithinOneAndAHalfTimesThePinholeOnlyRig) {
   int compared = 0;
   // Known misses (README "Any rig"), ekf pos RMSE fisheye vs pinhole: 6
-  // (17.7 vs 8.8 mm), 7 (58.6 vs 8.6 mm: its 0.12 m tags are 6-9 px across
-  // at 3 m through a 640 px wide 150 deg fisheye), 11 (8.2 vs 5.2 mm).
+  // (16.1 vs 7.7 mm), 7 (58.4 vs 8.0 mm: its 0.12 m tags are 6-9 px across
+  // at 3 m through a 640 px wide 150 deg fisheye), 11 (7.9 vs 4.7 mm).
   const std::set<std::uint64_t> known{6, 7, 11};
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     WorldSweepOptions pin, fish;
