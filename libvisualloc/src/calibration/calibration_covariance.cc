@@ -36,6 +36,12 @@ bool cameraBlocks(ceres::Problem* problem, State* state, const std::vector<int>&
     covariance.GetCovarianceBlockInTangentSpace(t, t, tt.data());
     covariance.GetCovarianceBlockInTangentSpace(q, q, qq.data());
     covariance.GetCovarianceBlockInTangentSpace(t, q, tq.data());
+    // Ceres' quaternion tangent delta is half the rotation vector (Plus: q =
+    // [cos|d|, sin|d| d/|d|] * q0 turns by 2|d|): the rotation's covariance
+    // is 4x, its cross terms 2x the tangent's. (Without this the reported
+    // rotation standard deviations were half the true ones.)
+    qq *= 4.0;
+    tq *= 2.0;
     Cov6& C = (*out)[c];
     C.topLeftCorner<3, 3>() = tt;
     C.bottomRightCorner<3, 3>() = qq;

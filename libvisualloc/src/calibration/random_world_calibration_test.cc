@@ -74,10 +74,10 @@ void calibrateAndCheck(const SimulatedRun& run, const std::vector<std::string>& 
     ASSERT_TRUE(cc.has_stddev) << label << " " << cc.name;
     // Always: the error within 3 reported sigma per axis of the position,
     // and per axis of the rotation (a small rotation about the base frame's
-    // axes, core/covariance.h) within kRotSigmas: the rotation's sigma is
-    // too small for a 320x240 camera seeing few, small tags (world 4's
-    // front3: 4.6 sigma about z; a known gap, not yet explained).
-    constexpr double kRotSigmas = 5.0;
+    // axes, core/covariance.h). (World 4's front3 was 4.6 sigma about z
+    // while the rotation's covariance was read in Ceres' quaternion tangent,
+    // half the rotation vector: calibration_covariance.cc.)
+    constexpr double kRotSigmas = 3.0;
     const Eigen::AngleAxisd d(cc.T_base_camera.linear() * want.linear().transpose());
     const Eigen::Vector3d e_rot = d.angle() * d.axis();
     for (int i = 0; i < 3; ++i) {
