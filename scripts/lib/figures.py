@@ -136,10 +136,12 @@ def block_accuracy(figs, meta):
         f"{w('sparse.ekf.pos_max_m', length)} (odometry: {w('sparse.odometry.pos_max_m', length)}) | "
         f"largest correction in one step {w('sparse.ekf.largest_step_correction_m', length)} |",
         "",
-        "The covariance is honest: the normalized estimation error squared (NEES) "
+        "The covariance errs on the safe side, not yet tight: the normalized estimation error squared (NEES) "
         f"averages {t.span('loop_sightings.ekf.nees', lambda x: f'{x:.2f}')} over the 3 laps from "
         f"sightings and {t.span('loop90_images.ekf.nees', lambda x: f'{x:.2f}')} over the 90 s from images, "
-        "for its 3 degrees of freedom (a consistent filter gives 3; below means conservative).",
+        "for its 3 degrees of freedom (a consistent filter gives 3; below 3 the reported uncertainty is larger "
+        f"than the error made: conservative, here by {(3 / max(figs['loop_sightings.ekf.nees'][1], figs['loop90_images.ekf.nees'][1])) ** 0.5:.1f}-"
+        f"{(3 / min(figs['loop_sightings.ekf.nees'][0], figs['loop90_images.ekf.nees'][0])) ** 0.5:.1f}x in sigma).",
     ]
     return "\n".join(lines)
 

@@ -1,5 +1,6 @@
 #include "calibration/calibration_covariance.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "calibration/cost_functions.h"
@@ -12,37 +13,45 @@ namespace {
 // Ceres cannot compute the covariance (rank-deficient Jacobian).
 bool cameraBlocks(ceres::Problem* problem, State* state, const std::vector<int>& cameras, int num_threads,
                   std::vector<Cov6>* out, std::string* message) {
-  ceres::Covariance::Options options;
-  options.num_threads = num_threads;
-  options.algorithm_type = ceres::SPARSE_QR;
-  ceres::Covariance covariance(options);
-  std::vector<std::pair<const double*, const double*>> blocks;
-  for (int c : cameras) {
-    const double* q = state->cameras[c].q;
-    const double* t = state->cameras[c].t;
-    blocks.emplace_back(t, t);
-    blocks.emplace_back(q, q);
-    blocks.emplace_back(t, q);
-  }
-  if (!covariance.Compute(blocks, problem)) {
+  std::vector<PoseBlocks> poses;
+  for (int c : cameras) poses.push_back({state->cameras[c].q, state->cameras[c].t});
+  std::vector<Cov6> blocks;
+  if (!poseCovariances(problem, poses, num_threads, &blocks)) {
     *message = "the Jacobian is rank-deficient: some extrinsic DOF are not observable from these data";
     return false;
   }
   out->assign(state->cameras.size(), Cov6::Zero());
-  for (int c : cameras) {
-    const double* q = state->cameras[c].q;
-    const double* t = state->cameras[c].t;
+  for (std::size_t k = 0; k < cameras.size(); ++k) (*out)[cameras[k]] = blocks[k];
+  return true;
+}
+
+}  // namespace
+
+bool poseCovariances(ceres::Problem* problem, const std::vector<PoseBlocks>& poses, int num_threads,
+                     std::vector<Cov6>* out) {
+  ceres::Covariance::Options options;
+  options.num_threads = std::max(1, num_threads);
+  options.algorithm_type = ceres::SPARSE_QR;
+  ceres::Covariance covariance(options);
+  std::vector<std::pair<const double*, const double*>> blocks;
+  for (const PoseBlocks& p : poses) {
+    blocks.emplace_back(p.t, p.t);
+    blocks.emplace_back(p.q, p.q);
+    blocks.emplace_back(p.t, p.q);
+  }
+  if (!covariance.Compute(blocks, problem)) return false;
+  out->assign(poses.size(), Cov6::Zero());
+  for (std::size_t k = 0; k < poses.size(); ++k) {
     Eigen::Matrix<double, 3, 3, Eigen::RowMajor> tt, qq, tq;
-    covariance.GetCovarianceBlockInTangentSpace(t, t, tt.data());
-    covariance.GetCovarianceBlockInTangentSpace(q, q, qq.data());
-    covariance.GetCovarianceBlockInTangentSpace(t, q, tq.data());
+    covariance.GetCovarianceBlockInTangentSpace(poses[k].t, poses[k].t, tt.data());
+    covariance.GetCovarianceBlockInTangentSpace(poses[k].q, poses[k].q, qq.data());
+    covariance.GetCovarianceBlockInTangentSpace(poses[k].t, poses[k].q, tq.data());
     // Ceres' quaternion tangent delta is half the rotation vector (Plus: q =
     // [cos|d|, sin|d| d/|d|] * q0 turns by 2|d|): the rotation's covariance
-    // is 4x, its cross terms 2x the tangent's. (Without this the reported
-    // rotation standard deviations were half the true ones.)
+    // is 4x, its cross terms 2x the tangent's.
     qq *= 4.0;
     tq *= 2.0;
-    Cov6& C = (*out)[c];
+    Cov6& C = (*out)[k];
     C.topLeftCorner<3, 3>() = tt;
     C.bottomRightCorner<3, 3>() = qq;
     C.topRightCorner<3, 3>() = tq;
@@ -50,8 +59,6 @@ bool cameraBlocks(ceres::Problem* problem, State* state, const std::vector<int>&
   }
   return true;
 }
-
-}  // namespace
 
 ExtrinsicCovariance computeExtrinsicCovariance(CalibrationProblem* problem, State* state, int num_threads) {
   ExtrinsicCovariance result;

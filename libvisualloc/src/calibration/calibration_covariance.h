@@ -29,6 +29,21 @@ struct ExtrinsicCovariance {
 constexpr double kWeakPriorSigmaM = 1.0;
 constexpr double kWeakPriorSigmaRad = 1.0;
 
+// A quaternion pose's parameter blocks in a problem: q (Eigen layout
+// [x, y, z, w], EigenQuaternion manifold) and t.
+struct PoseBlocks {
+  const double* q = nullptr;
+  const double* t = nullptr;
+};
+
+// The covariance of each pose, (x, y, z, rot_x, rot_y, rot_z): the rotation
+// as a small rotation vector applied on the left, i.e. about the parent
+// frame's axes (core/covariance.h). Ceres' quaternion tangent is half that
+// rotation vector, so its blocks are scaled here, in the one place.
+// False when Ceres cannot compute it (rank-deficient Jacobian).
+bool poseCovariances(ceres::Problem* problem, const std::vector<PoseBlocks>& poses, int num_threads,
+                     std::vector<Cov6>* out);
+
 // Computes the covariance blocks of every camera the problem estimates.
 // May add (and then removes) prior residual blocks on the problem.
 ExtrinsicCovariance computeExtrinsicCovariance(CalibrationProblem* problem, State* state, int num_threads);

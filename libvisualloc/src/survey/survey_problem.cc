@@ -1,5 +1,6 @@
 #include "survey/survey_problem.h"
 
+#include "calibration/calibration_covariance.h"
 #include "calibration/cost_functions.h"
 #include "visualloc/core/error.h"
 
@@ -53,38 +54,9 @@ std::unique_ptr<calib::CalibrationProblem> solveSurveyStage(const Rig& rig, cons
 
 bool tagCovariances(calib::CalibrationProblem* problem, calib::State* state, const std::vector<int>& tags,
                     int num_threads, std::vector<Cov6>* out) {
-  ceres::Covariance::Options options;
-  options.num_threads = std::max(1, num_threads);
-  options.algorithm_type = ceres::SPARSE_QR;
-  ceres::Covariance covariance(options);
-  std::vector<std::pair<const double*, const double*>> blocks;
-  for (int j : tags) {
-    const double* q = state->tags[j].q;
-    const double* t = state->tags[j].t;
-    blocks.emplace_back(t, t);
-    blocks.emplace_back(q, q);
-    blocks.emplace_back(t, q);
-  }
-  if (!covariance.Compute(blocks, &problem->problem())) return false;
-  out->assign(tags.size(), Cov6::Zero());
-  for (std::size_t k = 0; k < tags.size(); ++k) {
-    const double* q = state->tags[tags[k]].q;
-    const double* t = state->tags[tags[k]].t;
-    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> tt, qq, tq;
-    covariance.GetCovarianceBlockInTangentSpace(t, t, tt.data());
-    covariance.GetCovarianceBlockInTangentSpace(q, q, qq.data());
-    covariance.GetCovarianceBlockInTangentSpace(t, q, tq.data());
-    // Ceres' quaternion tangent delta is half the rotation vector
-    // (Plus: q = [sin|d| d/|d|, cos|d|] * q0): rotation = 2 delta.
-    qq *= 4.0;
-    tq *= 2.0;
-    Cov6& C = (*out)[k];
-    C.topLeftCorner<3, 3>() = tt;
-    C.bottomRightCorner<3, 3>() = qq;
-    C.topRightCorner<3, 3>() = tq;
-    C.bottomLeftCorner<3, 3>() = tq.transpose();
-  }
-  return true;
+  std::vector<calib::PoseBlocks> poses;
+  for (int j : tags) poses.push_back({state->tags[j].q, state->tags[j].t});
+  return calib::poseCovariances(&problem->problem(), poses, num_threads, out);
 }
 
 }  // namespace visualloc::survey
