@@ -1,6 +1,6 @@
 # The `visualloc` command-line tool: one file per sub-command.
 add_executable(visualloc
-  visualloc_main.cc cli_args.cc output_guard.cc
+  visualloc_main.cc cli_args.cc output_guard.cc solver_args.cc
   cmd_simulate.cc cmd_detect.cc cmd_localize.cc cmd_evaluate.cc cmd_calibrate.cc cmd_survey.cc cmd_bench.cc
   bench_localize.cc bench_sweep.cc)
 target_include_directories(visualloc PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

@@ -13,6 +13,7 @@
 #include "commands.h"
 #include "json_writer.h"
 #include "output_guard.h"
+#include "solver_args.h"
 #include "visualloc/calibration/extrinsic_calibration.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
@@ -140,16 +141,11 @@ int runCalibrate(int argc, char** argv) {
   const Args args(
       "visualloc calibrate DIR --out rig_refined.yaml [--fix CAMERA]... [--refine-map] [--loss huber|cauchy] "
       "[--report report.md] [--force] [options]",
-      {
+      withSolverOptions({
           {"out", true, false, "the refined rig.yaml to write (never DIR/rig.yaml)", "FILE"},
           {"fix", true, true, "hold this camera at its rig.yaml extrinsics", "CAMERA"},
           {"refine-map", false, false, "also refine the tag poses (priors: the surveyed map)"},
           {"map-out", true, false, "with --refine-map: the refined map.yaml to write", "FILE"},
-          {"loss", true, false, "robust loss: huber (default) | cauchy | none", "NAME"},
-          {"loss-scale", true, false, "robust loss scale on a sighting's RMS corner error, px (default 1)", "PX"},
-          {"outlier-px", true, false, "outlier threshold floor, px RMS per sighting (default 3)", "PX"},
-          {"planar", true, false, "planar prior (base_link on the floor): auto (with odometry) | on | off", "MODE"},
-          {"no-odometry", false, false, "ignore DIR/odometry.csv"},
           {"odom-sigma-per-sqrt-m", true, false,
            "odometry noise a1: distance, m per sqrt(m travelled) (default 0.01)", "X"},
           {"odom-sigma-m-per-sqrt-rad", true, false,
@@ -164,13 +160,9 @@ int runCalibrate(int argc, char** argv) {
            "DEG"},
           {"max-pixel-noise", true, false, "a corner noise estimate above this is an error, px (default 3)", "PX"},
           {"force-result", false, false, "write the result even when the solution failed a check (diverged)"},
-          {"frame-tolerance-ns", true, false, "sightings this close in time form one frame (default 0)", "NS"},
-          {"max-iterations", true, false, "Ceres iterations per solve (default 100)", "N"},
-          {"threads", true, false, "Ceres threads (default 2)", "N"},
           {"report", true, false, "write a markdown report", "FILE"},
-          {"quiet", false, false, "no progress on stderr"},
           {"force", false, false, "replace existing output files"},
-      },
+      }),
       argc, argv);
   if (args.help()) {
     std::printf("%s", args.helpText().c_str());
@@ -218,19 +210,7 @@ int runCalibrate(int argc, char** argv) {
   CalibrationOptions opt;
   opt.fixed_cameras = args.all("fix");
   opt.refine_map = args.has("refine-map");
-  if (!parseRobustLoss(args.get("loss", "huber"), &opt.loss))
-    throw CliError("--loss must be huber, cauchy or none, got '" + args.get("loss") + "'");
-  opt.loss_scale_px = args.getDouble("loss-scale", opt.loss_scale_px);
-  opt.outlier_min_px = args.getDouble("outlier-px", opt.outlier_min_px);
-  const std::string planar = args.get("planar", "auto");
-  if (planar == "auto")
-    opt.planar_prior = PlanarPrior::kAuto;
-  else if (planar == "on")
-    opt.planar_prior = PlanarPrior::kOn;
-  else if (planar == "off")
-    opt.planar_prior = PlanarPrior::kOff;
-  else
-    throw CliError("--planar must be auto, on or off, got '" + planar + "'");
+  applySolverOptions(args, &opt);
   opt.odom_sigma_per_sqrt_m = args.getDouble("odom-sigma-per-sqrt-m", opt.odom_sigma_per_sqrt_m);
   opt.odom_sigma_m_per_sqrt_rad = args.getDouble("odom-sigma-m-per-sqrt-rad", opt.odom_sigma_m_per_sqrt_rad);
   opt.odom_sigma_rad_per_sqrt_rad = args.getDouble("odom-sigma-rad-per-sqrt-rad", opt.odom_sigma_rad_per_sqrt_rad);
@@ -239,19 +219,6 @@ int runCalibrate(int argc, char** argv) {
   opt.max_camera_move_m = args.getDouble("max-move-m", opt.max_camera_move_m);
   opt.max_camera_move_rad = args.getDouble("max-move-deg", opt.max_camera_move_rad * kDeg) / kDeg;
   opt.max_pixel_sigma_px = args.getDouble("max-pixel-noise", opt.max_pixel_sigma_px);
-  opt.frame_tolerance_ns = args.getInt("frame-tolerance-ns", 0);
-  opt.max_iterations = static_cast<int>(args.getInt("max-iterations", opt.max_iterations));
-  opt.num_threads = static_cast<int>(args.getInt("threads", opt.num_threads));
-  if (opt.num_threads < 1) throw CliError("--threads must be >= 1");
-  if (!args.has("quiet")) {
-    opt.progress = [](const CalibrationProgress& p) {
-      if (p.message.empty())
-        std::fprintf(stderr, "[%7.2f s] %s: iteration %d, cost %.6g\n", p.elapsed_s, p.stage.c_str(), p.iteration,
-                     p.cost);
-      else
-        std::fprintf(stderr, "[%7.2f s] %s: %s\n", p.elapsed_s, p.stage.c_str(), p.message.c_str());
-    };
-  }
 
   const TagMap map = loadTagMap(map_path);
   const Rig rig = loadRig(rig_path);

@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "json_writer.h"
 #include "output_guard.h"
+#include "solver_args.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/dataset.h"
@@ -129,7 +130,7 @@ int runSurvey(int argc, char** argv) {
   const Args args(
       "visualloc survey DIR --out map.yaml [--anchor FILE] [--map existing.yaml] [--refine] [--tag-size M] "
       "[--tag-size-of FAMILY:ID=M]... [--report r.md] [--force] [options]",
-      {
+      withSolverOptions({
           {"out", true, false, "the map.yaml to write (never an input)", "FILE"},
           {"anchor", true, false,
            "a map.yaml with the surveyed tags that fix the map frame; per tag optional sigma_m, sigma_deg", "FILE"},
@@ -144,18 +145,9 @@ int runSurvey(int argc, char** argv) {
           {"tag-size-of", true, true, "size of one tag: FAMILY:ID=M or ID=M (tag36h11)", "TAG=M"},
           {"rig", true, false, "the rig (default DIR/rig.yaml); its extrinsics are held", "FILE"},
           {"min-frames", true, false, "a tag is placed when seen (inliers) in this many frames (default 2)", "N"},
-          {"loss", true, false, "robust loss: huber (default) | cauchy | none", "NAME"},
-          {"loss-scale", true, false, "robust loss scale on a sighting's RMS corner error, px (default 1)", "PX"},
-          {"outlier-px", true, false, "outlier threshold floor, px RMS per sighting (default 3)", "PX"},
-          {"planar", true, false, "planar prior (base_link on the floor): auto (with odometry) | on | off", "MODE"},
-          {"no-odometry", false, false, "ignore DIR/odometry.csv"},
-          {"frame-tolerance-ns", true, false, "sightings this close in time form one frame (default 0)", "NS"},
-          {"max-iterations", true, false, "Ceres iterations per solve (default 100)", "N"},
-          {"threads", true, false, "Ceres threads (default 2)", "N"},
           {"report", true, false, "write a markdown report", "FILE"},
-          {"quiet", false, false, "no progress on stderr"},
           {"force", false, false, "replace existing output files"},
-      },
+      }),
       argc, argv);
   if (args.help()) {
     std::printf("%s", args.helpText().c_str());
@@ -188,19 +180,7 @@ int runSurvey(int argc, char** argv) {
 
   SurveyOptions opt;
   CalibrationOptions& s = opt.solver;
-  if (!parseRobustLoss(args.get("loss", "huber"), &s.loss))
-    throw CliError("--loss must be huber, cauchy or none, got '" + args.get("loss") + "'");
-  s.loss_scale_px = args.getDouble("loss-scale", s.loss_scale_px);
-  s.outlier_min_px = args.getDouble("outlier-px", s.outlier_min_px);
-  const std::string planar = args.get("planar", "auto");
-  if (planar == "auto") s.planar_prior = PlanarPrior::kAuto;
-  else if (planar == "on") s.planar_prior = PlanarPrior::kOn;
-  else if (planar == "off") s.planar_prior = PlanarPrior::kOff;
-  else throw CliError("--planar must be auto, on or off, got '" + planar + "'");
-  s.frame_tolerance_ns = args.getInt("frame-tolerance-ns", 0);
-  s.max_iterations = static_cast<int>(args.getInt("max-iterations", s.max_iterations));
-  s.num_threads = static_cast<int>(args.getInt("threads", s.num_threads));
-  if (s.num_threads < 1) throw CliError("--threads must be >= 1");
+  applySolverOptions(args, &s);
   opt.min_frames = static_cast<int>(args.getInt("min-frames", opt.min_frames));
   if (opt.min_frames < 1) throw CliError("--min-frames must be >= 1");
   opt.default_tag_size_m = args.getDouble("tag-size", 0.0);
@@ -216,15 +196,6 @@ int runSurvey(int argc, char** argv) {
   const double anchor_sigma_m = args.getDouble("anchor-sigma-m", 0.001);
   const double anchor_sigma_deg = args.getDouble("anchor-sigma-deg", 0.1);
   if (!(anchor_sigma_m > 0) || !(anchor_sigma_deg > 0)) throw CliError("--anchor-sigma-* must be > 0");
-  if (!args.has("quiet")) {
-    s.progress = [](const CalibrationProgress& p) {
-      if (p.message.empty())
-        std::fprintf(stderr, "[%7.2f s] %s: iteration %d, cost %.6g\n", p.elapsed_s, p.stage.c_str(), p.iteration,
-                     p.cost);
-      else
-        std::fprintf(stderr, "[%7.2f s] %s: %s\n", p.elapsed_s, p.stage.c_str(), p.message.c_str());
-    };
-  }
 
   const Rig rig = loadRig(rig_path);
   std::vector<SurveyAnchor> anchors;
