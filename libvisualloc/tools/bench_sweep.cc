@@ -6,7 +6,8 @@
 // camera's view), then the summary by camera model that README's "Any rig"
 // table shows: worlds, covered (>= 70 %), covered worlds within the bounds
 // (ekf pos RMSE <= 2 cm, max <= 10 cm, yaw RMSE <= 0.3 deg), the worst
-// covered ekf figures, and worlds where the ekf is worse than seed. Last
+// covered ekf figures, the slowest first fix, and worlds where the ekf is
+// worse than seed over the same span (from the ekf's first estimate). Last
 // line: one JSON object.
 #include <algorithm>
 #include <cstdio>
@@ -50,25 +51,29 @@ int runBenchSweep(int argc, char** argv) {
 
   struct Group {
     int worlds = 0, covered = 0, within = 0, worse_than_seed = 0;
-    double worst_rmse = 0, worst_max = 0, worst_yaw = 0;
+    double worst_rmse = 0, worst_max = 0, worst_yaw = 0, worst_first_fix = 0;
   };
   std::map<std::string, Group> groups;
-  std::printf("%5s %-30s %4s %6s %6s | %9s %9s %6s %9s | %9s %9s\n", "world", "rig", "cams", "tag m", "cover",
-              "ekf mm", "max mm", "at s", "yaw deg", "seed mm", "yaw deg");
+  std::printf("%5s %-30s %4s %6s %6s | %6s %9s %9s %6s %9s | %9s %9s %9s\n", "world", "rig", "cams", "tag m", "cover",
+              "fix s", "ekf mm", "max mm", "at s", "yaw deg", "seed mm", "yaw deg", "same span");
   for (long long s = first; s < first + seeds; ++s) {
     const WorldSweepRow r = runRandomWorld(static_cast<std::uint64_t>(s), o);
     const double max_at_s = r.ekf_ok && !r.ekf.errors.empty()
                                 ? 1e-9 * static_cast<double>(r.ekf.pos_max_stamp_ns - r.ekf.errors.front().stamp_ns)
                                 : -1.0;
-    std::printf("%5lld %-30s %4d %6.2f %5.0f%% | %9.1f %9.1f %6.1f %9.3f | %9.1f %9.3f\n", s, r.models.c_str(),
-                r.cameras, r.tag_size_m, 100 * r.coverage, r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0,
-                r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0, max_at_s, r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0,
-                r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0, r.seed_ok ? r.seed_fusion.yaw_rmse_deg : -1.0);
+    std::printf("%5lld %-30s %4d %6.2f %5.0f%% | %6.1f %9.1f %9.1f %6.1f %9.3f | %9.1f %9.3f %9.1f\n", s,
+                r.models.c_str(), r.cameras, r.tag_size_m, 100 * r.coverage, r.ekf_first_fix_s,
+                r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0, r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0, max_at_s,
+                r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0, r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0,
+                r.seed_ok ? r.seed_fusion.yaw_rmse_deg : -1.0,
+                r.seed_same_span_ok ? 1e3 * r.seed_same_span.pos_rmse_m : -1.0);
     // Each world counts under its camera-model label and under "all".
     for (const std::string& key : {r.models, std::string("all")}) {
       Group& g = groups[key];
       ++g.worlds;
-      if (r.seed_ok && (!r.ekf_ok || r.ekf.pos_rmse_m > r.seed_fusion.pos_rmse_m)) ++g.worse_than_seed;
+      // Over the same span: seed from the ekf's first estimate on.
+      if (r.seed_ok && (!r.ekf_ok || (r.seed_same_span_ok && r.ekf.pos_rmse_m > r.seed_same_span.pos_rmse_m)))
+        ++g.worse_than_seed;
       if (r.coverage < 0.7) continue;
       ++g.covered;
       if (!r.ekf_ok) continue;
@@ -76,15 +81,16 @@ int runBenchSweep(int argc, char** argv) {
       g.worst_rmse = std::max(g.worst_rmse, r.ekf.pos_rmse_m);
       g.worst_max = std::max(g.worst_max, r.ekf.pos_max_m);
       g.worst_yaw = std::max(g.worst_yaw, r.ekf.yaw_rmse_deg);
+      g.worst_first_fix = std::max(g.worst_first_fix, r.ekf_first_fix_s);
     }
   }
-  std::printf("\n%-30s %6s %8s %7s %14s %12s %12s %12s\n", "camera models", "worlds", "covered", "within",
-              "worst rmse mm", "worst max mm", "worst yaw deg", "ekf > seed");
+  std::printf("\n%-30s %6s %8s %7s %14s %12s %12s %12s %12s\n", "camera models", "worlds", "covered", "within",
+              "worst rmse mm", "worst max mm", "worst yaw deg", "worst fix s", "ekf > seed");
   JsonObject json;
   json.add("seeds", seeds).add("first", first).add("duration_s", o.duration_s).add("models", models);
   for (const auto& [key, g] : groups) {
-    std::printf("%-30s %6d %8d %7d %14.1f %12.1f %12.3f %12d\n", key.c_str(), g.worlds, g.covered, g.within,
-                1e3 * g.worst_rmse, 1e3 * g.worst_max, g.worst_yaw, g.worse_than_seed);
+    std::printf("%-30s %6d %8d %7d %14.1f %12.1f %12.3f %12.1f %12d\n", key.c_str(), g.worlds, g.covered, g.within,
+                1e3 * g.worst_rmse, 1e3 * g.worst_max, g.worst_yaw, g.worst_first_fix, g.worse_than_seed);
     if (key == "all")
       json.add("worlds", static_cast<long long>(g.worlds))
           .add("covered", static_cast<long long>(g.covered))
@@ -92,6 +98,7 @@ int runBenchSweep(int argc, char** argv) {
           .add("worst_pos_rmse_m", g.worst_rmse)
           .add("worst_pos_max_m", g.worst_max)
           .add("worst_yaw_rmse_deg", g.worst_yaw)
+          .add("worst_first_fix_s", g.worst_first_fix)
           .add("ekf_worse_than_seed", static_cast<long long>(g.worse_than_seed));
   }
   std::printf("%s\n", json.str().c_str());

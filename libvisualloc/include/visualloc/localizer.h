@@ -43,6 +43,14 @@ struct LocalizerOptions {
   double max_correction_speed_mps = 0.5;
   double max_correction_rate_rad_s = 0.1;
   double max_smoothed_relocalization_m = 1.0;  // larger relocalizations apply at once
+  // ekf: a fix from tags alone (the first one, and after each relocalization)
+  // is published only once the filter's position sigma, sqrt(var x + var y),
+  // is at most this [m]: a lone far tag (a fisheye's edge) gives a fix
+  // 10-30 cm off with a sigma to match, and a robot must not drive on it.
+  // Until then estimate() is nullopt (lost). So is an operator's pose given
+  // with a larger sigma (a rough "about here", EkfOptions::init_sigma_m):
+  // it is a prior until the tags confirm it. <= 0: publish at once.
+  double first_fix_max_sigma_m = 0.05;
   DetectorOptions detector;
   // addImage: whole frames (full: at detector.decimate; d2: at decimate 2) or
   // guided (detection/guided_detector.h) by the filter's prediction at the

@@ -49,6 +49,9 @@ constexpr int kSuspiciousAfter = 3;
 constexpr double kConvergedSigmaM = 0.1;
 constexpr double kSuspiciousShare = 0.3;
 
+// Position sigma [m] of a filter state: sqrt(var x + var y).
+double positionSigma(const Cov3& P) { return std::sqrt(std::max(0.0, P(0, 0) + P(1, 1))); }
+
 }  // namespace
 
 struct Localizer::Impl {
@@ -69,6 +72,9 @@ struct Localizer::Impl {
   long published_operator = 0;
   TimeNs published_stamp = 0;
   bool converged = false, converged_before = false;  // sigma_xy < kConvergedSigmaM since the last reset
+  // The filter's fix is good enough to publish (LocalizerOptions::first_fix_max_sigma_m):
+  // false from an initialization or relocalization by tags until the sigma is small.
+  bool fix_confirmed = false;
   LocalizerStatus status;
   std::map<std::string, int> suspicious;  // "family:id" -> times rejected against the others
   std::map<std::string, int> seen;        // "family:id" -> times seen in a measured image
@@ -128,15 +134,21 @@ void Localizer::publish(TimeNs stamp_ns, const Pose2& odom) {
   const auto s = m.ekf.current();
   if (!s) {
     m.published.reset();
+    m.fix_confirmed = false;
     return;
   }
+  // Nothing was published before the fix was confirmed: the first published pose is the filter's.
+  const bool unpublished = !m.fix_confirmed;
+  if (options_.first_fix_max_sigma_m <= 0 || positionSigma(s->P) <= options_.first_fix_max_sigma_m)
+    m.fix_confirmed = true;
   const long resets = m.ekf.relocalizations() + m.operator_poses;
   const double dt = m.published ? std::max(0.0, nsToSeconds(stamp_ns - m.published_stamp)) : 0.0;
   // A relocalization by less than max_smoothed_relocalization_m (the filter
   // drifted further than it believed, in a long stretch without tags) is a
   // correction like any other; a larger one (kidnapped robot) and the
   // operator's pose are taken at once.
-  bool snap = !m.published || options_.max_correction_speed_mps <= 0 || m.operator_poses != m.published_operator;
+  bool snap = !m.published || unpublished || options_.max_correction_speed_mps <= 0 ||
+              m.operator_poses != m.published_operator;
   if (!snap && resets != m.published_resets) {
     const Pose2 carried = compose(*m.published, between(m.published_odom, odom));
     snap = std::hypot(carried.x - s->x.x, carried.y - s->x.y) > options_.max_smoothed_relocalization_m ||
@@ -172,6 +184,8 @@ void Localizer::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& co
     case FusionMode::kEkf:
       m.ekf.setPose(stamp_ns, T_map_base, covariance);
       ++m.operator_poses;
+      // A rough pose ("about here", 1 m) is a prior, not a fix: published once the tags confirm it.
+      m.fix_confirmed = options_.first_fix_max_sigma_m <= 0 || positionSigma(covariance) <= options_.first_fix_max_sigma_m;
       break;
     case FusionMode::kSeed: m.seed.setPose(T_map_base); break;
     case FusionMode::kOdometry:
@@ -366,6 +380,11 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   report.outcome = measurementOutcomeName(outcome);
   report.applied = outcome == MeasurementOutcome::kApplied || outcome == MeasurementOutcome::kInitialized ||
                    outcome == MeasurementOutcome::kRelocalized;
+  if (outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized) {
+    m.fix_confirmed = options_.first_fix_max_sigma_m <= 0;  // published once sure enough
+    if (const auto s = m.ekf.current(); s && positionSigma(s->P) <= options_.first_fix_max_sigma_m)
+      m.fix_confirmed = true;
+  }
   if (outcome == MeasurementOutcome::kRelocalized) {
     ++m.status.relocalizations;
     m.suspicious.clear();  // the rejections before were the filter's fault, not the tags'
@@ -398,6 +417,9 @@ std::optional<Estimate> Localizer::estimate() const {
     case FusionMode::kEkf: {
       const auto s = m.ekf.current();
       if (!s) return std::nullopt;
+      // A fix from tags not yet sure enough to publish (first_fix_max_sigma_m).
+      if (options_.first_fix_max_sigma_m > 0 && !m.fix_confirmed && positionSigma(s->P) > options_.first_fix_max_sigma_m)
+        return std::nullopt;
       pose = m.published ? *m.published : s->x;
       // The correction not yet published is error we know of: report it.
       const Eigen::Vector3d off(s->x.x - pose.x, s->x.y - pose.y, wrapAngle(s->x.yaw - pose.yaw));

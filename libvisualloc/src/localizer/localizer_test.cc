@@ -97,6 +97,59 @@ TEST(Localizer, NoPlanarFlipWithALoneFarFaceOnTag) {
   EXPECT_LT(worst_rad, 1.0 * M_PI / 180.0);
 }
 
+TEST(Localizer, PublishesAFixFromALoneFarTagOnlyOnceSure) {
+  // A fisheye-like case: one 0.16 m tag 3.3 m away, 0.5 px corner noise, so
+  // a single measurement is 0.5-0.7 m uncertain; the operator's pose is a
+  // rough "about here" (EkfOptions::init_sigma_m, 1 m). Nothing is published
+  // until the filter's position sigma is <= first_fix_max_sigma_m, and what
+  // is then published is within 3 of its sigmas of the truth. With the gate
+  // off, the rough pose is published at once.
+  TagMap map;
+  map.add(testing::wallTag(0, 3.8, 0.3, 0.6, 0.16));
+  Rig rig;
+  rig.cameras.push_back(RigCamera{"front", testing::testCamera(), testing::forwardCamera(0.3, 0.0, 0.5, 0.0)});
+  const Pose2 truth{0.2, -0.1, 0.05};
+  for (const double gate_m : {0.05, 0.0}) {
+    LocalizerOptions options;
+    options.first_fix_max_sigma_m = gate_m;
+    options.measurement.pixel_sigma_px = 0.5;
+    options.ekf.lone_tags_while_unsure = true;
+    Localizer loc(map, rig, options);
+    loc.setPose(0, truth, Eigen::Vector3d(1.0, 1.0, 0.35 * 0.35).asDiagonal());
+    loc.addOdometry(0, Pose3::Identity());
+    if (gate_m == 0.0) {
+      EXPECT_TRUE(loc.estimate().has_value()) << "gate off: the operator's pose is published at once";
+      continue;
+    }
+    EXPECT_FALSE(loc.estimate().has_value()) << "a 1 m operator pose is a prior, not a fix";
+    std::mt19937 rng(7);
+    int first_published = -1;
+    for (int k = 1; k <= 400; ++k) {
+      loc.addOdometry(k * 20 * kMs, Pose3::Identity());
+      const auto px = testing::projectTag(rig, 0, toPose3(truth), map.tags()[0], 0.5, &rng);
+      ASSERT_TRUE(px.has_value());
+      TagDetection d;
+      d.family = "tag36h11";
+      d.id = 0;
+      d.corners_px = *px;
+      loc.addDetections(k * 20 * kMs - 5 * kMs, 0, {d});
+      const auto est = loc.estimate();
+      if (!est) {
+        ASSERT_LT(first_published, 0) << "once published, the estimate stays published (step " << k << ")";
+        continue;
+      }
+      if (first_published < 0) first_published = k;
+      const Pose2 p = toPose2(est->T_map_base);
+      const double sigma = std::sqrt(est->covariance(0, 0) + est->covariance(1, 1));
+      // (the estimate is at the newest odometry stamp: a little prediction since the check)
+      if (k == first_published) EXPECT_LE(sigma, 1.05 * gate_m) << "step " << k;
+      EXPECT_LT(std::hypot(p.x - truth.x, p.y - truth.y), std::max(3.0 * sigma, 0.01)) << "step " << k;
+    }
+    EXPECT_GT(first_published, 1) << "a single lone-tag measurement is not sure enough";
+    EXPECT_LT(first_published, 400) << "the fix never became sure enough";
+  }
+}
+
 TEST(Localizer, ReportsAWrongSizedImageInsteadOfFailing) {
   Localizer loc(sceneMap(), testing::testRig(), LocalizerOptions{});
   std::vector<std::uint8_t> pixels(320 * 240, 128);

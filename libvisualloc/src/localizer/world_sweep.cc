@@ -76,6 +76,14 @@ WorldSweepRow runRandomWorld(std::uint64_t seed, const WorldSweepOptions& option
   };
   row.ekf_ok = evaluate(results[0], &row.ekf);
   row.seed_ok = evaluate(results[1], &row.seed_fusion);
+  if (!results[0].estimates.empty()) {
+    const TimeNs first_fix = results[0].estimates.front().stamp_ns;
+    row.ekf_first_fix_s = nsToSeconds(first_fix - run.groundtruth.front().stamp_ns);
+    ReplayResult seed_tail;
+    for (const StampedPose& e : results[1].estimates)
+      if (e.stamp_ns >= first_fix) seed_tail.estimates.push_back(e);
+    row.seed_same_span_ok = evaluate(seed_tail, &row.seed_same_span);
+  }
   return row;
 }
 

@@ -25,8 +25,9 @@ struct WorldSweepOptions {
   // world's own where those are larger, as after `visualloc calibrate`
   // measured them; false: the defaults whatever the robot.
   bool odometry_noise_from_world = true;
-  // EkfOptions::lone_tags_while_unsure for the ekf (off by default in the
-  // product, on here: without it worlds 1, 5, 6, 13, 21 fail).
+  // EkfOptions::lone_tags_while_unsure for the ekf (on, the product's
+  // default: without it the first fix waits for two tags, up to 26 s on the
+  // covered worlds, and the ekf is worse than seed on 3 of them).
   bool lone_tags_while_unsure = true;
 };
 
@@ -42,6 +43,14 @@ struct WorldSweepRow {
   double coverage = 0.0;
   bool ekf_ok = false, seed_ok = false;  // initialized and evaluated
   TrajectoryMetrics ekf, seed_fusion;
+  // The ekf publishes once it is sure (LocalizerOptions::first_fix_max_sigma_m):
+  // seconds from the start of the drive to its first estimate, and the share
+  // of the drive's odometry stamps from then on that have one (-1: none).
+  double ekf_first_fix_s = -1.0;
+  // seed over the same span as the ekf (from the ekf's first estimate on), so
+  // that "ekf worse than seed" compares like with like.
+  bool seed_same_span_ok = false;
+  TrajectoryMetrics seed_same_span;
 };
 
 // Throws InputError only when the world cannot be simulated (a bug: every

@@ -2,8 +2,11 @@
 // on every world where a mapped tag is in some camera's view >= 70 % of the
 // time, the ekf's position RMSE <= 2 cm, max <= 10 cm, yaw RMSE <= 0.3 deg
 // against the simulator's ground truth; on every world, the ekf no worse
-// than seed (5 % or 2 mm of slack: both are single 60 s runs). 60 s drives
-// (CI cost: about 20 s for both tests in Release).
+// than seed over the same span (from the ekf's first estimate: the ekf
+// publishes once sure, LocalizerOptions::first_fix_max_sigma_m; 5 % or 2 mm
+// of slack: both are single 60 s runs), and its first fix within 5 s on
+// every covered world. 60 s drives (CI cost: about 20 s for both tests in
+// Release).
 #include <algorithm>
 #include <cstdio>
 #include <set>
@@ -17,16 +20,14 @@ namespace visualloc {
 namespace {
 
 constexpr int kSeeds = 24;
-// Worlds where the bounds are NOT met today, with what was measured (README
-// "Any rig"): 10, 26 % coverage (not covered, so only the seed comparison
-// applies): ekf 15.8 cm RMSE against seed's 11.1 cm. The test fails if any
-// other world misses.
-const std::set<std::uint64_t> kKnownFailures{10};
+// Worlds where the bounds are NOT met today (README "Any rig"): none. The
+// test fails if any world misses.
+const std::set<std::uint64_t> kKnownFailures{};
 
 void print(const WorldSweepRow& r) {
-  std::printf("world %2llu %-26s %d cam tag %.2f m cover %3.0f %%  ekf %6.1f mm max %6.1f mm yaw %.3f deg | seed %7.1f mm max %7.1f mm yaw %.3f deg\n",
+  std::printf("world %2llu %-26s %d cam tag %.2f m cover %3.0f %%  fix %.1f s  ekf %6.1f mm max %6.1f mm yaw %.3f deg | seed %7.1f mm max %7.1f mm yaw %.3f deg\n",
               static_cast<unsigned long long>(r.seed), r.models.c_str(), r.cameras, r.tag_size_m,
-              100.0 * r.coverage, r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0, r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0,
+              100.0 * r.coverage, r.ekf_first_fix_s, r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0, r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0,
               r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0, r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0,
               r.seed_ok ? 1e3 * r.seed_fusion.pos_max_m : -1.0, r.seed_ok ? r.seed_fusion.yaw_rmse_deg : -1.0);
 }
@@ -43,10 +44,14 @@ TEST(WorldSweep, EkfMeetsTheBoundsOnEveryCoveredWorldAndIsNeverWorseThanSeed) {
       EXPECT_LE(r.ekf.pos_rmse_m, 0.02) << "world " << seed;
       EXPECT_LE(r.ekf.pos_max_m, 0.10) << "world " << seed;
       EXPECT_LE(r.ekf.yaw_rmse_deg, 0.3) << "world " << seed;
+      EXPECT_GE(r.ekf_first_fix_s, 0.0) << "world " << seed;
+      EXPECT_LE(r.ekf_first_fix_s, 5.0) << "world " << seed;
     }
     if (r.seed_ok) {
       EXPECT_TRUE(r.ekf_ok) << "world " << seed;
-      if (r.ekf_ok) EXPECT_LE(r.ekf.pos_rmse_m, std::max(1.05 * r.seed_fusion.pos_rmse_m, r.seed_fusion.pos_rmse_m + 0.002)) << "world " << seed;
+      ASSERT_TRUE(r.seed_same_span_ok) << "world " << seed;
+      const double seed_rmse = r.seed_same_span.pos_rmse_m;
+      if (r.ekf_ok) EXPECT_LE(r.ekf.pos_rmse_m, std::max(1.05 * seed_rmse, seed_rmse + 0.002)) << "world " << seed;
     }
   }
   EXPECT_GE(covered, kSeeds / 2) << "most worlds should be covered, or the sweep tests little";
@@ -64,10 +69,9 @@ namespace {
 // noise of a 60 s run), where the pinhole rig's world is covered.
 TEST(WorldSweep, FisheyeOnlyRigWithinOneAndAHalfTimesThePinholeOnlyRig) {
   int compared = 0;
-  // Known misses (README "Any rig"), ekf pos RMSE fisheye vs pinhole: 6
-  // (16.1 vs 7.7 mm), 7 (58.4 vs 8.0 mm: its 0.12 m tags are 6-9 px across
-  // at 3 m through a 640 px wide 150 deg fisheye), 11 (7.9 vs 4.7 mm).
-  const std::set<std::uint64_t> known{6, 7, 11};
+  // Known miss (README "Any rig"): world 6, yaw RMSE 0.151 deg fisheye
+  // against 0.086 pinhole (bound 0.149; position 11.6 vs 7.7 mm is within).
+  const std::set<std::uint64_t> known{6};
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     WorldSweepOptions pin, fish;
     pin.models = RandomRigModels::kPinholeOnly;

@@ -57,10 +57,12 @@ struct EkfOptions {
   // passes the gate against the covariance scaled down to
   // lone_tag_max_sigma_m (PlanarMeasurement::unambiguous): halls with sparse
   // or small tags and fisheye rigs may offer lone tags only (randomized
-  // worlds 1, 5, 6, 13, 21: 0.2-0.6 m RMSE without, 10-18 mm with). Off by
-  // default: it costs the false_positives scenario's start 3.7 -> 22.6 cm
-  // (a lone tag taken in the first seconds; not understood yet).
-  bool lone_tags_while_unsure = false;
+  // worlds 1, 5, 6, 13, 21: 0.2-0.6 m RMSE without, 10-18 mm with). On by
+  // default since the localizer publishes a fix only once it is sure
+  // (LocalizerOptions::first_fix_max_sigma_m): what cost the false_positives
+  // scenario's start 3.7 -> 22.6 cm was the fix of a lone tag published at
+  // once (now 4.1 cm).
+  bool lone_tags_while_unsure = true;
   int reloc_count = 3;
   double reloc_radius_m = 0.3;
   double reloc_angle_rad = 0.1;
