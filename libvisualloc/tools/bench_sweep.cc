@@ -1,6 +1,6 @@
 // `visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]`:
 // the randomized worlds (sim/random_world.h) simulated and localized from
-// their sightings by the ekf and by seed (localizer/world_sweep.h), against
+// their sightings (with --images DIR: rendered, then from their images) by the ekf and by seed (localizer/world_sweep.h), against
 // the simulator's ground truth. One row per world (its rig by camera model,
 // tag size, coverage: the share of 0.5 s intervals with a mapped tag in some
 // camera's view), then the summary by camera model that README's "Any rig"
@@ -22,12 +22,15 @@
 namespace visualloc::cli {
 
 int runBenchSweep(int argc, char** argv) {
-  Args args("visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]",
+  Args args("visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant] [--images DIR]",
             {{"seeds", true, false, "number of worlds (default 24)", "N"},
              {"first", true, false, "first world (default 1)", "S"},
              {"duration", true, false, "seconds of each drive (default 60)", "S"},
              {"models", true, false,
-              "camera models of the rigs: any (default, as drawn), pinhole or equidistant (every camera)", "M"}},
+              "camera models of the rigs: any (default, as drawn), pinhole or equidistant (every camera)", "M"},
+             {"images", true, false,
+              "render each drive into DIR/world_N and localize it from its images (minutes per world)", "DIR"},
+             {"threads", true, false, "with --images: rendering threads (default: all cores)", "N"}},
             argc, argv);
   if (args.help()) {
     std::printf("%s", args.helpText().c_str());
@@ -40,6 +43,9 @@ int runBenchSweep(int argc, char** argv) {
   WorldSweepOptions o;
   o.duration_s = args.getDouble("duration", 60.0);
   if (!(o.duration_s > 0.0)) throw CliError("--duration must be > 0 seconds");
+  if (args.has("images")) o.images_dir = args.required("images");
+  o.render_threads = static_cast<int>(args.getInt("threads", 0));
+  if (o.render_threads < 0) throw CliError("--threads must be >= 0");
   const std::string models = args.has("models") ? args.required("models") : "any";
   if (models == "pinhole") {
     o.models = RandomRigModels::kPinholeOnly;
@@ -87,7 +93,8 @@ int runBenchSweep(int argc, char** argv) {
   std::printf("\n%-30s %6s %8s %7s %14s %12s %12s %12s %12s\n", "camera models", "worlds", "covered", "within",
               "worst rmse mm", "worst max mm", "worst yaw deg", "worst fix s", "ekf > seed");
   JsonObject json;
-  json.add("seeds", seeds).add("first", first).add("duration_s", o.duration_s).add("models", models);
+  json.add("seeds", seeds).add("first", first).add("duration_s", o.duration_s).add("models", models)
+      .add("input", std::string(o.images_dir.empty() ? "sightings" : "images"));
   for (const auto& [key, g] : groups) {
     std::printf("%-30s %6d %8d %7d %14.1f %12.1f %12.3f %12.1f %12d\n", key.c_str(), g.worlds, g.covered, g.within,
                 1e3 * g.worst_rmse, 1e3 * g.worst_max, g.worst_yaw, g.worst_first_fix, g.worse_than_seed);

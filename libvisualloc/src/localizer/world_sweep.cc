@@ -5,6 +5,7 @@
 
 #include "visualloc/core/error.h"
 #include "visualloc/dataset_replay.h"
+#include "visualloc/io/dataset.h"
 #include "visualloc/sim/simulator.h"
 
 namespace visualloc {
@@ -64,6 +65,18 @@ WorldSweepRow runRandomWorld(std::uint64_t seed, const WorldSweepOptions& option
   variants[1].options.mode = FusionMode::kSeed;
   ReplayOptions replay;
   replay.use_images = false;
+  if (!options.images_dir.empty()) {
+    // From rendered images: the dataset as `visualloc simulate --images`
+    // writes it, read back as `visualloc localize` reads it.
+    const std::string dir = options.images_dir + "/world_" + std::to_string(seed);
+    DatasetWriteOptions write;
+    write.images = true;
+    write.force = true;
+    write.threads = options.render_threads;
+    writeSimulatedDataset(run, dir, write);
+    d = loadDataset(dir);
+    replay.use_images = true;
+  }
   const std::vector<ReplayResult> results = replayDataset(d, variants, replay);
   auto evaluate = [&](const ReplayResult& r, TrajectoryMetrics* m) {
     if (r.estimates.empty()) return false;

@@ -29,6 +29,12 @@ struct WorldSweepOptions {
   // default: without it the first fix waits for two tags, up to 26 s on the
   // covered worlds, and the ekf is worse than seed on 3 of them).
   bool lone_tags_while_unsure = true;
+  // Non-empty: the drive is rendered (visualloc simulate --images) into
+  // images_dir/world_SEED (replaced if there) and localized from its images
+  // (guided detection, libapriltag) instead of from its sightings; seed
+  // from the same images. Minutes per world; `visualloc bench sweep --images`.
+  std::string images_dir;
+  int render_threads = 0;  // 0: all cores
 };
 
 struct WorldSweepRow {
