@@ -1,41 +1,80 @@
 #include "survey/survey_problem.h"
 
+#include <algorithm>
+
 #include "calibration/calibration_covariance.h"
+#include "calibration/calibration_problem.h"
 #include "calibration/cost_functions.h"
+#include "core/ceres_compat.h"
+#include "survey/survey_costs.h"
 #include "visualloc/core/error.h"
 
 namespace visualloc::survey {
 
-std::unique_ptr<calib::CalibrationProblem> solveSurveyStage(const Rig& rig, const TagMap& map,
-                                                            const SurveyOptions& options,
-                                                            const std::vector<calib::Observation>& observations,
-                                                            const std::vector<int>& active, const StageConfig& stage,
-                                                            calib::State* state, calib::SolveReport* report) {
+namespace {
+
+// The calibration's loss convention (calibration_problem.cc, makeLoss): the
+// loss acts on a sighting's 8 residuals, |r| = 2 * its RMS corner error, so
+// Ceres' scale 2 * scale_px puts the knee at an RMS of scale_px; the weight
+// 1 / sigma^2 whitens the pixels against odometry and priors.
+ceres::LossFunction* makeLoss(RobustLoss loss, double scale_px, double pixel_sigma_px) {
+  ceres::LossFunction* robust = nullptr;
+  switch (loss) {
+    case RobustLoss::kHuber: robust = new ceres::HuberLoss(2.0 * scale_px); break;
+    case RobustLoss::kCauchy: robust = new ceres::CauchyLoss(2.0 * scale_px); break;
+    case RobustLoss::kNone: break;
+  }
+  if (pixel_sigma_px == 1.0) return robust;
+  return new ceres::ScaledLoss(robust, 1.0 / (pixel_sigma_px * pixel_sigma_px), ceres::TAKE_OWNERSHIP);
+}
+
+}  // namespace
+
+std::unique_ptr<SurveyProblem> solveSurveyStage(const Rig& rig, const TagMap& map, const SurveyOptions& options,
+                                                const std::vector<calib::Observation>& observations,
+                                                const std::vector<int>& active, const StageConfig& stage,
+                                                calib::State* state, StageReport* report) {
   const CalibrationOptions& o = options.solver;
-  calib::ProblemConfig config;
-  config.rig = &rig;
-  config.map = &map;
-  config.camera_variable.assign(rig.cameras.size(), false);  // extrinsics held at the rig's
-  config.refine_map = true;                                   // the tags are the unknowns
-  config.anchor_tag = -1;
-  config.map_prior_sigma_m = config.map_prior_sigma_rad = 0.0;  // gauge: below
-  config.links = stage.links;
-  config.estimate_odometry_bias = o.estimate_odometry_bias;
-  config.planar_prior = stage.planar;
-  config.planar_z_m = o.planar_z_m;
-  config.planar_sigma_z_m = o.planar_sigma_z_m;
-  config.planar_sigma_tilt_rad = o.planar_sigma_tilt_rad;
-  config.loss = o.loss;
-  config.loss_scale_px = stage.loss_scale_px;
-  config.pixel_sigma_px = stage.pixel_sigma_px;
-  config.num_threads = std::max(1, o.num_threads);
-  config.max_iterations = o.max_iterations;
-  config.function_tolerance = stage.function_tolerance;
-  config.stage = stage.stage;
-  config.progress = o.progress;
-  config.progress_every_n = o.progress_every_n_iterations;
-  auto problem = std::make_unique<calib::CalibrationProblem>(config, observations, active, state);
-  ceres::Problem& p = problem->problem();
+  auto out = std::make_unique<SurveyProblem>();
+  out->problem_ = std::make_unique<ceres::Problem>();
+  ceres::Problem& p = *out->problem_;
+  std::vector<bool> frame_in(state->frames.size(), false), tag_in(state->tags.size(), false);
+  ceres::LossFunction* loss = makeLoss(o.loss, stage.loss_scale_px, stage.pixel_sigma_px);  // owned by p
+  for (int oi : active) {
+    const calib::Observation& ob = observations[oi];
+    double* frame = state->frames[ob.frame].pose.x;
+    calib::QuatPose& tag = state->tags[ob.tag];
+    frame_in[ob.frame] = tag_in[ob.tag] = true;
+    p.AddResidualBlock(SurveyTagCost::Create(&rig.cameras[ob.camera].model, rig.cameras[ob.camera].T_base_camera,
+                                             map.tags()[ob.tag].size_m, ob.corners_px),
+                       loss, frame, tag.q, tag.t);
+  }
+  bool has_odometry = false;
+  for (const calib::OdometryLink& l : stage.links) {
+    if (!frame_in[l.frame_i] || !frame_in[l.frame_j]) continue;
+    p.AddResidualBlock(calib::OdometryCost::Create(l), nullptr, state->frames[l.frame_i].pose.x,
+                       state->frames[l.frame_j].pose.x, state->odometry_bias);
+    has_odometry = true;
+  }
+  if (has_odometry) {
+    if (o.estimate_odometry_bias) {
+      const calib::ProblemConfig defaults;  // the calibration's bias prior
+      p.AddResidualBlock(calib::OdometryBiasPriorCost::Create(defaults.odometry_bias_prior_scale,
+                                                              defaults.odometry_bias_prior_rad_per_m),
+                         nullptr, state->odometry_bias);
+    } else {
+      p.SetParameterBlockConstant(state->odometry_bias);
+    }
+  }
+  for (std::size_t f = 0; f < state->frames.size(); ++f) {
+    if (!frame_in[f]) continue;
+    if (stage.planar)
+      p.AddResidualBlock(calib::PlanarPriorCost::Create(o.planar_z_m, o.planar_sigma_z_m, o.planar_sigma_tilt_rad),
+                         nullptr, state->frames[f].pose.x);
+    if (state->frames[f].stamp_ns < stage.hold_before_ns) p.SetParameterBlockConstant(state->frames[f].pose.x);
+  }
+  for (std::size_t t = 0; t < state->tags.size(); ++t)
+    if (tag_in[t]) ceres_compat::setEigenQuaternion(&p, state->tags[t].q);
   for (const AnchorPrior& a : stage.anchors) {
     calib::QuatPose& t = state->tags[a.tag];
     if (!p.HasParameterBlock(t.q)) continue;
@@ -47,13 +86,53 @@ std::unique_ptr<calib::CalibrationProblem> solveSurveyStage(const Rig& rig, cons
     double* x = state->frames[stage.gauge_frame].pose.x;
     if (p.HasParameterBlock(x)) p.SetParameterBlockConstant(x);
   }
-  *report = problem->solve();
-  if (!report->usable) throw InputError("", 0, "", "the solver failed (" + stage.stage + "): " + report->message);
-  return problem;
+
+  ceres::Solver::Options so;
+  so.max_num_iterations = stage.max_iterations;
+  so.num_threads = std::max(1, o.num_threads);
+  so.function_tolerance = stage.function_tolerance;
+  so.parameter_tolerance = 1e-10;
+  so.gradient_tolerance = 1e-12;
+  so.logging_type = ceres::SILENT;
+  if (has_odometry) {
+    // Odometry chains the frames: the system is banded (plus the tags' columns).
+    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  } else {
+    // Frames touch only tags: eliminated by the Schur complement, the
+    // reduced system holds the tags (6 each).
+    auto* ordering = new ceres::ParameterBlockOrdering;
+    for (std::size_t f = 0; f < state->frames.size(); ++f)
+      if (frame_in[f]) ordering->AddElementToGroup(state->frames[f].pose.x, 0);
+    for (std::size_t t = 0; t < state->tags.size(); ++t)
+      if (tag_in[t]) {
+        ordering->AddElementToGroup(state->tags[t].q, 1);
+        ordering->AddElementToGroup(state->tags[t].t, 1);
+      }
+    so.linear_solver_ordering.reset(ordering);
+    so.linear_solver_type = std::count(tag_in.begin(), tag_in.end(), true) * 6 <= 600 ? ceres::DENSE_SCHUR
+                                                                                       : ceres::SPARSE_SCHUR;
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &p, &summary);
+  report->iterations = static_cast<int>(summary.iterations.size());
+  report->converged = summary.termination_type == ceres::CONVERGENCE;
+  report->message = summary.message;
+  if (o.progress) {
+    CalibrationProgress pr;
+    pr.stage = stage.stage;
+    pr.iteration = report->iterations;
+    pr.cost = summary.final_cost;
+    pr.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage.start).count();
+    pr.message = std::string(report->converged ? "converged" : "stopped") + ": " + summary.message;
+    o.progress(pr);
+  }
+  if (!summary.IsSolutionUsable())
+    throw InputError("", 0, "", "the solver failed (" + stage.stage + "): " + summary.message);
+  return out;
 }
 
-bool tagCovariances(calib::CalibrationProblem* problem, calib::State* state, const std::vector<int>& tags,
-                    int num_threads, std::vector<Cov6>* out) {
+bool tagCovariances(SurveyProblem* problem, calib::State* state, const std::vector<int>& tags, int num_threads,
+                    std::vector<Cov6>* out) {
   std::vector<calib::PoseBlocks> poses;
   for (int j : tags) poses.push_back({state->tags[j].q, state->tags[j].t});
   return calib::poseCovariances(&problem->problem(), poses, num_threads, out);

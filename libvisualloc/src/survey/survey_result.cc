@@ -75,7 +75,7 @@ Pose3 Surveyor::robustFitOntoExisting(double min_gate_m) const {
   return T;
 }
 
-void Surveyor::computeCovariances(calib::CalibrationProblem* problem) {
+void Surveyor::computeCovariances(SurveyProblem* problem) {
   std::vector<int> tags;
   for (std::size_t t = 0; t < work_.size(); ++t)
     if (problem->problem().HasParameterBlock(state_.tags[t].q) && !tag_dropped_[t]) tags.push_back(t);

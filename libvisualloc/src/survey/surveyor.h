@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "calibration/calibration_problem.h"
 #include "calibration/calibration_state.h"
 #include "survey/survey_problem.h"
 #include "visualloc/survey/tag_survey.h"
@@ -22,6 +21,8 @@ constexpr double kFineTolerance = 1e-8;    // and of the final ones
 constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner noise
 constexpr double kWindowS = 20.0;          // with odometry: the log is solved in windows growing by this
 constexpr double kWindowLossPx = 10.0;     // robust loss scale of those solves
+constexpr double kWindowHeldS = 40.0;      // a window's solve holds the frames older than this before its end
+constexpr double kRepairSkipFactor = 1.5;  // repairTags: a tag whose median RMS is below this * the inliers' median is kept
 
 inline std::string tagKey(const std::string& family, int id) { return family + ":" + std::to_string(id); }
 
@@ -40,8 +41,8 @@ class Surveyor {
   void resolveSightings();
   std::vector<int> active() const;
   std::vector<calib::OdometryLink> linksFor(const std::vector<int>& active) const;
-  std::unique_ptr<calib::CalibrationProblem> solve(const std::string& stage, double tolerance, double loss_scale_px,
-                                                   const std::vector<AnchorPrior>& anchors);
+  std::unique_ptr<SurveyProblem> solve(const std::string& stage, double tolerance, double loss_scale_px,
+                                       const std::vector<AnchorPrior>& anchors, TimeNs hold_before_ns = std::numeric_limits<TimeNs>::min());
   bool updateOutliers();
   void seedTail(TimeNs end_ns);
   bool placeTag(int tag, std::vector<int> sightings);
@@ -53,7 +54,7 @@ class Surveyor {
   void applyTransform(const Pose3& T_new_old);
   Pose3 robustFitOntoExisting(double min_gate_m) const;
   std::vector<AnchorPrior> givenAnchorPriors() const;
-  void computeCovariances(calib::CalibrationProblem* problem);
+  void computeCovariances(SurveyProblem* problem);
   void detectMoved();
   void fillResult();
 
@@ -73,6 +74,7 @@ class Surveyor {
   std::vector<double> rms_;           // last residual RMS per observation
   std::vector<bool> tag_dropped_;     // too few inlier frames
   double outlier_threshold_px_ = 0.0;
+  double inlier_median_px_ = 0.0;     // median RMS of the inlier sightings (updateOutliers)
   calib::State state_;
   bool planar_ = false;
   int gauge_frame_ = -1;

@@ -11,6 +11,7 @@
 #include "calibration/cost_functions.h"
 #include "calibration/odometry_links.h"
 #include "core/ceres_compat.h"
+#include "survey/survey_costs.h"
 #include "survey/survey_initialization.h"
 #include "survey/surveyor.h"
 #include "visualloc/core/error.h"
@@ -154,9 +155,8 @@ std::vector<calib::OdometryLink> Surveyor::linksFor(const std::vector<int>& acti
   return links;
 }
 
-std::unique_ptr<calib::CalibrationProblem> Surveyor::solve(const std::string& stage, double tolerance,
-                                                           double loss_scale_px,
-                                                           const std::vector<AnchorPrior>& anchors) {
+std::unique_ptr<SurveyProblem> Surveyor::solve(const std::string& stage, double tolerance, double loss_scale_px,
+                                               const std::vector<AnchorPrior>& anchors, TimeNs hold_before_ns) {
   const std::vector<int> a = active();
   if (a.empty()) throw InputError("", 0, "", "no usable sighting left to survey");
   StageConfig config;
@@ -165,14 +165,29 @@ std::unique_ptr<calib::CalibrationProblem> Surveyor::solve(const std::string& st
   for (int oi : a) config.gauge_frame = std::min(config.gauge_frame, obs_[oi].frame);
   gauge_frame_ = config.gauge_frame;
   config.links = linksFor(a);
+  std::vector<int> in_problem = a;
+  if (hold_before_ns > std::numeric_limits<TimeNs>::min()) {
+    // A window: the frames before hold_before_ns are held, so only the
+    // sightings of the tags the free frames see matter.
+    std::vector<bool> tag_free(work_.size(), false);
+    for (int oi : a)
+      if (state_.frames[obs_[oi].frame].stamp_ns >= hold_before_ns) tag_free[obs_[oi].tag] = true;
+    in_problem.clear();
+    for (int oi : a)
+      if (tag_free[obs_[oi].tag]) in_problem.push_back(oi);
+  }
   config.planar = planar_;
   config.pixel_sigma_px = pixel_sigma_px_;
   config.loss_scale_px = loss_scale_px;
   config.function_tolerance = tolerance;
   config.stage = stage;
-  calib::SolveReport report;
-  auto problem = solveSurveyStage(rig_, work_, options_, obs_, a, config, &state_, &report);
+  config.hold_before_ns = hold_before_ns;
+  config.start = start_;
+  StageReport report;
+  auto problem = solveSurveyStage(rig_, work_, options_, obs_, in_problem, config, &state_, &report);
   result_.iterations += report.iterations;
+  say(stage + ": " + std::to_string(in_problem.size()) + " sightings in the problem, " +
+      std::to_string(report.iterations) + " iterations");
   result_.converged = report.converged;
   result_.odometry_links = static_cast<int>(config.links.size());
   return problem;
@@ -250,6 +265,9 @@ bool Surveyor::placeTag(int t, std::vector<int> sightings) {
   };
   const calib::QuatPose current = state_.tags[t];
   double best = score();
+  // A tag that already fits its views about as well as the tags do in
+  // general cannot be fitted clearly better (the 0.8 below): kept as it is.
+  if (best <= kRepairSkipFactor * inlier_median_px_) return false;
   calib::QuatPose best_pose = current;
   for (std::size_t k = 0; k < std::min(sightings.size(), kCandidateViews); ++k) {
     const calib::Observation& o = obs_[sightings[k]];
@@ -275,7 +293,7 @@ bool Surveyor::placeTag(int t, std::vector<int> sightings) {
 void Surveyor::refineTag(int t, const std::vector<int>& sightings) {
   for (int oi : sightings)
     if (!std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) return;
-  calib::State held = state_;  // frames and cameras held: copies
+  calib::State held = state_;  // frames held: copies
   calib::QuatPose tag = state_.tags[t];
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -283,13 +301,10 @@ void Surveyor::refineTag(int t, const std::vector<int>& sightings) {
   ceres::CauchyLoss loss(2.0 * 2.0);  // a sighting's 8 residuals: |r| = 2 RMS; scale 2 px
   for (int oi : sightings) {
     const calib::Observation& o = obs_[oi];
-    calib::QuatPose& cam = held.cameras[o.camera];
     double* frame = held.frames[o.frame].pose.x;
-    problem.AddResidualBlock(calib::RefinedTagCost::Create(&rig_.cameras[o.camera].model, work_.tags()[t].size_m,
-                                                           o.corners_px),
-                             &loss, cam.q, cam.t, frame, tag.q, tag.t);
-    problem.SetParameterBlockConstant(cam.q);
-    problem.SetParameterBlockConstant(cam.t);
+    problem.AddResidualBlock(SurveyTagCost::Create(&rig_.cameras[o.camera].model, rig_.cameras[o.camera].T_base_camera,
+                                                   work_.tags()[t].size_m, o.corners_px),
+                             &loss, frame, tag.q, tag.t);
     problem.SetParameterBlockConstant(frame);
   }
   ceres_compat::setEigenQuaternion(&problem, tag.q);
@@ -341,7 +356,8 @@ bool Surveyor::updateOutliers() {
   }
   if (inlier.empty()) return false;
   const CalibrationOptions& o = options_.solver;
-  outlier_threshold_px_ = std::max(o.outlier_min_px, o.outlier_k * median(inlier));
+  inlier_median_px_ = median(inlier);
+  outlier_threshold_px_ = std::max(o.outlier_min_px, o.outlier_k * inlier_median_px_);
   int added = 0, readmitted = 0;
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     if (!alive_[oi]) continue;
@@ -439,7 +455,7 @@ SurveyResult Surveyor::run() {
     for (TimeNs end = first + secondsToNs(kWindowS); end < last; end += secondsToNs(kWindowS)) {
       stamp_limit_ = end;
       if (active().empty()) continue;
-      solve("window", kCoarseTolerance, kWindowLossPx, {});
+      solve("window", kCoarseTolerance, kWindowLossPx, {}, end - secondsToNs(kWindowHeldS));
       seedTail(end);
       ++windows;
     }
@@ -456,7 +472,7 @@ SurveyResult Surveyor::run() {
   std::nth_element(initial.begin(), initial.begin() + initial.size() * 9 / 10, initial.end());
   const double wide = std::min(std::max(o.loss_scale_px, initial.empty() ? 0.0 : initial[initial.size() * 9 / 10]),
                                kWideLossCapPx);
-  std::unique_ptr<calib::CalibrationProblem> problem;
+  std::unique_ptr<SurveyProblem> problem;
   if (wide > 2.0 * o.loss_scale_px && o.loss != RobustLoss::kNone)
     problem = solve("solve (wide loss)", kCoarseTolerance, wide, {});
   problem = solve("solve", kCoarseTolerance, o.loss_scale_px, {});
