@@ -1,6 +1,7 @@
 // visualloc bench detect IMAGE... [--repeat N] [--family F]...
 // visualloc bench localize DIR [--from-sightings] [--map-size N]   (bench_localize.cc)
 // visualloc bench sweep [--seeds N] ...                            (bench_sweep.cc)
+// visualloc bench survey [--scenario NAME] [--laps N] ...          (bench_survey.cc)
 //
 // bench detect: milliseconds per frame of our TagDetector next to
 // libapriltag called directly with the same settings (families, quad_decimate,
@@ -175,8 +176,9 @@ int runBench(int argc, char** argv) {
   const char* usage =
       "usage: visualloc bench detect IMAGE... [--repeat N] [--family F]...\n"
       "       visualloc bench localize DIR [--from-sightings] [--map-size N]\n"
-      "       visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]\n";
-  if (argc < 2) throw CliError(std::string("expects a benchmark: detect, localize or sweep\n") + usage);
+      "       visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]\n"
+      "       visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors]\n";
+  if (argc < 2) throw CliError(std::string("expects a benchmark: detect, localize, sweep or survey\n") + usage);
   const std::string what = argv[1];
   if (what == "--help" || what == "-h") {
     std::printf("%s", usage);
@@ -185,7 +187,8 @@ int runBench(int argc, char** argv) {
   if (what == "detect") return runBenchDetect(argc - 1, argv + 1);
   if (what == "localize") return runBenchLocalize(argc - 1, argv + 1);
   if (what == "sweep") return runBenchSweep(argc - 1, argv + 1);
-  throw CliError("unknown benchmark '" + what + "' (detect, localize or sweep)");
+  if (what == "survey") return runBenchSurvey(argc - 1, argv + 1);
+  throw CliError("unknown benchmark '" + what + "' (detect, localize, sweep or survey)");
 }
 
 }  // namespace visualloc::cli

@@ -1,0 +1,138 @@
+// `visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors]`:
+// the time a survey takes (issue 16: 10,000 sightings in < 10 s), and how
+// close it lands. Simulates the scenario (default warehouse_loop, 6 laps of
+// its route: ~10,400 sightings), surveys it from its sightings + odometry
+// with 3 anchor tags taken from the simulator's truth (the 3 most seen tags
+// at least 8 m apart; --no-anchors: none, the map then compared after a
+// rigid alignment onto the truth), and prints the sightings, frames, wall
+// and CPU seconds of surveyTags alone (the CPU time of the process, all
+// Ceres threads: on a shared machine the wall time is not the figure), and
+// the tags seen in >= 5 frames against their true poses: max / RMS position
+// error [mm], max orientation error [deg], how many lie beyond 3 reported
+// sigma. Last line: one JSON object.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "cli_args.h"
+#include "commands.h"
+#include "json_writer.h"
+#include "visualloc/sim/scenario.h"
+#include "visualloc/sim/simulator.h"
+#include "visualloc/survey/map_comparison.h"
+#include "visualloc/survey/tag_survey.h"
+
+namespace visualloc::cli {
+
+int runBenchSurvey(int argc, char** argv) {
+  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors]",
+            {{"scenario", true, false, "a built-in scenario or a scenario file (default warehouse_loop)", "NAME"},
+             {"laps", true, false, "laps of its route (default 6: ~10,400 sightings on warehouse_loop)", "N"},
+             {"seed", true, false, "simulation seed (default 1)", "S"},
+             {"threads", true, false, "Ceres threads (default 2)", "N"},
+             {"no-anchors", false, false, "survey without anchors (compared after a rigid alignment)", ""}},
+            argc, argv);
+  if (args.help()) {
+    std::printf("%s", args.helpText().c_str());
+    return 0;
+  }
+  if (!args.positional().empty()) throw CliError("unexpected argument '" + args.positional().front() + "'");
+  const std::string name = args.has("scenario") ? args.required("scenario") : "warehouse_loop";
+  const long long laps = args.getInt("laps", 6), seed = args.getInt("seed", 1), threads = args.getInt("threads", 2);
+  if (laps < 1 || laps > 100) throw CliError("--laps must be in 1..100");
+  if (threads < 1 || threads > 64) throw CliError("--threads must be in 1..64");
+  Scenario scenario = loadScenario(resolveScenarioPath(name));
+  scenario.route.laps = static_cast<int>(laps);
+  SimulationOptions so;
+  so.seed = static_cast<std::uint64_t>(seed);
+  const SimulatedRun run = simulate(scenario, so);
+
+  std::map<int, std::set<TimeNs>> frames_of;  // by tag id (the scenario's tags are one family)
+  for (const Sighting& s : run.sightings) frames_of[s.tag_id].insert(s.stamp_ns);
+  std::vector<SurveyAnchor> anchors;
+  if (!args.has("no-anchors")) {
+    std::vector<std::pair<int, int>> by_count;
+    for (const auto& [id, stamps] : frames_of)
+      if (run.world_tags.find("tag36h11", id)) by_count.push_back({-static_cast<int>(stamps.size()), id});
+    std::sort(by_count.begin(), by_count.end());
+    for (const auto& [neg, id] : by_count) {
+      const MapTag* t = run.world_tags.find("tag36h11", id);
+      bool far = true;
+      for (const SurveyAnchor& a : anchors)
+        far = far && (a.T_map_tag.translation() - t->T_map_tag.translation()).norm() > 8.0;
+      if (!far) continue;
+      SurveyAnchor a;
+      a.id = id;
+      a.size_m = t->size_m;
+      a.T_map_tag = t->T_map_tag;
+      anchors.push_back(a);
+      if (anchors.size() == 3) break;
+    }
+  }
+  SurveyOptions o;
+  o.default_tag_size_m = run.map.default_size_m;
+  o.solver.num_threads = static_cast<int>(threads);
+  const std::clock_t cpu0 = std::clock();
+  const auto wall0 = std::chrono::steady_clock::now();
+  const SurveyResult r = surveyTags(run.rig, run.sightings, run.odometry, anchors, o);
+  const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  // Against the truth: directly with anchors, else after a rigid fit of the
+  // compared tags' corners onto their true corners.
+  std::vector<std::pair<const MapTag*, const SurveyedTag*>> pairs;
+  for (const MapTag& truth : run.world_tags.tags()) {
+    const auto f = frames_of.find(truth.id);
+    if (f == frames_of.end() || f->second.size() < 5) continue;
+    const auto s = std::find_if(r.tags.begin(), r.tags.end(), [&](const SurveyedTag& t) { return t.id == truth.id; });
+    if (s != r.tags.end()) pairs.push_back({&truth, &*s});
+  }
+  Pose3 T_truth_survey = Pose3::Identity();
+  if (anchors.empty() && !pairs.empty()) {
+    std::vector<Eigen::Vector3d> a, b;
+    for (const auto& [truth, s] : pairs)
+      for (const Eigen::Vector3d& c : tagCornersInTag(truth->size_m)) {
+        a.push_back(truth->T_map_tag * c);
+        b.push_back(s->T_map_tag_surveyed * c);
+      }
+    T_truth_survey = fitRigidTransform(a, b);
+  }
+  double max_m = 0.0, sum2 = 0.0, max_rad = 0.0;
+  int beyond = 0;
+  for (const auto& [truth, s] : pairs) {
+    const Pose3 T = T_truth_survey * s->T_map_tag_surveyed;
+    const double dp = (T.translation() - truth->T_map_tag.translation()).norm();
+    const double dr = rotationAngleBetween(T.linear(), truth->T_map_tag.linear());
+    max_m = std::max(max_m, dp);
+    max_rad = std::max(max_rad, dr);
+    sum2 += dp * dp;
+    beyond += !s->has_covariance || dp > 3.0 * s->sigma_m || dr > 3.0 * s->sigma_rad;
+  }
+  const double rms_m = pairs.empty() ? 0.0 : std::sqrt(sum2 / pairs.size());
+  const int missing = static_cast<int>(std::count_if(frames_of.begin(), frames_of.end(), [&](const auto& f) {
+                        return f.second.size() >= 5 && run.world_tags.find("tag36h11", f.first);
+                      })) - static_cast<int>(pairs.size());
+  std::printf("%s, %lld laps, seed %lld: %d sightings in %d frames, %zu anchors, %lld Ceres threads\n", name.c_str(),
+              laps, seed, r.sightings_total, r.frames_total, anchors.size(), threads);
+  std::printf("survey: %.2f s CPU, %.2f s wall, %d Ceres iterations\n", cpu_s, wall_s, r.iterations);
+  std::printf("tags seen in >= 5 frames: %zu compared (%d not placed), max %.1f mm, RMS %.1f mm, max %.3f deg, "
+              "%d beyond 3 sigma\n",
+              pairs.size(), missing, 1e3 * max_m, 1e3 * rms_m, max_rad * 180.0 / M_PI, beyond);
+  JsonObject json;
+  json.add("scenario", name).add("laps", laps).add("seed", seed).add("sightings", r.sightings_total)
+      .add("sightings_used", r.sightings_used).add("frames", r.frames_total)
+      .add("anchors", static_cast<int>(anchors.size())).add("threads", threads).add("cpu_s", cpu_s)
+      .add("wall_s", wall_s).add("iterations", r.iterations).add("tags_compared", static_cast<int>(pairs.size()))
+      .add("tags_missing", missing).add("max_pos_error_m", max_m).add("rms_pos_error_m", rms_m)
+      .add("max_rot_error_deg", max_rad * 180.0 / M_PI).add("beyond_3_sigma", beyond);
+  std::printf("%s\n", json.str().c_str());
+  return 0;
+}
+
+}  // namespace visualloc::cli
