@@ -70,6 +70,7 @@ class Surveyor {
   std::vector<int> anchor_of_tag_;    // per work tag: index into anchors_, or -1
   std::vector<calib::Observation> obs_;
   std::vector<bool> alive_;           // usable row, posed frame, placed tag
+  std::vector<bool> pending_;         // with odometry: behind its camera at the current start (waits for a window)
   std::vector<bool> outlier_;
   std::vector<double> rms_;           // last residual RMS per observation
   std::vector<bool> tag_dropped_;     // too few inlier frames

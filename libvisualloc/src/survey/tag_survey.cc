@@ -128,7 +128,7 @@ void Surveyor::resolveSightings() {
 std::vector<int> Surveyor::active() const {
   std::vector<int> a;
   for (std::size_t oi = 0; oi < obs_.size(); ++oi)
-    if (alive_[oi] && !outlier_[oi] && !tag_dropped_[obs_[oi].tag] &&
+    if (alive_[oi] && !pending_[oi] && !outlier_[oi] && !tag_dropped_[obs_[oi].tag] &&
         state_.frames[obs_[oi].frame].stamp_ns <= stamp_limit_)
       a.push_back(static_cast<int>(oi));
   return a;
@@ -217,7 +217,7 @@ void Surveyor::seedTail(TimeNs end_ns) {
   std::vector<double> edge(work_.size(), 0.0);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     const calib::Observation& o = obs_[oi];
-    if (!alive_[oi] || solved_tag[o.tag] || state_.frames[o.frame].stamp_ns <= end_ns) continue;
+    if (!alive_[oi] || pending_[oi] || solved_tag[o.tag] || state_.frames[o.frame].stamp_ns <= end_ns) continue;
     double e = 0.0;
     for (int k = 0; k < 4; ++k) e += (o.corners_px[(k + 1) % 4] - o.corners_px[k]).norm();
     if (e > edge[o.tag]) {
@@ -233,13 +233,11 @@ void Surveyor::seedTail(TimeNs end_ns) {
     const Pose3 T_map_camera = calib::fromFramePose(state_.frames[o.frame].pose) * rig_.cameras[o.camera].T_base_camera;
     state_.tags[t] = calib::toQuatPose(T_map_camera * c.front().T_camera_tag);
   }
-  // A corner behind its camera cannot enter the problem.
+  // A corner behind its camera cannot enter the problem: it waits
+  // (pending_) for a later start that puts it in front.
   for (std::size_t oi = 0; oi < obs_.size(); ++oi)
-    if (alive_[oi] && state_.frames[obs_[oi].frame].stamp_ns > end_ns &&
-        !std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) {
-      alive_[oi] = false;
-      reject(obs_[oi].sighting, "behind the camera at the start");
-    }
+    if (alive_[oi] && state_.frames[obs_[oi].frame].stamp_ns > end_ns)
+      pending_[oi] = !std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]));
 }
 
 // The pose of tag t that best explains `sightings` (indices into obs_, in
@@ -425,6 +423,7 @@ SurveyResult Surveyor::run() {
   const InitResult init = initialiseSurvey(rig_, work_, obs_, row_ok, odometry_,
                                            secondsToNs(o.max_odometry_gap_s), planar_, o.planar_z_m, &state_);
   alive_.assign(obs_.size(), true);
+  pending_.assign(obs_.size(), false);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     if (!init.frame_posed[obs_[oi].frame]) {
       alive_[oi] = false;
@@ -433,8 +432,15 @@ SurveyResult Surveyor::run() {
       alive_[oi] = false;
       reject(obs_[oi].sighting, "tag could not be placed (no pose from its corners)");
     } else if (!std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) {
-      alive_[oi] = false;  // the problem cannot hold a corner behind its camera
-      reject(obs_[oi].sighting, "behind the camera at the start");
+      // The problem cannot hold a corner behind its camera. With odometry
+      // the windows start the frames again from the solved past: the
+      // sighting waits for them (seedTail); without, it is set aside.
+      if (odometry_.empty()) {
+        alive_[oi] = false;
+        reject(obs_[oi].sighting, "behind the camera at the start");
+      } else {
+        pending_[oi] = true;
+      }
     }
   }
   say("start: " + std::to_string(std::count(init.frame_posed.begin(), init.frame_posed.end(), true)) +
@@ -461,6 +467,12 @@ SurveyResult Surveyor::run() {
     }
     stamp_limit_ = std::numeric_limits<TimeNs>::max();
     say(std::to_string(windows) + " growing windows solved");
+    for (std::size_t oi = 0; oi < obs_.size(); ++oi)  // still behind, or in a gap no window reached
+      if (alive_[oi] && (pending_[oi] || !std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi])))) {
+        alive_[oi] = false;
+        reject(obs_[oi].sighting, "behind the camera at the start");
+      }
+    pending_.assign(obs_.size(), false);
   }
   // 1. Relative to the first frame (held): a wide loss first, then the
   // outlier rounds, reweighted by the corner noise the inliers show.
@@ -507,17 +519,18 @@ SurveyResult Surveyor::run() {
         b.push_back(calib::fromQuatPose(state_.tags[p.tag]) * c);
       }
     applyTransform(fitRigidTransform(a, b));
-    problem = solve("anchored", kCoarseTolerance, o.loss_scale_px, given);
+    pixel_sigma_px_ = estimatePixelSigma(active());
+    problem = solve("anchored", kFineTolerance, o.loss_scale_px, given);
     if (updateOutliers()) {
       pixel_sigma_px_ = estimatePixelSigma(active());
-      problem = solve("anchored re-solve", kCoarseTolerance, o.loss_scale_px, given);
+      problem = solve("anchored re-solve", kFineTolerance, o.loss_scale_px, given);
     }
-  } else if (options_.has_existing) {
-    applyTransform(robustFitOntoExisting(0.02));
+  } else {
+    if (options_.has_existing) applyTransform(robustFitOntoExisting(0.02));
+    pixel_sigma_px_ = estimatePixelSigma(active());
+    problem = solve("final", kFineTolerance, o.loss_scale_px, given);
   }
   result_.relative = given.empty() && !options_.has_existing;
-  pixel_sigma_px_ = estimatePixelSigma(active());
-  problem = solve("final", kFineTolerance, o.loss_scale_px, given);
   final_anchors_ = given;
   if (options_.has_existing) {
     computeCovariances(problem.get());
