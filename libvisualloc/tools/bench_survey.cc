@@ -9,7 +9,10 @@
 // Ceres threads: on a shared machine the wall time is not the figure), and
 // the tags seen in >= 5 frames against their true poses: max / RMS position
 // error [mm], max orientation error [deg], how many lie beyond 3 reported
-// sigma. Last line: one JSON object.
+// sigma. --localize: the same drive then localized from its sightings (ekf)
+// on the true map and on the surveyed map, position RMSE / max of each
+// against the ground truth and their ratio (issue 16: within 1.3x). Last
+// line: one JSON object.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,6 +26,8 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "json_writer.h"
+#include "visualloc/dataset_replay.h"
+#include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 #include "visualloc/survey/map_comparison.h"
@@ -31,12 +36,13 @@
 namespace visualloc::cli {
 
 int runBenchSurvey(int argc, char** argv) {
-  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors]",
+  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize]",
             {{"scenario", true, false, "a built-in scenario or a scenario file (default warehouse_loop)", "NAME"},
              {"laps", true, false, "laps of its route (default 6: ~10,400 sightings on warehouse_loop)", "N"},
              {"seed", true, false, "simulation seed (default 1)", "S"},
              {"threads", true, false, "Ceres threads (default 2)", "N"},
-             {"no-anchors", false, false, "survey without anchors (compared after a rigid alignment)", ""}},
+             {"no-anchors", false, false, "survey without anchors (compared after a rigid alignment)", ""},
+             {"localize", false, false, "also localize the drive on the true and on the surveyed map (ekf)", ""}},
             argc, argv);
   if (args.help()) {
     std::printf("%s", args.helpText().c_str());
@@ -131,6 +137,33 @@ int runBenchSurvey(int argc, char** argv) {
       .add("wall_s", wall_s).add("iterations", r.iterations).add("tags_compared", static_cast<int>(pairs.size()))
       .add("tags_missing", missing).add("max_pos_error_m", max_m).add("rms_pos_error_m", rms_m)
       .add("max_rot_error_deg", max_rad * 180.0 / M_PI).add("beyond_3_sigma", beyond);
+  if (args.has("localize")) {
+    // The surveyed map in the truth's frame (without anchors: through the fit).
+    TagMap surveyed = r.map;
+    for (std::size_t i = 0; i < surveyed.size(); ++i) surveyed.setPose(i, T_truth_survey * surveyed.tags()[i].T_map_tag);
+    Dataset d;
+    d.map = run.map;
+    d.rig = run.rig;
+    d.odometry = run.odometry;
+    d.groundtruth = run.groundtruth;
+    d.sightings = run.sightings;
+    d.initial_pose = run.initial_pose;
+    std::vector<ReplayVariant> variants(2);
+    variants[0].map = &run.world_tags;
+    variants[1].map = &surveyed;
+    ReplayOptions replay;
+    replay.use_images = false;
+    const std::vector<ReplayResult> res = replayDataset(d, variants, replay);
+    const TrajectoryMetrics on_truth = evaluateTrajectory(run.groundtruth, res[0].estimates);
+    const TrajectoryMetrics on_survey = evaluateTrajectory(run.groundtruth, res[1].estimates);
+    const double ratio = on_survey.pos_rmse_m / on_truth.pos_rmse_m;
+    std::printf("localizer (ekf, from sightings): true map RMSE %.1f mm (max %.1f), surveyed map RMSE %.1f mm "
+                "(max %.1f): %.2fx\n",
+                1e3 * on_truth.pos_rmse_m, 1e3 * on_truth.pos_max_m, 1e3 * on_survey.pos_rmse_m,
+                1e3 * on_survey.pos_max_m, ratio);
+    json.add("localize_true_map_rmse_m", on_truth.pos_rmse_m).add("localize_surveyed_map_rmse_m", on_survey.pos_rmse_m)
+        .add("localize_ratio", ratio);
+  }
   std::printf("%s\n", json.str().c_str());
   return 0;
 }
