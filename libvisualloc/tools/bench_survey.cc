@@ -28,6 +28,7 @@
 #include "json_writer.h"
 #include "visualloc/dataset_replay.h"
 #include "visualloc/eval/trajectory_metrics.h"
+#include "visualloc/sim/random_world.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 #include "visualloc/survey/map_comparison.h"
@@ -36,12 +37,13 @@
 namespace visualloc::cli {
 
 int runBenchSurvey(int argc, char** argv) {
-  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize]",
+  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize] [--random-world N]",
             {{"scenario", true, false, "a built-in scenario or a scenario file (default warehouse_loop)", "NAME"},
              {"laps", true, false, "laps of its route (default 6: ~10,400 sightings on warehouse_loop)", "N"},
              {"seed", true, false, "simulation seed (default 1)", "S"},
              {"threads", true, false, "Ceres threads (default 2)", "N"},
              {"no-anchors", false, false, "survey without anchors (compared after a rigid alignment)", ""},
+             {"random-world", true, false, "instead of --scenario: the randomized world N (sim/random_world.h)", "N"},
              {"localize", false, false, "also localize the drive on the true and on the surveyed map (ekf)", ""}},
             argc, argv);
   if (args.help()) {
@@ -53,28 +55,32 @@ int runBenchSurvey(int argc, char** argv) {
   const long long laps = args.getInt("laps", 6), seed = args.getInt("seed", 1), threads = args.getInt("threads", 2);
   if (laps < 1 || laps > 100) throw CliError("--laps must be in 1..100");
   if (threads < 1 || threads > 64) throw CliError("--threads must be in 1..64");
-  Scenario scenario = loadScenario(resolveScenarioPath(name));
+  Scenario scenario = args.has("random-world")
+                          ? randomWorldScenario(static_cast<std::uint64_t>(args.getInt("random-world", 1)))
+                          : loadScenario(resolveScenarioPath(name));
   scenario.route.laps = static_cast<int>(laps);
   SimulationOptions so;
   so.seed = static_cast<std::uint64_t>(seed);
   const SimulatedRun run = simulate(scenario, so);
 
-  std::map<int, std::set<TimeNs>> frames_of;  // by tag id (the scenario's tags are one family)
-  for (const Sighting& s : run.sightings) frames_of[s.tag_id].insert(s.stamp_ns);
+  using Key = std::pair<std::string, int>;  // family, id
+  std::map<Key, std::set<TimeNs>> frames_of;
+  for (const Sighting& s : run.sightings) frames_of[{s.family, s.tag_id}].insert(s.stamp_ns);
   std::vector<SurveyAnchor> anchors;
   if (!args.has("no-anchors")) {
-    std::vector<std::pair<int, int>> by_count;
-    for (const auto& [id, stamps] : frames_of)
-      if (run.world_tags.find("tag36h11", id)) by_count.push_back({-static_cast<int>(stamps.size()), id});
+    std::vector<std::pair<int, Key>> by_count;
+    for (const auto& [key, stamps] : frames_of)
+      if (run.world_tags.find(key.first, key.second)) by_count.push_back({-static_cast<int>(stamps.size()), key});
     std::sort(by_count.begin(), by_count.end());
-    for (const auto& [neg, id] : by_count) {
-      const MapTag* t = run.world_tags.find("tag36h11", id);
+    for (const auto& [neg, key] : by_count) {
+      const MapTag* t = run.world_tags.find(key.first, key.second);
       bool far = true;
       for (const SurveyAnchor& a : anchors)
         far = far && (a.T_map_tag.translation() - t->T_map_tag.translation()).norm() > 8.0;
       if (!far) continue;
       SurveyAnchor a;
-      a.id = id;
+      a.family = t->family;
+      a.id = t->id;
       a.size_m = t->size_m;
       a.T_map_tag = t->T_map_tag;
       anchors.push_back(a);
@@ -83,6 +89,7 @@ int runBenchSurvey(int argc, char** argv) {
   }
   SurveyOptions o;
   o.default_tag_size_m = run.map.default_size_m;
+  for (const MapTag& t : run.world_tags.tags()) o.tag_sizes_m[t.family + ":" + std::to_string(t.id)] = t.size_m;
   o.solver.num_threads = static_cast<int>(threads);
   const std::clock_t cpu0 = std::clock();
   const auto wall0 = std::chrono::steady_clock::now();
@@ -94,9 +101,9 @@ int runBenchSurvey(int argc, char** argv) {
   // compared tags' corners onto their true corners.
   std::vector<std::pair<const MapTag*, const SurveyedTag*>> pairs;
   for (const MapTag& truth : run.world_tags.tags()) {
-    const auto f = frames_of.find(truth.id);
+    const auto f = frames_of.find({truth.family, truth.id});
     if (f == frames_of.end() || f->second.size() < 5) continue;
-    const auto s = std::find_if(r.tags.begin(), r.tags.end(), [&](const SurveyedTag& t) { return t.id == truth.id; });
+    const auto s = std::find_if(r.tags.begin(), r.tags.end(), [&](const SurveyedTag& t) { return t.id == truth.id && t.family == truth.family; });
     if (s != r.tags.end()) pairs.push_back({&truth, &*s});
   }
   Pose3 T_truth_survey = Pose3::Identity();
@@ -122,16 +129,17 @@ int runBenchSurvey(int argc, char** argv) {
   }
   const double rms_m = pairs.empty() ? 0.0 : std::sqrt(sum2 / pairs.size());
   const int missing = static_cast<int>(std::count_if(frames_of.begin(), frames_of.end(), [&](const auto& f) {
-                        return f.second.size() >= 5 && run.world_tags.find("tag36h11", f.first);
+                        return f.second.size() >= 5 && run.world_tags.find(f.first.first, f.first.second);
                       })) - static_cast<int>(pairs.size());
-  std::printf("%s, %lld laps, seed %lld: %d sightings in %d frames, %zu anchors, %lld Ceres threads\n", name.c_str(),
+  const std::string label = args.has("random-world") ? "random world " + std::to_string(args.getInt("random-world", 1)) : name;
+  std::printf("%s, %lld laps, seed %lld: %d sightings in %d frames, %zu anchors, %lld Ceres threads\n", label.c_str(),
               laps, seed, r.sightings_total, r.frames_total, anchors.size(), threads);
   std::printf("survey: %.2f s CPU, %.2f s wall, %d Ceres iterations\n", cpu_s, wall_s, r.iterations);
   std::printf("tags seen in >= 5 frames: %zu compared (%d not placed), max %.1f mm, RMS %.1f mm, max %.3f deg, "
               "%d beyond 3 sigma\n",
               pairs.size(), missing, 1e3 * max_m, 1e3 * rms_m, max_rad * 180.0 / M_PI, beyond);
   JsonObject json;
-  json.add("scenario", name).add("laps", laps).add("seed", seed).add("sightings", r.sightings_total)
+  json.add("scenario", label).add("laps", laps).add("seed", seed).add("sightings", r.sightings_total)
       .add("sightings_used", r.sightings_used).add("frames", r.frames_total)
       .add("anchors", static_cast<int>(anchors.size())).add("threads", threads).add("cpu_s", cpu_s)
       .add("wall_s", wall_s).add("iterations", r.iterations).add("tags_compared", static_cast<int>(pairs.size()))

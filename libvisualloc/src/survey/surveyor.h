@@ -22,7 +22,6 @@ constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner nois
 constexpr double kWindowS = 20.0;          // with odometry: the log is solved in windows growing by this
 constexpr double kWindowLossPx = 10.0;     // robust loss scale of those solves
 constexpr double kWindowHeldS = 40.0;      // a window's solve holds the frames older than this before its end
-constexpr double kRepairSkipFactor = 1.5;  // repairTags: a tag whose median RMS is below this * the inliers' median is kept
 
 inline std::string tagKey(const std::string& family, int id) { return family + ":" + std::to_string(id); }
 
@@ -75,7 +74,6 @@ class Surveyor {
   std::vector<double> rms_;           // last residual RMS per observation
   std::vector<bool> tag_dropped_;     // too few inlier frames
   double outlier_threshold_px_ = 0.0;
-  double inlier_median_px_ = 0.0;     // median RMS of the inlier sightings (updateOutliers)
   calib::State state_;
   bool planar_ = false;
   int gauge_frame_ = -1;

@@ -263,9 +263,6 @@ bool Surveyor::placeTag(int t, std::vector<int> sightings) {
   };
   const calib::QuatPose current = state_.tags[t];
   double best = score();
-  // A tag that already fits its views about as well as the tags do in
-  // general cannot be fitted clearly better (the 0.8 below): kept as it is.
-  if (best <= kRepairSkipFactor * inlier_median_px_) return false;
   calib::QuatPose best_pose = current;
   for (std::size_t k = 0; k < std::min(sightings.size(), kCandidateViews); ++k) {
     const calib::Observation& o = obs_[sightings[k]];
@@ -354,8 +351,7 @@ bool Surveyor::updateOutliers() {
   }
   if (inlier.empty()) return false;
   const CalibrationOptions& o = options_.solver;
-  inlier_median_px_ = median(inlier);
-  outlier_threshold_px_ = std::max(o.outlier_min_px, o.outlier_k * inlier_median_px_);
+  outlier_threshold_px_ = std::max(o.outlier_min_px, o.outlier_k * median(inlier));
   int added = 0, readmitted = 0;
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     if (!alive_[oi]) continue;
