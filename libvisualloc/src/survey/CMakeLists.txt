@@ -11,6 +11,8 @@ target_sources(visualloc_core PRIVATE
 visualloc_add_test(survey_map_comparison_test map_comparison_test.cc)
 # Against the simulator's truth (a 100 s drive each).
 visualloc_add_test(survey_test tag_survey_test.cc)
+# A 6-lap survey drive, then the localizer on the surveyed map (~10,000 sightings).
+visualloc_add_test(survey_localize_test survey_localize_test.cc)
 # On the real data sets (skipped where ../shared/data is absent).
 visualloc_add_test(survey_real_data_test survey_real_data_test.cc)
 # The CLI end to end (runs the built `visualloc`).
