@@ -21,6 +21,8 @@ constexpr double kFineTolerance = 1e-8;    // and of the final ones
 constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner noise
 constexpr double kWindowS = 20.0;          // with odometry: the log is solved in windows growing by this
 constexpr double kWindowLossPx = 10.0;     // robust loss scale of those solves
+constexpr double kOutlierRoundMinShare = 0.001;  // outlier rounds stop when they change fewer sightings
+constexpr int kWindowMaxIterations = 50;   // a window's solve is a start: at most this many iterations
 constexpr double kWindowHeldS = 40.0;      // a window's solve holds the frames older than this before its end
 
 inline std::string tagKey(const std::string& family, int id) { return family + ":" + std::to_string(id); }
@@ -74,6 +76,10 @@ class Surveyor {
   std::vector<double> rms_;           // last residual RMS per observation
   std::vector<bool> tag_dropped_;     // too few inlier frames
   double outlier_threshold_px_ = 0.0;
+  struct {
+    int sightings_changed = 0;
+    bool tags_changed = false;
+  } last_outliers_;                   // what the last updateOutliers changed
   calib::State state_;
   bool planar_ = false;
   int gauge_frame_ = -1;

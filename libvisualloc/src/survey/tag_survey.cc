@@ -182,6 +182,10 @@ std::unique_ptr<SurveyProblem> Surveyor::solve(const std::string& stage, double 
   config.function_tolerance = tolerance;
   config.stage = stage;
   config.hold_before_ns = hold_before_ns;
+  if (hold_before_ns > std::numeric_limits<TimeNs>::min())
+    config.max_iterations = std::min(options_.solver.max_iterations, kWindowMaxIterations);
+  else
+    config.max_iterations = options_.solver.max_iterations;
   config.start = start_;
   StageReport report;
   auto problem = solveSurveyStage(rig_, work_, options_, obs_, in_problem, config, &state_, &report);
@@ -371,6 +375,8 @@ bool Surveyor::updateOutliers() {
   if (added + readmitted > 0 || tags_changed)
     say(std::to_string(added) + " sightings set aside as outliers, " + std::to_string(readmitted) +
         " readmitted (threshold " + std::to_string(outlier_threshold_px_).substr(0, 5) + " px)");
+  last_outliers_.sightings_changed = added + readmitted;
+  last_outliers_.tags_changed = tags_changed;
   return added + readmitted > 0 || tags_changed;
 }
 
@@ -485,6 +491,12 @@ SurveyResult Surveyor::run() {
     problem = solve("solve (wide loss)", kCoarseTolerance, wide, {});
   problem = solve("solve", kCoarseTolerance, o.loss_scale_px, {});
   for (int round = 0; round < o.outlier_rounds && updateOutliers(); ++round) {
+    // After the first round, one that changed a handful of sightings (of a
+    // clean 6-lap drive: 8, 4, 3 of 10,418, each a full solve) is left to the
+    // solves that follow (tags placed again, anchored, final).
+    if (round > 0 && !last_outliers_.tags_changed &&
+        last_outliers_.sightings_changed < kOutlierRoundMinShare * static_cast<double>(active().size()))
+      break;
     pixel_sigma_px_ = estimatePixelSigma(active());
     problem = solve("re-solve", kCoarseTolerance, o.loss_scale_px, {});
   }
