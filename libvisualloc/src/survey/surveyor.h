@@ -19,11 +19,11 @@ using Clock = std::chrono::steady_clock;
 constexpr double kCoarseTolerance = 1e-5;  // Ceres function_tolerance of the intermediate solves
 constexpr double kFineTolerance = 1e-8;    // and of the final ones
 constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner noise
-constexpr double kWindowS = 20.0;          // with odometry: the log is solved in windows growing by this
+constexpr double kWindowS = 40.0;          // with odometry: the log is solved in windows growing by this
 constexpr double kWindowLossPx = 10.0;     // robust loss scale of those solves
 constexpr double kOutlierRoundMinShare = 0.001;  // outlier rounds stop when they change fewer sightings
 constexpr int kWindowMaxIterations = 50;   // a window's solve is a start: at most this many iterations
-constexpr double kWindowHeldS = 40.0;      // a window's solve holds the frames older than this before its end
+constexpr double kWindowHeldS = 60.0;      // a window's solve holds the frames older than this before its end
 
 inline std::string tagKey(const std::string& family, int id) { return family + ":" + std::to_string(id); }
 
