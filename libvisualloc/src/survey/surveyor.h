@@ -16,7 +16,7 @@
 namespace visualloc::survey {
 
 using Clock = std::chrono::steady_clock;
-constexpr double kCoarseTolerance = 1e-5;  // Ceres function_tolerance of the intermediate solves
+constexpr double kCoarseTolerance = 1e-4;  // Ceres function_tolerance of the intermediate solves
 constexpr double kFineTolerance = 1e-8;    // and of the final ones
 constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner noise
 constexpr double kWindowS = 40.0;          // with odometry: the log is solved in windows growing by this
