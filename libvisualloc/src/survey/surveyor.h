@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "calibration/calibration_problem.h"
 #include "calibration/calibration_state.h"
 #include "survey/survey_problem.h"
 #include "visualloc/survey/tag_survey.h"
@@ -17,11 +16,14 @@
 namespace visualloc::survey {
 
 using Clock = std::chrono::steady_clock;
-constexpr double kCoarseTolerance = 1e-5;  // Ceres function_tolerance of the intermediate solves
+constexpr double kCoarseTolerance = 1e-4;  // Ceres function_tolerance of the intermediate solves
 constexpr double kFineTolerance = 1e-8;    // and of the final ones
 constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner noise
-constexpr double kWindowS = 20.0;          // with odometry: the log is solved in windows growing by this
+constexpr double kWindowS = 40.0;          // with odometry: the log is solved in windows growing by this
 constexpr double kWindowLossPx = 10.0;     // robust loss scale of those solves
+constexpr double kOutlierRoundMinShare = 0.001;  // outlier rounds stop when they change fewer sightings
+constexpr int kWindowMaxIterations = 50;   // a window's solve is a start: at most this many iterations
+constexpr double kWindowHeldS = 60.0;      // a window's solve holds the frames older than this before its end
 
 inline std::string tagKey(const std::string& family, int id) { return family + ":" + std::to_string(id); }
 
@@ -40,8 +42,8 @@ class Surveyor {
   void resolveSightings();
   std::vector<int> active() const;
   std::vector<calib::OdometryLink> linksFor(const std::vector<int>& active) const;
-  std::unique_ptr<calib::CalibrationProblem> solve(const std::string& stage, double tolerance, double loss_scale_px,
-                                                   const std::vector<AnchorPrior>& anchors);
+  std::unique_ptr<SurveyProblem> solve(const std::string& stage, double tolerance, double loss_scale_px,
+                                       const std::vector<AnchorPrior>& anchors, TimeNs hold_before_ns = std::numeric_limits<TimeNs>::min());
   bool updateOutliers();
   void seedTail(TimeNs end_ns);
   bool placeTag(int tag, std::vector<int> sightings);
@@ -53,7 +55,7 @@ class Surveyor {
   void applyTransform(const Pose3& T_new_old);
   Pose3 robustFitOntoExisting(double min_gate_m) const;
   std::vector<AnchorPrior> givenAnchorPriors() const;
-  void computeCovariances(calib::CalibrationProblem* problem);
+  void computeCovariances(SurveyProblem* problem);
   void detectMoved();
   void fillResult();
 
@@ -69,10 +71,15 @@ class Surveyor {
   std::vector<int> anchor_of_tag_;    // per work tag: index into anchors_, or -1
   std::vector<calib::Observation> obs_;
   std::vector<bool> alive_;           // usable row, posed frame, placed tag
+  std::vector<bool> pending_;         // with odometry: behind its camera at the current start (waits for a window)
   std::vector<bool> outlier_;
   std::vector<double> rms_;           // last residual RMS per observation
   std::vector<bool> tag_dropped_;     // too few inlier frames
   double outlier_threshold_px_ = 0.0;
+  struct {
+    int sightings_changed = 0;
+    bool tags_changed = false;
+  } last_outliers_;                   // what the last updateOutliers changed
   calib::State state_;
   bool planar_ = false;
   int gauge_frame_ = -1;

@@ -11,6 +11,7 @@
 #include "calibration/cost_functions.h"
 #include "calibration/odometry_links.h"
 #include "core/ceres_compat.h"
+#include "survey/survey_costs.h"
 #include "survey/survey_initialization.h"
 #include "survey/surveyor.h"
 #include "visualloc/core/error.h"
@@ -127,7 +128,7 @@ void Surveyor::resolveSightings() {
 std::vector<int> Surveyor::active() const {
   std::vector<int> a;
   for (std::size_t oi = 0; oi < obs_.size(); ++oi)
-    if (alive_[oi] && !outlier_[oi] && !tag_dropped_[obs_[oi].tag] &&
+    if (alive_[oi] && !pending_[oi] && !outlier_[oi] && !tag_dropped_[obs_[oi].tag] &&
         state_.frames[obs_[oi].frame].stamp_ns <= stamp_limit_)
       a.push_back(static_cast<int>(oi));
   return a;
@@ -154,9 +155,8 @@ std::vector<calib::OdometryLink> Surveyor::linksFor(const std::vector<int>& acti
   return links;
 }
 
-std::unique_ptr<calib::CalibrationProblem> Surveyor::solve(const std::string& stage, double tolerance,
-                                                           double loss_scale_px,
-                                                           const std::vector<AnchorPrior>& anchors) {
+std::unique_ptr<SurveyProblem> Surveyor::solve(const std::string& stage, double tolerance, double loss_scale_px,
+                                               const std::vector<AnchorPrior>& anchors, TimeNs hold_before_ns) {
   const std::vector<int> a = active();
   if (a.empty()) throw InputError("", 0, "", "no usable sighting left to survey");
   StageConfig config;
@@ -165,14 +165,33 @@ std::unique_ptr<calib::CalibrationProblem> Surveyor::solve(const std::string& st
   for (int oi : a) config.gauge_frame = std::min(config.gauge_frame, obs_[oi].frame);
   gauge_frame_ = config.gauge_frame;
   config.links = linksFor(a);
+  std::vector<int> in_problem = a;
+  if (hold_before_ns > std::numeric_limits<TimeNs>::min()) {
+    // A window: the frames before hold_before_ns are held, so only the
+    // sightings of the tags the free frames see matter.
+    std::vector<bool> tag_free(work_.size(), false);
+    for (int oi : a)
+      if (state_.frames[obs_[oi].frame].stamp_ns >= hold_before_ns) tag_free[obs_[oi].tag] = true;
+    in_problem.clear();
+    for (int oi : a)
+      if (tag_free[obs_[oi].tag]) in_problem.push_back(oi);
+  }
   config.planar = planar_;
   config.pixel_sigma_px = pixel_sigma_px_;
   config.loss_scale_px = loss_scale_px;
   config.function_tolerance = tolerance;
   config.stage = stage;
-  calib::SolveReport report;
-  auto problem = solveSurveyStage(rig_, work_, options_, obs_, a, config, &state_, &report);
+  config.hold_before_ns = hold_before_ns;
+  if (hold_before_ns > std::numeric_limits<TimeNs>::min())
+    config.max_iterations = std::min(options_.solver.max_iterations, kWindowMaxIterations);
+  else
+    config.max_iterations = options_.solver.max_iterations;
+  config.start = start_;
+  StageReport report;
+  auto problem = solveSurveyStage(rig_, work_, options_, obs_, in_problem, config, &state_, &report);
   result_.iterations += report.iterations;
+  say(stage + ": " + std::to_string(in_problem.size()) + " sightings in the problem, " +
+      std::to_string(report.iterations) + " iterations");
   result_.converged = report.converged;
   result_.odometry_links = static_cast<int>(config.links.size());
   return problem;
@@ -202,7 +221,7 @@ void Surveyor::seedTail(TimeNs end_ns) {
   std::vector<double> edge(work_.size(), 0.0);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     const calib::Observation& o = obs_[oi];
-    if (!alive_[oi] || solved_tag[o.tag] || state_.frames[o.frame].stamp_ns <= end_ns) continue;
+    if (!alive_[oi] || pending_[oi] || solved_tag[o.tag] || state_.frames[o.frame].stamp_ns <= end_ns) continue;
     double e = 0.0;
     for (int k = 0; k < 4; ++k) e += (o.corners_px[(k + 1) % 4] - o.corners_px[k]).norm();
     if (e > edge[o.tag]) {
@@ -218,13 +237,11 @@ void Surveyor::seedTail(TimeNs end_ns) {
     const Pose3 T_map_camera = calib::fromFramePose(state_.frames[o.frame].pose) * rig_.cameras[o.camera].T_base_camera;
     state_.tags[t] = calib::toQuatPose(T_map_camera * c.front().T_camera_tag);
   }
-  // A corner behind its camera cannot enter the problem.
+  // A corner behind its camera cannot enter the problem: it waits
+  // (pending_) for a later start that puts it in front.
   for (std::size_t oi = 0; oi < obs_.size(); ++oi)
-    if (alive_[oi] && state_.frames[obs_[oi].frame].stamp_ns > end_ns &&
-        !std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) {
-      alive_[oi] = false;
-      reject(obs_[oi].sighting, "behind the camera at the start");
-    }
+    if (alive_[oi] && state_.frames[obs_[oi].frame].stamp_ns > end_ns)
+      pending_[oi] = !std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]));
 }
 
 // The pose of tag t that best explains `sightings` (indices into obs_, in
@@ -275,7 +292,7 @@ bool Surveyor::placeTag(int t, std::vector<int> sightings) {
 void Surveyor::refineTag(int t, const std::vector<int>& sightings) {
   for (int oi : sightings)
     if (!std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) return;
-  calib::State held = state_;  // frames and cameras held: copies
+  calib::State held = state_;  // frames held: copies
   calib::QuatPose tag = state_.tags[t];
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -283,13 +300,10 @@ void Surveyor::refineTag(int t, const std::vector<int>& sightings) {
   ceres::CauchyLoss loss(2.0 * 2.0);  // a sighting's 8 residuals: |r| = 2 RMS; scale 2 px
   for (int oi : sightings) {
     const calib::Observation& o = obs_[oi];
-    calib::QuatPose& cam = held.cameras[o.camera];
     double* frame = held.frames[o.frame].pose.x;
-    problem.AddResidualBlock(calib::RefinedTagCost::Create(&rig_.cameras[o.camera].model, work_.tags()[t].size_m,
-                                                           o.corners_px),
-                             &loss, cam.q, cam.t, frame, tag.q, tag.t);
-    problem.SetParameterBlockConstant(cam.q);
-    problem.SetParameterBlockConstant(cam.t);
+    problem.AddResidualBlock(SurveyTagCost::Create(&rig_.cameras[o.camera].model, rig_.cameras[o.camera].T_base_camera,
+                                                   work_.tags()[t].size_m, o.corners_px),
+                             &loss, frame, tag.q, tag.t);
     problem.SetParameterBlockConstant(frame);
   }
   ceres_compat::setEigenQuaternion(&problem, tag.q);
@@ -361,6 +375,8 @@ bool Surveyor::updateOutliers() {
   if (added + readmitted > 0 || tags_changed)
     say(std::to_string(added) + " sightings set aside as outliers, " + std::to_string(readmitted) +
         " readmitted (threshold " + std::to_string(outlier_threshold_px_).substr(0, 5) + " px)");
+  last_outliers_.sightings_changed = added + readmitted;
+  last_outliers_.tags_changed = tags_changed;
   return added + readmitted > 0 || tags_changed;
 }
 
@@ -409,6 +425,7 @@ SurveyResult Surveyor::run() {
   const InitResult init = initialiseSurvey(rig_, work_, obs_, row_ok, odometry_,
                                            secondsToNs(o.max_odometry_gap_s), planar_, o.planar_z_m, &state_);
   alive_.assign(obs_.size(), true);
+  pending_.assign(obs_.size(), false);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     if (!init.frame_posed[obs_[oi].frame]) {
       alive_[oi] = false;
@@ -417,8 +434,15 @@ SurveyResult Surveyor::run() {
       alive_[oi] = false;
       reject(obs_[oi].sighting, "tag could not be placed (no pose from its corners)");
     } else if (!std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) {
-      alive_[oi] = false;  // the problem cannot hold a corner behind its camera
-      reject(obs_[oi].sighting, "behind the camera at the start");
+      // The problem cannot hold a corner behind its camera. With odometry
+      // the windows start the frames again from the solved past: the
+      // sighting waits for them (seedTail); without, it is set aside.
+      if (odometry_.empty()) {
+        alive_[oi] = false;
+        reject(obs_[oi].sighting, "behind the camera at the start");
+      } else {
+        pending_[oi] = true;
+      }
     }
   }
   say("start: " + std::to_string(std::count(init.frame_posed.begin(), init.frame_posed.end(), true)) +
@@ -439,12 +463,18 @@ SurveyResult Surveyor::run() {
     for (TimeNs end = first + secondsToNs(kWindowS); end < last; end += secondsToNs(kWindowS)) {
       stamp_limit_ = end;
       if (active().empty()) continue;
-      solve("window", kCoarseTolerance, kWindowLossPx, {});
+      solve("window", kCoarseTolerance, kWindowLossPx, {}, end - secondsToNs(kWindowHeldS));
       seedTail(end);
       ++windows;
     }
     stamp_limit_ = std::numeric_limits<TimeNs>::max();
     say(std::to_string(windows) + " growing windows solved");
+    for (std::size_t oi = 0; oi < obs_.size(); ++oi)  // still behind, or in a gap no window reached
+      if (alive_[oi] && (pending_[oi] || !std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi])))) {
+        alive_[oi] = false;
+        reject(obs_[oi].sighting, "behind the camera at the start");
+      }
+    pending_.assign(obs_.size(), false);
   }
   // 1. Relative to the first frame (held): a wide loss first, then the
   // outlier rounds, reweighted by the corner noise the inliers show.
@@ -456,11 +486,17 @@ SurveyResult Surveyor::run() {
   std::nth_element(initial.begin(), initial.begin() + initial.size() * 9 / 10, initial.end());
   const double wide = std::min(std::max(o.loss_scale_px, initial.empty() ? 0.0 : initial[initial.size() * 9 / 10]),
                                kWideLossCapPx);
-  std::unique_ptr<calib::CalibrationProblem> problem;
+  std::unique_ptr<SurveyProblem> problem;
   if (wide > 2.0 * o.loss_scale_px && o.loss != RobustLoss::kNone)
     problem = solve("solve (wide loss)", kCoarseTolerance, wide, {});
   problem = solve("solve", kCoarseTolerance, o.loss_scale_px, {});
   for (int round = 0; round < o.outlier_rounds && updateOutliers(); ++round) {
+    // After the first round, one that changed a handful of sightings (of a
+    // clean 6-lap drive: 8, 4, 3 of 10,418, each a full solve) is left to the
+    // solves that follow (tags placed again, anchored, final).
+    if (round > 0 && !last_outliers_.tags_changed &&
+        last_outliers_.sightings_changed < kOutlierRoundMinShare * static_cast<double>(active().size()))
+      break;
     pixel_sigma_px_ = estimatePixelSigma(active());
     problem = solve("re-solve", kCoarseTolerance, o.loss_scale_px, {});
   }
@@ -491,17 +527,18 @@ SurveyResult Surveyor::run() {
         b.push_back(calib::fromQuatPose(state_.tags[p.tag]) * c);
       }
     applyTransform(fitRigidTransform(a, b));
-    problem = solve("anchored", kCoarseTolerance, o.loss_scale_px, given);
+    pixel_sigma_px_ = estimatePixelSigma(active());
+    problem = solve("anchored", kFineTolerance, o.loss_scale_px, given);
     if (updateOutliers()) {
       pixel_sigma_px_ = estimatePixelSigma(active());
-      problem = solve("anchored re-solve", kCoarseTolerance, o.loss_scale_px, given);
+      problem = solve("anchored re-solve", kFineTolerance, o.loss_scale_px, given);
     }
-  } else if (options_.has_existing) {
-    applyTransform(robustFitOntoExisting(0.02));
+  } else {
+    if (options_.has_existing) applyTransform(robustFitOntoExisting(0.02));
+    pixel_sigma_px_ = estimatePixelSigma(active());
+    problem = solve("final", kFineTolerance, o.loss_scale_px, given);
   }
   result_.relative = given.empty() && !options_.has_existing;
-  pixel_sigma_px_ = estimatePixelSigma(active());
-  problem = solve("final", kFineTolerance, o.loss_scale_px, given);
   final_anchors_ = given;
   if (options_.has_existing) {
     computeCovariances(problem.get());
