@@ -258,6 +258,7 @@ MeasurementOutcome EkfFilter::addMeasurement(const PlanarMeasurement& m, double*
     inserted.after = resetState(m.stamp_ns, m.z, m.R, nullptr);
     initialized_ = true;
     gated_streak_.clear();
+    last_gated_ns_.reset();
     replayFrom(index);
     return MeasurementOutcome::kInitialized;
   }
@@ -269,7 +270,10 @@ MeasurementOutcome EkfFilter::addMeasurement(const PlanarMeasurement& m, double*
     if (m.tags >= 2) gated_streak_.clear();
     return outcome;
   }
-  // Gated. Multi-tag evidence that keeps disagreeing with the filter, but
+  // Gated: the prediction is in doubt for a while (inDoubt).
+  if (outcome == MeasurementOutcome::kGated && (!last_gated_ns_ || m.stamp_ns > *last_gated_ns_))
+    last_gated_ns_ = m.stamp_ns;
+  // Multi-tag evidence that keeps disagreeing with the filter, but
   // agrees with itself over time (moved through odometry), means the filter
   // is wrong (kidnapped robot, wrong start): relocalize. Lone tags never do.
   if (m.tags < 2) return outcome;
@@ -290,6 +294,7 @@ MeasurementOutcome EkfFilter::addMeasurement(const PlanarMeasurement& m, double*
   reset.after = resetState(m.stamp_ns, m.z, m.R, nullptr);
   reset.outcome = MeasurementOutcome::kRelocalized;
   gated_streak_.clear();
+  last_gated_ns_.reset();
   ++relocalizations_;
   replayFrom(index);
   return MeasurementOutcome::kRelocalized;
@@ -303,6 +308,8 @@ void EkfFilter::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& P)
   if (history_.empty() || stamp_ns < history_.front().stamp_ns) {
     // Before anything we hold: it becomes the base of the history.
     history_.clear();
+    gated_streak_.clear();
+    last_gated_ns_.reset();
     e.odom = Pose2{};
     e.state_valid = true;
     history_.push_back(e);
@@ -314,7 +321,13 @@ void EkfFilter::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& P)
   const std::size_t index = insertEvent(e);
   initialized_ = true;
   gated_streak_.clear();
+  last_gated_ns_.reset();
   replayFrom(index);
+}
+
+bool EkfFilter::inDoubt(TimeNs stamp_ns) const {
+  if (!gated_streak_.empty()) return true;
+  return last_gated_ns_ && stamp_ns - *last_gated_ns_ <= secondsToNs(options_.doubt_s);
 }
 
 std::optional<EkfState> EkfFilter::current() const {

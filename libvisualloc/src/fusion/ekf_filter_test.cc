@@ -158,6 +158,51 @@ TEST(EkfFilter, GatesAFarMeasurementAndRelocalizesOnConsistentMultiTagEvidence) 
   EXPECT_EQ(f.relocalizations(), 1);
 }
 
+// A gated measurement puts the prediction in doubt for doubt_s of robot time
+// (the localizer then searches whole frames); an applied one does not; a
+// relocalization or an operator's pose ends the doubt.
+TEST(EkfFilter, InDoubtForDoubtSecondsAfterAGatedMeasurement) {
+  EkfOptions o;
+  o.doubt_s = 0.5;
+  EkfFilter f(o);
+  f.setPose(0, Pose2{0, 0, 0}, diag(0.02, 0.02, 0.01));
+  TimeNs t = 0;
+  Pose2 odom{0, 0, 0};
+  auto step = [&] {
+    t += 20 * kMs;
+    odom = compose(odom, Pose2{0.02, 0, 0});
+    f.addOdometry(t, toPose3(odom));
+  };
+  for (int i = 0; i < 10; ++i) step();
+  EXPECT_EQ(f.addMeasurement({t, odom, diag(0.02, 0.02, 0.01), 2}), MeasurementOutcome::kApplied);
+  EXPECT_FALSE(f.inDoubt(t));
+  // A lone tag 5 m off (a kidnap, or a moved tag): gated; in doubt from its
+  // stamp for 0.5 s, not after.
+  step();
+  const TimeNs gated_at = t;
+  EXPECT_EQ(f.addMeasurement({t, Pose2{odom.x, odom.y + 5.0, 0}, diag(0.02, 0.02, 0.01), 1}),
+            MeasurementOutcome::kGated);
+  EXPECT_TRUE(f.inDoubt(gated_at));
+  EXPECT_TRUE(f.inDoubt(gated_at + 500 * kMs));
+  EXPECT_FALSE(f.inDoubt(gated_at + 520 * kMs));
+  // An operator's pose ends it.
+  f.setPose(t, odom, diag(0.02, 0.02, 0.01));
+  EXPECT_FALSE(f.inDoubt(t));
+  // Several-tag evidence gated until the filter relocalizes: in doubt all
+  // along (however long it takes), and no longer once relocalized.
+  for (int i = 0; i < 3; ++i) {
+    step();
+    const MeasurementOutcome r = f.addMeasurement({t, Pose2{odom.x, odom.y + 5.0, 0}, diag(0.02, 0.02, 0.01), 3});
+    if (i < 2) {
+      EXPECT_EQ(r, MeasurementOutcome::kGated);
+      EXPECT_TRUE(f.inDoubt(t + 2000 * kMs)) << "several-tag evidence gated in a row: in doubt";
+    } else {
+      EXPECT_EQ(r, MeasurementOutcome::kRelocalized);
+    }
+  }
+  EXPECT_FALSE(f.inDoubt(t));
+}
+
 TEST(EkfFilter, LostFilterInitializesOnlyFromSeveralTags) {
   EkfFilter f;
   f.addOdometry(10 * kMs, toPose3(Pose2{}));

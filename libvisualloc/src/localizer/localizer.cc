@@ -88,10 +88,10 @@ Localizer::Localizer(TagMap map, Rig rig, const LocalizerOptions& options)
 
 std::optional<GuidedPrior> Localizer::predict(TimeNs stamp_ns) const {
   if (options_.mode != FusionMode::kEkf) return std::nullopt;
-  // Relocalizing (measurements from several tags gated out in a row: the
-  // robot was carried away, or started elsewhere): the prediction is what
-  // is in doubt, so whole frames are searched until the filter agrees again.
-  if (impl_->ekf.consecutiveGated() > 0) return std::nullopt;
+  // The filter in doubt (a measurement gated out lately, EkfFilter::inDoubt:
+  // the robot may have been carried away, or started elsewhere): the
+  // prediction is what is in doubt, so whole frames are searched.
+  if (impl_->ekf.inDoubt(stamp_ns)) return std::nullopt;
   const auto s = impl_->ekf.current();
   const auto pose = impl_->ekf.poseAt(stamp_ns);
   if (!s || !pose) return std::nullopt;

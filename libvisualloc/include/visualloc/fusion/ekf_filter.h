@@ -24,6 +24,14 @@
 // reloc_radius_m / reloc_angle_rad, the filter re-initialises from the newest;
 // a lone tag never moves it that way. A lost filter (no initial pose)
 // initialises from the first measurement with >= 2 tags.
+// Doubt. A gated-out measurement (lone or multi-tag) says the prediction may
+// be wrong (kidnapped, wrong start; or only a moved tag, a false decode):
+// for doubt_s of robot time after it, inDoubt() is true and the localizer
+// searches whole frames instead of the predicted regions (a prediction that
+// is wrong looks where the tags are not, and the several-tag measurements
+// that relocalize come late: kidnapped seed 1 from images, 0.53 s from two
+// tags in view to back under 10 cm, 0.20 s with it). A relocalization or an
+// operator's pose ends the doubt.
 #pragma once
 
 #include <deque>
@@ -64,6 +72,7 @@ struct EkfOptions {
   int reloc_count = 3;
   double reloc_radius_m = 0.3;
   double reloc_angle_rad = 0.1;
+  double doubt_s = 0.5;       // robot time after a gated measurement during which inDoubt() [s]
   double history_s = 3.0;     // how late a measurement may arrive
   double init_sigma_m = 1.0;  // covariance given to an operator's initial pose
   double init_sigma_rad = 0.35;
@@ -134,6 +143,10 @@ class EkfFilter {
   int relocalizations() const { return relocalizations_; }
   int rejectedOdometry() const { return rejected_odometry_; }
   int consecutiveGated() const { return static_cast<int>(gated_streak_.size()); }
+  // A measurement was gated out within doubt_s before stamp_ns (or after it:
+  // another camera's newer image), or several-tag ones are being gated in a
+  // row, and no relocalization or operator pose came since (header comment).
+  bool inDoubt(TimeNs stamp_ns) const;
 
  private:
   // One step of the history: an odometry sample, a measurement, or a reset
@@ -166,6 +179,7 @@ class EkfFilter {
   int dropped_too_old_ = 0;
   int rejected_odometry_ = 0;
   int relocalizations_ = 0;
+  std::optional<TimeNs> last_gated_ns_;  // stamp of the newest gated measurement (doubt)
 };
 
 }  // namespace visualloc
