@@ -89,6 +89,7 @@ void TagMapDisplay::onInitialize() {
 }
 
 void TagMapDisplay::onEnable() {
+  map_shown_ = false;  // rviz showed scene_node_ and all below it: apply the appearance again
   updateMapSource();
   updateSurvey();
   subscribeDetections();
@@ -265,10 +266,18 @@ void TagMapDisplay::update(float, float) {
                  "no transform from the map frame '" + map_->frame_id + "' to the fixed frame '" +
                      fixed_frame_.toStdString() + "' yet");
     map_node_->setVisible(false);
+    map_shown_ = false;
     return;
   }
   status_->set(StatusProperty::Ok, "Transform", "map frame '" + map_->frame_id + "'");
-  map_node_->setVisible(true);
+  if (!map_shown_) {
+    // setVisible cascades to every child: it would show the labels and axes
+    // hidden by Label Size 0 / Show Axes off (found by test/rviz_demo_test.sh's
+    // content check); hence once, and the appearance applied again after it.
+    map_node_->setVisible(true);
+    map_shown_ = true;
+    updateAppearance();
+  }
   map_node_->setPosition(position);
   map_node_->setOrientation(orientation);
 

@@ -102,6 +102,7 @@ class TagMapDisplay : public rviz::Display {
   std::vector<bool> moved_;         // per current-map tag
   std::vector<bool> survey_moved_;  // per survey tag
   Ogre::SceneNode* map_node_ = nullptr;  // the map frame in the fixed frame
+  bool map_shown_ = false;               // map_node_ made visible (and the appearance applied since)
   std::unique_ptr<DisplayStatus> status_;
   long detections_received_ = 0;
   long tags_used_ = 0, tags_rejected_ = 0, tags_not_in_map_ = 0;

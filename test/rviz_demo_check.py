@@ -2,15 +2,23 @@
 """Helpers of test/rviz_demo_test.sh (the rviz plugin's end-to-end test).
 
   rviz_demo_check.py shoot --out shot.png [--topic T] [--timeout S] [--tags N]
+                           [--pose-out shot.json]
       waits until the localizer has used N tags within the last 0.8 s (or, at
       the timeout, at least one), then takes a screenshot of the whole
       (virtual) screen with ImageMagick's `import -window root` while the
-      displays still show those sightings.
-  rviz_demo_check.py check --log rviz.log --png shot.png --config demo.rviz
+      displays still show those sightings; --pose-out: writes the tf
+      map -> base frame just before and just after the shot and the ids in
+      use (JSON), for `check --content`.
+  rviz_demo_check.py check --log rviz.log --png shot.png --config X.rviz
+                           [--content --map map.yaml --rig rig.yaml --pose shot.json]
       asserts that rviz loaded the plugins without errors, that both displays
       reported status Ok (and were still Ok at the end), and that the 3-D view
       in the screenshot holds pixels of the tag "used" colour and of a camera
-      pyramid colour, as configured in demo.rviz.
+      pyramid colour, as configured in X.rviz. With --content (X.rviz's view
+      an rviz/Orbit in the fixed frame, nothing drawn but the two displays:
+      test/rviz_demo_content.rviz), also that the tags and the view pyramids are
+      drawn where the projection of their poses through that view says
+      (rviz_demo_content.py).
 Exit status 0 on success, 1 with a reason on stderr otherwise.
 """
 import argparse
@@ -26,7 +34,9 @@ def fail(message):
 
 
 def shoot(args):
+    import json
     import rospy
+    import tf2_ros
     from visualloc.msg import ImageDetections
 
     used = {}  # tag id -> wall time of its latest use
@@ -44,6 +54,15 @@ def shoot(args):
 
     rospy.init_node("rviz_demo_shoot", anonymous=True, disable_signals=True)
     rospy.Subscriber(args.topic, ImageDetections, on_detections, queue_size=20)
+    tf_buffer = tf2_ros.Buffer()
+    tf2_ros.TransformListener(tf_buffer)
+
+    def base_pose():
+        # The newest map -> base transform, as rviz draws the pyramids with it.
+        t = tf_buffer.lookup_transform(args.fixed_frame, args.base_frame, rospy.Time(0), rospy.Duration(5.0))
+        tr, q = t.transform.translation, t.transform.rotation
+        return {"stamp": t.header.stamp.to_sec(), "position": [tr.x, tr.y, tr.z], "orientation": [q.x, q.y, q.z, q.w]}
+
     deadline = time.time() + args.timeout
     # Prefer a moment with several tags in use (more of them in the picture);
     # after the timeout, one is enough.
@@ -54,7 +73,11 @@ def shoot(args):
         fail("no image with a used tag on %s within %.0f s" % (args.topic, args.timeout))
     # rviz renders at 30 fps: a few frames later the sighting is drawn.
     time.sleep(0.1)
+    before = base_pose() if args.pose_out else None
     subprocess.run(["import", "-window", "root", args.out], check=True)
+    if args.pose_out:
+        with open(args.pose_out, "w") as f:
+            json.dump({"before": before, "after": base_pose(), "used_ids": ids}, f)
     print("rviz_demo_check: screenshot %s taken while tags %s were in use" % (args.out, ids))
 
 
@@ -156,6 +179,10 @@ def check(args):
             if n < minimum[what]:
                 problems.append("only %d pixels of the %s colour in the 3-D view (need %d)" %
                                 (n, what, minimum[what]))
+        if args.content:
+            import rviz_demo_content
+            problems += rviz_demo_content.check(config, (w, h, rgb), (x0, y0, x1, y1), args.map, args.rig, args.pose,
+                                           display_block, config_color)
     if problems:
         fail("\n  " + "\n  ".join(problems))
     print("rviz_demo_check: OK")
@@ -169,13 +196,22 @@ def main():
     s.add_argument("--topic", default="/visualloc/detections")
     s.add_argument("--timeout", type=float, default=60.0)
     s.add_argument("--tags", type=int, default=3, help="wait for this many tags in use (until --timeout)")
+    s.add_argument("--pose-out", help="write the tf of the base frame around the shot here (JSON)")
+    s.add_argument("--fixed-frame", default="map")
+    s.add_argument("--base-frame", default="base_link")
     c = sub.add_parser("check")
     c.add_argument("--log", required=True)
     c.add_argument("--png", required=True)
     c.add_argument("--config", required=True)
     c.add_argument("--min-tag-px", type=int, default=40)
     c.add_argument("--min-pyramid-px", type=int, default=200)
+    c.add_argument("--content", action="store_true", help="check where the tags and pyramids are drawn")
+    c.add_argument("--map", help="--content: the map.yaml the localizer publishes")
+    c.add_argument("--rig", help="--content: the rig.yaml")
+    c.add_argument("--pose", help="--content: shoot's --pose-out")
     args = p.parse_args()
+    if args.command == "check" and args.content and not (args.map and args.rig and args.pose):
+        p.error("--content needs --map, --rig and --pose")
     shoot(args) if args.command == "shoot" else check(args)
 
 

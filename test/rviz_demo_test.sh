@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# The rviz plugin end to end (issue 7): the simulated robot and the localizer
-# (test/rviz_demo.launch) with rviz on config/demo.rviz, headless under Xvfb.
-# Once the localizer has used a tag it takes a screenshot, then checks
-# (test/rviz_demo_check.py) that rviz loaded the plugins without errors, that
-# TagMapDisplay and CameraViewDisplay reported status Ok, and that the 3-D
-# view shows the tag and camera-pyramid colours.
+# The rviz plugin end to end (issues 7, 15): the simulated robot and the
+# localizer (test/rviz_demo.launch) with rviz on test/rviz_demo_content.rviz
+# (the demo's two plugin displays alone, and a fixed view), headless under
+# Xvfb. Once the localizer has used tags it takes a screenshot (and the tf of
+# the robot around it), then checks (test/rviz_demo_check.py) that rviz
+# loaded the plugins without errors, that TagMapDisplay and
+# CameraViewDisplay reported status Ok, and (rviz_demo_content.py) that the
+# tags and the camera view pyramids are drawn where the projection of their
+# poses through the fixed view says, and nothing of their colours elsewhere.
 #
 #   rviz_demo_test.sh [--screenshot OUT.png] [--logs DIR] [--duration S]
 #
@@ -16,7 +19,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/.." && pwd)
 shot="$repo/build/screenshots/demo_rviz.png"
 logs=""
-duration=40
+duration=30   # robot time played: the robot stays in the fixed view (x < 34 m)
 while [ $# -gt 0 ]; do
   case "$1" in
     --screenshot) shot=$2; shift 2 ;;
@@ -67,7 +70,8 @@ rostopic list >/dev/null 2>&1 || { echo "rviz_demo_test: FAIL: roscore did not s
 roslaunch "$here/rviz_demo.launch" sim_dir:="$work/sim" duration_s:="$duration" >"$logs/demo.log" 2>&1 &
 pids+=($!)
 launch_pid=$!
-stdbuf -oL -eL rviz -d "$repo/config/demo.rviz" >"$logs/rviz.log" 2>&1 &
+config="$here/rviz_demo_content.rviz"
+stdbuf -oL -eL rviz -d "$config" >"$logs/rviz.log" 2>&1 &
 pids+=($!)
 rviz_pid=$!
 
@@ -91,7 +95,8 @@ if [ $ok -ne 1 ]; then
   exit 1
 fi
 
-python3 "$here/rviz_demo_check.py" shoot --out "$shot" --timeout 60
+python3 "$here/rviz_demo_check.py" shoot --out "$shot" --timeout 25 --tags 2 --pose-out "$work/shot.json"
 sleep 1   # let late log lines (a status change after the shot) reach the log
-python3 "$here/rviz_demo_check.py" check --log "$logs/rviz.log" --png "$shot" --config "$repo/config/demo.rviz"
+python3 "$here/rviz_demo_check.py" check --log "$logs/rviz.log" --png "$shot" --config "$config" \
+  --content --map "$work/sim/map.yaml" --rig "$work/sim/rig.yaml" --pose "$work/shot.json"
 echo "rviz_demo_test: PASS, screenshot $shot"
