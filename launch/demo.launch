@@ -4,7 +4,9 @@
        roslaunch visualloc demo.launch rviz:=false rate:=2 scenario:=kidnapped
        roslaunch visualloc demo.launch dataset:=/data/run1   # play a dataset folder instead
      The simulated dataset is written to a new folder in /tmp (removed at exit);
-     the localizer waits for its map.yaml and rig.yaml. -->
+     the localizer waits for its map.yaml and rig.yaml, which come at once: the
+     images are rendered while the robot drives (visualloc_sim_node), so that it
+     moves within seconds of roslaunch (render_first:=true: the whole run first). -->
 <launch>
   <arg name="rviz" default="true"/>
   <arg name="scenario" default="warehouse_loop"/>
@@ -13,6 +15,7 @@
   <arg name="rate" default="1.0" doc="playback speed factor (sim time)"/>
   <arg name="fusion" default="ekf" doc="ekf | seed | odometry"/>
   <arg name="loop" default="false"/>
+  <arg name="render_first" default="false" doc="render every image before playing (else while playing)"/>
   <arg name="sim_dir" default="/tmp/visualloc_demo_$(anon demo)" doc="where the scenario is simulated (must not exist)"/>
   <arg name="data_dir" value="$(eval sim_dir if dataset == '' else dataset)"/>
 
@@ -25,6 +28,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="rate" type="double" value="$(arg rate)"/>
     <param name="loop" value="$(arg loop)"/>
+    <param name="render_first" value="$(arg render_first)"/>
   </node>
 
   <include file="$(find visualloc)/launch/visualloc.launch">

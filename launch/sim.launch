@@ -7,6 +7,7 @@
   <arg name="dataset_dir" default="" doc="play this dataset folder instead of simulating"/>
   <arg name="output_dir" default="" doc="where to simulate (a new folder); empty: /tmp"/>
   <arg name="keep_dataset" default="false"/>
+  <arg name="render_first" default="false" doc="render every image before playing (else while playing)"/>
   <arg name="rate" default="1.0" doc="playback speed (!= 1 needs use_sim_time)"/>
   <arg name="duration_s" default="0" doc="play only this much robot time (0: all)"/>
   <arg name="loop" default="false"/>
@@ -20,6 +21,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
     <param name="keep_dataset" value="$(arg keep_dataset)"/>
+    <param name="render_first" value="$(arg render_first)"/>
     <param name="rate" type="double" value="$(arg rate)"/>
     <param name="duration_s" type="double" value="$(arg duration_s)"/>
     <param name="loop" value="$(arg loop)"/>

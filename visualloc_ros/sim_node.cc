@@ -14,12 +14,16 @@
 #include <opencv2/imgproc.hpp>
 #include <rosgraph_msgs/Clock.h>
 #include <std_srvs/Trigger.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "msg_conversion.h"
 #include "strict_params.h"
 #include "time_conversion.h"
+#include "visualloc/io/yaml_files.h"
+#include "visualloc/sim/scenario.h"
+#include "visualloc/sim/simulator.h"
 
 namespace visualloc_ros {
 namespace fs = std::filesystem;
@@ -38,6 +42,7 @@ SimOptions loadSimOptions(const ros::NodeHandle& pnh) {
   p.get("visualloc_cli", &o.visualloc_cli);
   p.get("output_dir", &o.output_dir);
   p.get("keep_dataset", &o.keep_dataset);
+  p.get("render_first", &o.render_first);
   p.get("cameras", &o.cameras);
   p.get("rate", &o.rate);
   p.check(o.rate > 0.0 && o.rate <= 100.0, "rate", "must be in (0, 100]");
@@ -85,8 +90,8 @@ std::string findCli(const std::string& configured) {
   return "visualloc";  // execvp searches PATH
 }
 
-// Runs argv (no shell), stdout and stderr into log_path; returns the exit status.
-int runTool(const std::vector<std::string>& argv, const std::string& log_path) {
+// Starts argv (no shell), stdout and stderr into log_path; returns its pid.
+pid_t spawnTool(const std::vector<std::string>& argv, const std::string& log_path) {
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
@@ -102,11 +107,19 @@ int runTool(const std::vector<std::string>& argv, const std::string& log_path) {
     std::fprintf(stderr, "cannot run %s\n", args[0]);
     _exit(127);
   }
+  return pid;
+}
+
+int exitStatus(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+// Runs argv (no shell), stdout and stderr into log_path; returns the exit status.
+int runTool(const std::vector<std::string>& argv, const std::string& log_path) {
+  const pid_t pid = spawnTool(argv, log_path);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) throw std::runtime_error("waitpid failed");
   }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return exitStatus(status);
 }
 
 std::string tail(const std::string& path, std::size_t max_chars = 2000) {
@@ -126,11 +139,17 @@ SimNode::SimNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     throw std::runtime_error(pnh_.resolveName("rate") +
                              ": a rate other than 1 needs use_sim_time (then this node publishes /clock)");
   }
-  const std::string dir = o_.dataset_dir.empty() ? simulate() : o_.dataset_dir;
-  visualloc::DatasetLoadOptions load;
-  load.require_odometry = true;
-  load.load_sightings = false;
-  data_ = visualloc::loadDataset(dir, load);
+  std::string dir;
+  if (o_.dataset_dir.empty() && !o_.render_first) {
+    simulateWhilePlaying();
+    dir = data_.dir;
+  } else {
+    dir = o_.dataset_dir.empty() ? simulate() : o_.dataset_dir;
+    visualloc::DatasetLoadOptions load;
+    load.require_odometry = true;
+    load.load_sightings = false;
+    data_ = visualloc::loadDataset(dir, load);
+  }
   if (!data_.hasImages()) {
     throw std::runtime_error(dir + ": the dataset has no images (frames.csv + images/); the node plays images");
   }
@@ -180,13 +199,14 @@ SimNode::SimNode(ros::NodeHandle nh, ros::NodeHandle pnh)
 }
 
 SimNode::~SimNode() {
+  stopRenderer();
   if (!temp_dir_.empty() && !o_.keep_dataset) {
     std::error_code ec;
     fs::remove_all(temp_dir_, ec);
   }
 }
 
-std::string SimNode::simulate() {
+std::string SimNode::prepareOutputDir() {
   std::string out = o_.output_dir;
   if (out.empty()) {
     char templ[] = "/tmp/visualloc_sim_XXXXXX";
@@ -200,6 +220,129 @@ std::string SimNode::simulate() {
     }
     temp_dir_ = out;
   }
+  return out;
+}
+
+void SimNode::simulateWhilePlaying() {
+  const std::string out = prepareOutputDir();
+  const double t0 = steadyNow();
+  // The scenario file and the options the renderer gets too: the same run.
+  const std::string scenario_path = visualloc::resolveScenarioPath(o_.scenario);
+  visualloc::SimulationOptions sim;
+  sim.seed = static_cast<std::uint64_t>(o_.seed);
+  const std::string duration = std::to_string(o_.duration_s + 1.0);  // render only what will be played
+  if (o_.duration_s > 0.0) sim.duration_s = std::stod(duration);
+  const visualloc::SimulatedRun run = visualloc::simulate(visualloc::loadScenario(scenario_path), sim);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw std::runtime_error("cannot create " + out + ": " + ec.message());
+  // What the localizer waits for, now (each written atomically).
+  visualloc::saveTagMap(run.map, out + "/map.yaml");
+  visualloc::saveRig(run.rig, out + "/rig.yaml");
+  data_.dir = out;
+  data_.map = run.map;
+  data_.rig = run.rig;
+  data_.odometry = run.odometry;
+  data_.groundtruth = run.groundtruth;
+  data_.initial_pose = run.initial_pose;
+  for (const visualloc::SimulatedFrame& f : run.frames) {
+    const std::string& cam = run.rig.cameras[static_cast<std::size_t>(f.camera)].name;
+    // The image's name in a dataset folder (sim/simulator.h, doc/formats.md).
+    data_.frames.push_back(
+        visualloc::FrameRecord{f.stamp_ns, cam, "images/" + cam + "/" + std::to_string(f.stamp_ns) + ".png"});
+  }
+  // The renderer: `visualloc simulate` into out (--force: map.yaml and
+  // rig.yaml are there already, and are replaced by the same files).
+  const std::string cli = findCli(o_.visualloc_cli);
+  std::vector<std::string> argv = {cli,   "simulate", "--scenario", scenario_path, "--seed", std::to_string(o_.seed),
+                                   "--out", out,      "--force",    "--images"};
+  if (o_.duration_s > 0.0) {
+    argv.push_back("--duration");
+    argv.push_back(duration);
+  }
+  render_argv_ = argv;
+  ROS_INFO("visualloc_sim: simulated '%s' (seed %d) in %.2f s: %zu frames, rendered into %s by %s while playing",
+           o_.scenario.c_str(), o_.seed, steadyNow() - t0, data_.frames.size(), out.c_str(), cli.c_str());
+}
+
+void SimNode::startRenderer() {
+  if (render_argv_.empty()) return;
+  render_log_ = data_.dir + ".simulate.log";
+  render_pid_ = spawnTool(render_argv_, render_log_);
+  render_partial_ = data_.dir + ".partial." + std::to_string(render_pid_);  // writeSimulatedDataset's temporary folder
+  render_argv_.clear();
+}
+
+bool SimNode::pollRenderer() {
+  if (render_pid_ <= 0) return !render_failed_;
+  int status = 0;
+  const pid_t r = waitpid(render_pid_, &status, WNOHANG);
+  if (r == 0) return true;  // still rendering
+  render_pid_ = -1;
+  const int code = r < 0 ? -1 : exitStatus(status);
+  if (code != 0) {
+    render_failed_ = true;
+    ROS_FATAL("visualloc_sim: 'visualloc simulate --images' failed (exit %d):\n%s", code, tail(render_log_).c_str());
+    return false;
+  }
+  std::error_code ec;
+  fs::remove(render_log_, ec);
+  // The determinism this node relies on, checked: the renderer's frames are
+  // the ones played.
+  const std::vector<visualloc::FrameRecord> rendered = visualloc::readFramesCsv(data_.dir + "/frames.csv");
+  bool same = rendered.size() == data_.frames.size();
+  for (std::size_t i = 0; same && i < rendered.size(); ++i)
+    same = rendered[i].stamp_ns == data_.frames[i].stamp_ns && rendered[i].path == data_.frames[i].path;
+  if (!same) ROS_ERROR("visualloc_sim: the rendered frames.csv differs from the simulated run's frames");
+  ROS_INFO("visualloc_sim: all %zu images rendered into %s", rendered.size(), data_.dir.c_str());
+  return true;
+}
+
+void SimNode::stopRenderer() {
+  if (render_pid_ > 0) {
+    if (o_.keep_dataset) ROS_WARN("visualloc_sim: stopped before every image was rendered: %s is incomplete", data_.dir.c_str());
+    kill(render_pid_, SIGTERM);
+    int status = 0;
+    while (waitpid(render_pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    render_pid_ = -1;
+    std::error_code ec;
+    fs::remove_all(render_partial_, ec);  // the killed renderer leaves it
+    fs::remove(render_log_, ec);
+  }
+}
+
+cv::Mat SimNode::readFrame(std::size_t index, visualloc::TimeNs clock_ns, bool* waited) {
+  const std::string& rel = data_.frames[index].path;
+  const double t0 = steadyNow();
+  double next_log = t0 + 5.0;
+  for (;;) {
+    // Moved from the renderer's folder into the dataset folder at its end:
+    // look in both (a file is moved by an atomic rename).
+    const bool rendering = pollRenderer() && render_pid_ > 0;
+    for (const std::string& dir : {data_.dir, render_partial_}) {
+      if (dir.empty()) continue;
+      std::error_code ec;
+      if (!fs::exists(dir + "/" + rel, ec)) continue;
+      cv::Mat img = cv::imread(dir + "/" + rel, cv::IMREAD_GRAYSCALE);
+      if (!img.empty()) return img;
+    }
+    if (!rendering || !ros::ok()) {
+      if (render_failed_) ros::shutdown();
+      return cv::Mat();
+    }
+    *waited = true;
+    if (steadyNow() >= next_log) {
+      ROS_INFO("visualloc_sim: playback waits for the renderer (%s)", rel.c_str());
+      next_log += 10.0;
+    }
+    if (steadyNow() - last_clock_wall_s_ > 0.1) publishClock(clock_ns);  // time stands still meanwhile
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+std::string SimNode::simulate() {
+  const std::string out = prepareOutputDir();
   // Written beside its final place, renamed when complete.
   const std::string partial = out + ".partial";
   std::error_code ec;
@@ -294,10 +437,11 @@ bool SimNode::waitForAudience(visualloc::TimeNs clock_ns) {
   return true;
 }
 
-sensor_msgs::ImagePtr SimNode::loadImage(const PlaybackEvent& e, visualloc::TimeNs offset_ns) const {
+sensor_msgs::ImagePtr SimNode::loadImage(const PlaybackEvent& e, visualloc::TimeNs offset_ns,
+                                         visualloc::TimeNs hold_clock_ns, bool* waited) {
   const visualloc::FrameRecord& f = data_.frames[e.index];
   const std::string path = data_.dir + "/" + f.path;
-  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  cv::Mat img = readFrame(e.index, hold_clock_ns, waited);
   if (img.empty()) {
     ROS_WARN_THROTTLE(5.0, "visualloc_sim: cannot read %s: frame skipped", path.c_str());
     return nullptr;
@@ -379,7 +523,12 @@ void SimNode::playOnce(visualloc::TimeNs offset_ns, double wall0_s) {
     if (e.kind == PlaybackEvent::kFrame) {
       const int rig_index = data_.rig.indexOf(data_.frames[e.index].camera);
       if (rig_index < 0 || camera_slot_[rig_index] < 0) continue;
-      image = loadImage(e, offset_ns);  // decoded before its time comes, not after
+      bool waited = false;  // for the renderer, holding /clock at the previous event
+      image = loadImage(e, offset_ns, previous + offset_ns, &waited);  // decoded before its time comes, not after
+      if (!ros::ok()) return;
+      // A pause, not a burst: what is played after the wait keeps its pace.
+      const double late = steadyNow() - clock_.wallAt(e.stamp_ns);
+      if (waited && late > 0.0) clock_.wall0_s += late;
     }
     if (!waitUntil(clock_.wallAt(e.stamp_ns), previous, e.stamp_ns, offset_ns)) return;
     if (e.stamp_ns != previous || last_clock_wall_s_ < 0.0) publishClock(e.stamp_ns + offset_ns);
@@ -389,6 +538,7 @@ void SimNode::playOnce(visualloc::TimeNs offset_ns, double wall0_s) {
 }
 
 void SimNode::run() {
+  startRenderer();  // first: it gets ahead while the audience connects
   const visualloc::TimeNs t0 = timeline_.front().stamp_ns;
   const visualloc::TimeNs span = timeline_.back().stamp_ns - t0;
   visualloc::TimeNs offset_ns = 0;

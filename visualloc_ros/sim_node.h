@@ -15,9 +15,20 @@
 // service (std_srvs/Trigger) is called, and with ~wait_for_subscribers until
 // each listed topic of this node ("odom", "ground_truth", "<camera>/image_raw")
 // has a subscriber connected; meanwhile /clock stays at the first stamp.
-// A simulated dataset appears in ~output_dir only when complete (written
-// beside it, then renamed), so a localizer waiting for its map.yaml and
-// rig.yaml (~wait_for_files_s) never reads a half-written one.
+// Simulating (~scenario): the run is simulated in this process (odometry,
+// ground truth, the frames' stamps: a fraction of a second), map.yaml and
+// rig.yaml are written into ~output_dir at once (each atomically, so a
+// localizer waiting for them, ~wait_for_files_s, never reads a half-written
+// one), and the images are rendered by a `visualloc simulate --images`
+// child process meanwhile, frame after frame in stamp order, into
+// <output_dir>.partial.<pid> (sim/simulator.h), then moved into ~output_dir
+// with the rest of the dataset. A frame is played once its PNG is there: the
+// demo starts within seconds instead of after the whole run is rendered
+// (~60 s), and the images are `visualloc simulate`'s own (same scenario
+// file, seed and duration; the same simulation run gives the same
+// timeline). When the renderer falls behind, playback (and /clock) pauses
+// until the frame is there. ~render_first: the old way (render everything,
+// then play).
 #pragma once
 
 #include <atomic>
@@ -25,7 +36,10 @@
 #include <string>
 #include <vector>
 
+#include <sys/types.h>
+
 #include <image_transport/image_transport.h>
+#include <opencv2/core.hpp>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -42,6 +56,7 @@ struct SimOptions {
   std::string visualloc_cli;        // path of the `visualloc` tool; empty: found next to this node, then PATH
   std::string output_dir;           // simulate into this folder (must not exist); empty: a new one in /tmp
   bool keep_dataset = false;        // keep the simulated folder after exit
+  bool render_first = false;        // render every image before playing (else play while rendering)
   std::vector<std::string> cameras; // cameras to publish; empty: all
   double rate = 1.0;                // playback speed factor (!= 1 needs use_sim_time)
   double duration_s = 0.0;          // play only the first duration_s of robot time (0: all)
@@ -75,10 +90,24 @@ class SimNode {
   void run();
 
  private:
-  std::string simulate();  // returns the dataset folder
+  std::string simulate();  // returns the dataset folder (render_first)
+  // Simulates in-process into data_ and prepares the renderer (header comment).
+  void simulateWhilePlaying();
+  void startRenderer();  // run() starts it
+  std::string prepareOutputDir();  // the folder to simulate into (made, or a new one in /tmp)
+  // The image of frame `index`: read once it is rendered (waits, holding
+  // /clock at clock_ns, while the renderer makes it); empty when it never
+  // comes (the renderer failed: then ros::shutdown).
+  cv::Mat readFrame(std::size_t index, visualloc::TimeNs clock_ns, bool* waited);
+  // Reaps the renderer once it has exited; false if it failed.
+  bool pollRenderer();
+  void stopRenderer();
   void playOnce(visualloc::TimeNs offset_ns, double wall0_s);
   void publishEvent(const PlaybackEvent& e, visualloc::TimeNs offset_ns, const sensor_msgs::ImagePtr& image);
-  sensor_msgs::ImagePtr loadImage(const PlaybackEvent& e, visualloc::TimeNs offset_ns) const;
+  // The frame's image message; waits for the renderer (header comment),
+  // holding /clock at hold_clock_ns; null when it cannot be read.
+  sensor_msgs::ImagePtr loadImage(const PlaybackEvent& e, visualloc::TimeNs offset_ns,
+                                  visualloc::TimeNs hold_clock_ns, bool* waited);
   void publishClock(visualloc::TimeNs stamp_ns);
   bool waitUntil(double wall_s, visualloc::TimeNs from_ns, visualloc::TimeNs to_ns, visualloc::TimeNs offset_ns);
   // Subscribers missing on the ~wait_for_subscribers topics ("" when all are there).
@@ -91,6 +120,12 @@ class SimNode {
   ros::NodeHandle nh_, pnh_;
   bool sim_time_ = false;
   std::string temp_dir_;
+  // The renderer child (simulateWhilePlaying): its pid (-1: none or reaped),
+  // its temporary folder, its log, and whether it failed.
+  std::vector<std::string> render_argv_;  // until started
+  pid_t render_pid_ = -1;
+  std::string render_partial_, render_log_;
+  bool render_failed_ = false;
   visualloc::Dataset data_;
   std::vector<PlaybackEvent> timeline_;
   std::vector<int> camera_slot_;    // rig camera index -> publisher slot (-1: not published)
