@@ -2,7 +2,8 @@
 add_executable(visualloc
   visualloc_main.cc cli_args.cc output_guard.cc solver_args.cc
   cmd_simulate.cc cmd_detect.cc cmd_localize.cc cmd_evaluate.cc cmd_calibrate.cc cmd_survey.cc cmd_bench.cc
-  bench_localize.cc bench_sweep.cc)
+  bench_localize.cc bench_sweep.cc
+  bench_calibration.cc)
 target_include_directories(visualloc PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(visualloc SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(visualloc PRIVATE visualloc_core ${OpenCV_LIBS} apriltag::apriltag yaml-cpp Threads::Threads)

@@ -175,8 +175,9 @@ int runBench(int argc, char** argv) {
   const char* usage =
       "usage: visualloc bench detect IMAGE... [--repeat N] [--family F]...\n"
       "       visualloc bench localize DIR [--from-sightings] [--map-size N]\n"
-      "       visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]\n";
-  if (argc < 2) throw CliError(std::string("expects a benchmark: detect, localize or sweep\n") + usage);
+      "       visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]\n"
+      "       visualloc bench calibration [--seeds N] [--first S] [--tag-noise PX] [--bootstrap N]\n";
+  if (argc < 2) throw CliError(std::string("expects a benchmark: detect, localize, sweep or calibration\n") + usage);
   const std::string what = argv[1];
   if (what == "--help" || what == "-h") {
     std::printf("%s", usage);
@@ -185,7 +186,8 @@ int runBench(int argc, char** argv) {
   if (what == "detect") return runBenchDetect(argc - 1, argv + 1);
   if (what == "localize") return runBenchLocalize(argc - 1, argv + 1);
   if (what == "sweep") return runBenchSweep(argc - 1, argv + 1);
-  throw CliError("unknown benchmark '" + what + "' (detect, localize or sweep)");
+  if (what == "calibration") return runBenchCalibration(argc - 1, argv + 1);  // bench_calibration.cc
+  throw CliError("unknown benchmark '" + what + "' (detect, localize, sweep or calibration)");
 }
 
 }  // namespace visualloc::cli

@@ -15,6 +15,8 @@
 #include "output_guard.h"
 #include "solver_args.h"
 #include "visualloc/calibration/extrinsic_calibration.h"
+#include "visualloc/calibration/split_half.h"
+#include "visualloc/calibration/time_offset.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/dataset.h"
@@ -50,6 +52,29 @@ void printResult(const CalibrationResult& r) {
                 c.rms_after_px, c.dpos_m * 1e3, c.drot_rad * kDeg, stdpos, stdrot, c.sightings_used,
                 c.sightings_rejected);
   }
+  for (const CameraCalibration& c : r.cameras) {
+    if (!c.has_stddev) continue;
+    std::printf("%-10s std (honest, above) from: formal %.2f/%.2f/%.2f mm %.4f/%.4f/%.4f deg", c.name.c_str(),
+                c.formal_stddev[0] * 1e3, c.formal_stddev[1] * 1e3, c.formal_stddev[2] * 1e3,
+                c.formal_stddev[3] * kDeg, c.formal_stddev[4] * kDeg, c.formal_stddev[5] * kDeg);
+    if (c.has_bootstrap)
+      std::printf("; bootstrap %.2f/%.2f/%.2f mm %.4f/%.4f/%.4f deg", c.bootstrap_stddev[0] * 1e3,
+                  c.bootstrap_stddev[1] * 1e3, c.bootstrap_stddev[2] * 1e3, c.bootstrap_stddev[3] * kDeg,
+                  c.bootstrap_stddev[4] * kDeg, c.bootstrap_stddev[5] * kDeg);
+    if (c.has_intrinsics)
+      std::printf("; intrinsics %.2f/%.2f/%.2f mm %.4f/%.4f/%.4f deg", c.intrinsics_stddev[0] * 1e3,
+                  c.intrinsics_stddev[1] * 1e3, c.intrinsics_stddev[2] * 1e3, c.intrinsics_stddev[3] * kDeg,
+                  c.intrinsics_stddev[4] * kDeg, c.intrinsics_stddev[5] * kDeg);
+    std::printf("\n");
+  }
+  bool any_stddev = false, any_intrinsics = false;
+  for (const CameraCalibration& c : r.cameras) {
+    any_stddev = any_stddev || c.has_stddev;
+    any_intrinsics = any_intrinsics || c.has_intrinsics;
+  }
+  if (any_stddev && !any_intrinsics)
+    std::printf("note: the standard deviations leave out the intrinsics' own error (rig.yaml gives no "
+                "intrinsics_sigma); on real data it is often the largest part\n");
   std::printf("\nresidual RMS: %.3f px with the initial rig -> %.3f px (pixel noise estimate %.3f px)\n",
               r.rms_before_px, r.rms_after_px, r.pixel_sigma_px);
   std::printf("frames: %d in the log, %d used, %d dropped, %d constrain nothing\n", r.frames_total, r.frames_used,
@@ -80,7 +105,51 @@ void printResult(const CalibrationResult& r) {
               r.converged ? "converged" : "NOT converged");
 }
 
-std::string resultJson(const CalibrationResult& r, const std::string& out_path) {
+void printSplitHalf(const SplitHalfCheck& h) {
+  if (!h.available) {
+    std::printf("split-half check: not available (%s)\n", h.message.c_str());
+    return;
+  }
+  std::printf("split-half check (%d / %d frames): %s\n", h.frames_first, h.frames_second,
+              h.passed ? "passed, the halves agree within 3 combined sigma" : "FAILED: the halves disagree");
+  for (const SplitHalfCamera& c : h.cameras)
+    std::printf("  %-10s second - first half: %.2f/%.2f/%.2f mm, %.4f/%.4f/%.4f deg; max %.2f sigma%s\n",
+                c.name.c_str(), c.difference[0] * 1e3, c.difference[1] * 1e3, c.difference[2] * 1e3,
+                c.difference[3] * kDeg, c.difference[4] * kDeg, c.difference[5] * kDeg, c.max_ratio,
+                c.within ? "" : "  <-- outside");
+}
+
+std::string splitHalfJson(const SplitHalfCheck& h) {
+  JsonObject j;
+  j.add("available", h.available).add("passed", h.passed);
+  if (!h.available) return j.add("message", h.message).str();
+  JsonObject cams;
+  for (const SplitHalfCamera& c : h.cameras) {
+    JsonObject cj;
+    cj.raw("diff_pos_mm", jsonArray(c.difference.data(), 3, 1e3))
+        .raw("diff_rot_deg", jsonArray(c.difference.data() + 3, 3, kDeg))
+        .raw("sigma_pos_mm", jsonArray(c.sigma.data(), 3, 1e3))
+        .raw("sigma_rot_deg", jsonArray(c.sigma.data() + 3, 3, kDeg))
+        .add("max_sigma_ratio", c.max_ratio)
+        .add("within", c.within);
+    cams.raw(c.name, cj.str());
+  }
+  return j.raw("cameras", cams.str()).str();
+}
+
+std::string offsetsJson(const Rig& rig, const TimeOffsetEstimate& e) {
+  JsonObject j;
+  for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+    JsonObject cj;
+    cj.add("offset_s", e.offset_s[c]).add("estimated", static_cast<bool>(e.estimated[c]));
+    if (std::isfinite(e.sigma_s[c])) cj.add("sigma_s", e.sigma_s[c]);
+    j.raw(rig.cameras[c].name, cj.str());
+  }
+  return j.str();
+}
+
+std::string resultJson(const CalibrationResult& r, const std::string& out_path, const SplitHalfCheck* split,
+                       const TimeOffsetEstimate* offsets = nullptr) {
   JsonObject cams;
   for (const CameraCalibration& c : r.cameras) {
     JsonObject j;
@@ -92,9 +161,11 @@ std::string resultJson(const CalibrationResult& r, const std::string& out_path) 
         .add("rms_after_px", c.rms_after_px)
         .add("sightings_used", c.sightings_used)
         .add("sightings_rejected", c.sightings_rejected);
-    if (c.has_stddev) {
+    if (c.has_stddev) {  // the honest figure, and the solver's alone
       j.raw("std_pos_mm", jsonArray(c.stddev.data(), 3, 1e3));
       j.raw("std_rot_deg", jsonArray(c.stddev.data() + 3, 3, kDeg));
+      j.raw("formal_std_pos_mm", jsonArray(c.formal_stddev.data(), 3, 1e3));
+      j.raw("formal_std_rot_deg", jsonArray(c.formal_stddev.data() + 3, 3, kDeg));
     }
     const Eigen::Vector3d t = c.T_base_camera.translation();
     const Eigen::Quaterniond q(c.T_base_camera.linear());
@@ -126,6 +197,10 @@ std::string resultJson(const CalibrationResult& r, const std::string& out_path) 
         .add("chi2_per_dof_as_given", r.odometry_chi2_per_dof);
     json.raw("odometry_noise", noise.str());
   }
+  json.add("bootstrap_replicates", r.bootstrap_replicates_used)
+      .add("intrinsics_propagated", r.intrinsics_perturbed);
+  if (split != nullptr) json.raw("split_half", splitHalfJson(*split));
+  if (offsets != nullptr) json.raw("time_offsets", offsetsJson(r.rig, *offsets));
   json.add("errors", static_cast<int>(r.errors.size()))
       .add("warnings", static_cast<int>(r.warnings.size()))
       .add("iterations", r.iterations)
@@ -160,6 +235,14 @@ int runCalibrate(int argc, char** argv) {
            "DEG"},
           {"max-pixel-noise", true, false, "a corner noise estimate above this is an error, px (default 3)", "PX"},
           {"force-result", false, false, "write the result even when the solution failed a check (diverged)"},
+          {"bootstrap", true, false,
+           "frame-block bootstrap replicates for the honest standard deviations (default 30; 0: the solver's "
+           "covariance alone)", "N"},
+          {"bootstrap-seed", true, false, "seed of the bootstrap's draws (default 1)", "S"},
+          {"no-split-half", false, false, "skip the split-half consistency check (two more calibrations)"},
+          {"estimate-time-offset", false, false,
+           "estimate each camera's time offset against the odometry (rig.yaml time_offset_s: true capture time = "
+           "stamp + time_offset_s); needs odometry"},
           {"report", true, false, "write a markdown report", "FILE"},
           {"force", false, false, "replace existing output files"},
       }),
@@ -184,7 +267,16 @@ int runCalibrate(int argc, char** argv) {
         "\n"
         "A solution that diverged is an error (exit 1, nothing written): residual RMS worse than with the\n"
         "initial rig, a corner noise estimate above --max-pixel-noise, or a camera moved beyond --max-move-m /\n"
-        "--max-move-deg. The message says what to check; --force-result writes the result anyway.\n");
+        "--max-move-deg. The message says what to check; --force-result writes the result anyway.\n"
+        "\n"
+        "Standard deviations: the solver's covariance (the 'formal' figure) counts every corner as independent\n"
+        "noise and is several times too small on real data, whose detector errors are correlated within a tag\n"
+        "and a frame. The figure printed, warned on and written as std_pos_mm / std_rot_deg is the honest one:\n"
+        "per DOF the larger of the formal and the frame-block bootstrap variance (--bootstrap N replicates,\n"
+        "frames drawn with replacement, each re-solved), plus the intrinsics' uncertainty propagated when\n"
+        "rig.yaml gives intrinsics_sigma (doc/formats.md); formal_std_* keep the solver's alone. The\n"
+        "split-half check calibrates each half of the drive alone and says whether the two agree within\n"
+        "3 combined sigma (--no-split-half skips it).\n");
     return 0;
   }
   if (args.positional().size() != 1) throw CliError("expects one dataset folder (see --help)");
@@ -219,6 +311,11 @@ int runCalibrate(int argc, char** argv) {
   opt.max_camera_move_m = args.getDouble("max-move-m", opt.max_camera_move_m);
   opt.max_camera_move_rad = args.getDouble("max-move-deg", opt.max_camera_move_rad * kDeg) / kDeg;
   opt.max_pixel_sigma_px = args.getDouble("max-pixel-noise", opt.max_pixel_sigma_px);
+  opt.bootstrap_replicates = static_cast<int>(args.getInt("bootstrap", 30));
+  if (opt.bootstrap_replicates < 0) throw CliError("--bootstrap must be >= 0");
+  const long long seed = args.getInt("bootstrap-seed", 1);
+  if (seed < 0) throw CliError("--bootstrap-seed must be >= 0");
+  opt.bootstrap_seed = static_cast<unsigned long long>(seed);
 
   const TagMap map = loadTagMap(map_path);
   const Rig rig = loadRig(rig_path);
@@ -233,13 +330,34 @@ int runCalibrate(int argc, char** argv) {
               odometry.empty() ? "no odometry" : (std::to_string(odometry.size()) + " odometry samples").c_str());
   std::fflush(stdout);
 
-  const CalibrationResult r = calibrateExtrinsics(map, rig, sightings, odometry, opt);
+  Rig start = rig;
+  TimeOffsetEstimate offsets;
+  const bool with_offsets = args.has("estimate-time-offset");
+  if (with_offsets) {
+    if (odometry.empty()) throw CliError("--estimate-time-offset needs odometry (DIR/odometry.csv)");
+    offsets = estimateTimeOffsets(map, rig, sightings, odometry, opt);
+    std::printf("time offsets (true capture time = stamp + offset; %d calibrations):\n", offsets.evaluations);
+    for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+      start.cameras[c].time_offset_s = offsets.offset_s[c];
+      std::printf("  %-10s %+8.2f ms  (sigma %.2f ms)%s\n", rig.cameras[c].name.c_str(), offsets.offset_s[c] * 1e3,
+                  offsets.sigma_s[c] * 1e3, offsets.estimated[c] ? "" : "  NOT estimated");
+    }
+    for (const std::string& w : offsets.warnings) std::printf("WARNING: %s\n", w.c_str());
+  }
+  const CalibrationResult r = calibrateExtrinsics(map, start, sightings, odometry, opt);
   printResult(r);
+  SplitHalfCheck split;
+  const bool with_split = !args.has("no-split-half") && r.errors.empty();
+  if (with_split) {
+    split = splitHalfCheck(map, start, sightings, odometry, opt);
+    printSplitHalf(split);
+  }
+  const SplitHalfCheck* split_ptr = with_split ? &split : nullptr;
   for (const std::string& e : r.errors) std::fprintf(stderr, "error: %s\n", e.c_str());
   if (!r.errors.empty() && !args.has("force-result")) {
     std::fprintf(stderr, "error: the calibration failed %zu check%s: nothing written (--force-result writes it)\n",
                  r.errors.size(), r.errors.size() == 1 ? "" : "s");
-    std::printf("%s\n", resultJson(r, "").c_str());
+    std::printf("%s\n", resultJson(r, "", split_ptr, with_offsets ? &offsets : nullptr).c_str());
     return 1;
   }
 
@@ -259,10 +377,11 @@ int runCalibrate(int argc, char** argv) {
     }
   }
   if (args.has("report")) {
-    writeFileAtomically(args.get("report"), calibrationReportMarkdown(r, "visualloc calibrate " + dir));
+    writeFileAtomically(args.get("report"), calibrationReportMarkdown(r, "visualloc calibrate " + dir) +
+                                                (with_split ? "\n" + splitHalfMarkdown(split) : std::string()));
     std::printf("wrote %s\n", args.get("report").c_str());
   }
-  std::printf("%s\n", resultJson(r, out_path).c_str());
+  std::printf("%s\n", resultJson(r, out_path, split_ptr, with_offsets ? &offsets : nullptr).c_str());
   return 0;
 }
 

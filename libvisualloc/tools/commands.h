@@ -14,5 +14,6 @@ int runSurvey(int argc, char** argv);     // cmd_survey.cc
 int runBench(int argc, char** argv);      // cmd_bench.cc
 int runBenchLocalize(int argc, char** argv);  // bench_localize.cc (`bench localize`, from runBench)
 int runBenchSweep(int argc, char** argv);     // bench_sweep.cc (`bench sweep`, from runBench)
+int runBenchCalibration(int argc, char** argv);  // bench_calibration.cc (`bench calibration`, from runBench)
 
 }  // namespace visualloc::cli

@@ -11,6 +11,10 @@ target_sources(visualloc_core PRIVATE
   calibration_result.cc
   calibration_problem.cc
   calibration_covariance.cc
+  calibration_uncertainty.cc
+  calibration_split_half.cc
+  calibration_sweep.cc
+  calibration_time_offset.cc
   calibration_report.cc)
 visualloc_add_test(extrinsic_calibration_test extrinsic_calibration_test.cc)
 # The CLI end to end (runs the built `visualloc`: simulate, calibrate).
@@ -22,3 +26,9 @@ endif()
 visualloc_add_test(calibration_odometry_links_test odometry_links_test.cc)
 # The calibration on randomized worlds (sim/random_world.h) against their truth.
 visualloc_add_test(random_world_calibration_test random_world_calibration_test.cc)
+# Honest standard deviations and the split-half check on the real data.
+visualloc_add_test(calibration_uncertainty_test calibration_uncertainty_test.cc)
+# The honest sigmas on randomized worlds with correlated corner noise (a few seeds of `bench calibration`).
+visualloc_add_test(calibration_sweep_test calibration_sweep_test.cc)
+# Camera time offsets recovered in simulation.
+visualloc_add_test(calibration_time_offset_test time_offset_test.cc)

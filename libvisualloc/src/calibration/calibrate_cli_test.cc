@@ -110,6 +110,20 @@ void checkRealData(const std::string& name) {
   EXPECT_NEAR(jsonArrayItem(json, "cam1", "position", 2), got.translation().z(), 1e-6);
   EXPECT_TRUE(refined.cameras[0].T_base_camera.isApprox(loadRig(dir + "/rig.yaml").cameras[0].T_base_camera));
   EXPECT_GT(jsonArrayItem(json, "cam1", "std_pos_mm", 0), 0.0);  // the covariance: present and positive
+  // std_* are the honest figures (bootstrap by default), formal_std_* the
+  // solver's alone: never larger; the bootstrap saw more than the formal
+  // covariance on real data (frames, not corners, are the independent units).
+  double honest = 0.0, formal = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(jsonArrayItem(json, "cam1", "std_pos_mm", i), jsonArrayItem(json, "cam1", "formal_std_pos_mm", i));
+    EXPECT_GE(jsonArrayItem(json, "cam1", "std_rot_deg", i), jsonArrayItem(json, "cam1", "formal_std_rot_deg", i));
+    honest += jsonArrayItem(json, "cam1", "std_pos_mm", i);
+    formal += jsonArrayItem(json, "cam1", "formal_std_pos_mm", i);
+  }
+  EXPECT_GT(honest, 1.3 * formal) << json;
+  EXPECT_EQ(jsonNumber(json, "bootstrap_replicates"), 30.0) << json;
+  EXPECT_NE(json.find("\"split_half\":{\"available\":true"), std::string::npos) << json;
+  EXPECT_NE(r.out.find("split-half check"), std::string::npos);
   const std::string report = readWholeFile(tmp + "/report.md");
   EXPECT_NE(report.find("| cam1 | estimated"), std::string::npos);
   EXPECT_NE(r.out.find("solve time:"), std::string::npos);
@@ -189,7 +203,7 @@ TEST(CalibrateCli, SimulatedCalibrationDriveWithOdometryNoCameraFixed) {
   initial.cameras[1].T_base_camera = calib_test::perturbed(truth.cameras[1].T_base_camera, 0.05, 5 * kDeg, 41);
   fs::create_directories(tmp + "/b");
   datasetWithRig(tmp + "/sim", tmp + "/b", initial);
-  const CliRun r = run("calibrate " + tmp + "/b --out " + tmp + "/b_rig.yaml");
+  const CliRun r = run("calibrate " + tmp + "/b --out " + tmp + "/b_rig.yaml --no-split-half");
   ASSERT_EQ(r.code, 0) << r.err;
   const Rig refined = loadRig(tmp + "/b_rig.yaml");
   for (int c = 0; c < 2; ++c)
@@ -206,7 +220,7 @@ TEST(CalibrateCli, SimulatedCalibrationDriveWithOdometryNoCameraFixed) {
   simulate("warehouse_loop", tmp + "/loop");
   fs::create_directories(tmp + "/c");
   datasetWithRig(tmp + "/loop", tmp + "/c", initial);
-  const CliRun loop = run("calibrate " + tmp + "/c --out " + tmp + "/c_rig.yaml");
+  const CliRun loop = run("calibrate " + tmp + "/c --out " + tmp + "/c_rig.yaml --no-split-half");
   ASSERT_EQ(loop.code, 0) << loop.err;
   const Rig refined_loop = loadRig(tmp + "/c_rig.yaml");
   for (int c = 0; c < 2; ++c)
@@ -259,7 +273,7 @@ TEST(CalibrateCli, SimulatedIssueOdometryFromTheTrueRigDoesNotDiverge) {
   const std::string tmp = tmpDir("sim_issue_odometry");
   simulate(issueScenario(tmp), tmp + "/sim");
   const Rig truth = loadRig(tmp + "/sim/rig.yaml");
-  const CliRun r = run("calibrate " + tmp + "/sim --out " + tmp + "/rig.yaml --fix left");
+  const CliRun r = run("calibrate " + tmp + "/sim --out " + tmp + "/rig.yaml --fix left --no-split-half");
   ASSERT_EQ(r.code, 0) << r.err;
   checkCamera(loadRig(tmp + "/rig.yaml"), truth, 1, r.json(), "issue odometry, true start, left fixed", 0.003,
               0.1 * kDeg);
@@ -282,7 +296,7 @@ TEST(CalibrateCli, ADivergedSolutionIsAnErrorAndNothingIsWritten) {
   fs::create_directories(tmp + "/a");
   datasetWithRig(tmp + "/sim", tmp + "/a", swapped);
   const std::string out = tmp + "/a_rig.yaml";
-  CliRun r = run("calibrate " + tmp + "/a --out " + out + " --fix left --report " + tmp + "/report.md");
+  CliRun r = run("calibrate " + tmp + "/a --out " + out + " --fix left --report " + tmp + "/report.md --no-split-half");
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.err.find("nothing written"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("check that rig.yaml"), std::string::npos) << r.err;
@@ -290,7 +304,7 @@ TEST(CalibrateCli, ADivergedSolutionIsAnErrorAndNothingIsWritten) {
   EXPECT_FALSE(fileExists(tmp + "/report.md"));
   EXPECT_GT(jsonNumber(r.json(), "errors"), 0.0) << r.json();
   // --force-result writes it, marked.
-  r = run("calibrate " + tmp + "/a --out " + out + " --fix left --force-result");
+  r = run("calibrate " + tmp + "/a --out " + out + " --fix left --force-result --no-split-half");
   EXPECT_EQ(r.code, 0) << r.err;
   ASSERT_TRUE(fileExists(out));
   EXPECT_NE(readWholeFile(out).find("FAILED CHECK"), std::string::npos);

@@ -1,5 +1,8 @@
 #include "calibration/calibration_problem.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "calibration/cost_functions.h"
 #include "core/ceres_compat.h"
 
@@ -53,6 +56,17 @@ CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::v
   tag_in_problem_.assign(state_->tags.size(), false);
   // shared by all sightings, owned by the problem
   ceres::LossFunction* loss = makeLoss(config_.loss, config_.loss_scale_px, config_.pixel_sigma_px);
+  // Bootstrap weights: one loss per multiplicity (the problem owns each once).
+  std::vector<ceres::LossFunction*> weighted_loss(1, loss);
+  auto lossFor = [&](int oi) -> ceres::LossFunction* {
+    if (config_.observation_count.empty()) return loss;
+    const int n = std::max(1, config_.observation_count[oi]);
+    if (static_cast<int>(weighted_loss.size()) <= n) weighted_loss.resize(n + 1, nullptr);
+    if (n == 1) return loss;
+    if (weighted_loss[n] == nullptr)
+      weighted_loss[n] = makeLoss(config_.loss, config_.loss_scale_px, config_.pixel_sigma_px / std::sqrt(double(n)));
+    return weighted_loss[n];
+  };
 
   for (int oi : active) {
     const Observation& o = observations[oi];
@@ -64,16 +78,21 @@ CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::v
     if (config_.refine_map) {
       QuatPose& tag = state_->tags[o.tag];
       tag_in_problem_[o.tag] = true;
-      problem_->AddResidualBlock(RefinedTagCost::Create(&rig.cameras[o.camera].model, size_m, o.corners_px), loss,
+      problem_->AddResidualBlock(RefinedTagCost::Create(&rig.cameras[o.camera].model, size_m, o.corners_px), lossFor(oi),
                                  cam.q, cam.t, frame, tag.q, tag.t);
     } else {
       const Pose3 T_map_tag = fromQuatPose(state_->tags[o.tag]);
       std::array<Eigen::Vector3d, 4> corners_map;
       const auto corners_tag = tagCornersInTag(size_m);
       for (int k = 0; k < 4; ++k) corners_map[k] = T_map_tag * corners_tag[k];
-      problem_->AddResidualBlock(FixedTagCost::Create(&rig.cameras[o.camera].model, corners_map, o.corners_px), loss,
-                                 cam.q, cam.t, frame);
+      problem_->AddResidualBlock(FixedTagCost::Create(&rig.cameras[o.camera].model, corners_map, o.corners_px),
+                                 lossFor(oi), cam.q, cam.t, frame);
     }
+  }
+  for (int f : config_.extra_frames) {
+    if (frame_in_problem_[f]) continue;
+    problem_->AddParameterBlock(state_->frames[f].pose.x, 6);
+    frame_in_problem_[f] = true;
   }
 
   for (const OdometryLink& l : config_.links) {
@@ -195,6 +214,7 @@ SolveReport CalibrationProblem::solve() {
   report.usable = summary.IsSolutionUsable();
   report.initial_cost = summary.initial_cost;
   report.final_cost = summary.final_cost;
+  final_cost_ = summary.final_cost;
   report.message = summary.message;
   if (config_.progress) {
     CalibrationProgress p;

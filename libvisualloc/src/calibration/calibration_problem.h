@@ -37,6 +37,13 @@ struct ProblemConfig {
   // Corner noise [px per coordinate]: the sightings are weighted 1 / sigma^2
   // against the odometry and the priors (which are in units of their sigma).
   double pixel_sigma_px = 1.0;
+  // Bootstrap replicates (calibration_uncertainty.cc): per observation (index
+  // into the observation list) how many times its frame was drawn; empty =
+  // once each. An observation drawn n times weighs n (its sigma / sqrt(n)).
+  std::vector<int> observation_count;
+  // Frames put in the problem even without an active observation (a frame
+  // the bootstrap did not draw keeps its odometry links and planar prior).
+  std::vector<int> extra_frames;
   int num_threads = 2;
   int max_iterations = 100;
   double function_tolerance = 1e-8;  // relative cost change that ends the solve
@@ -64,6 +71,9 @@ class CalibrationProblem {
                      const std::vector<int>& active, State* state);
 
   SolveReport solve();
+  // Ceres' cost (0.5 sum of the robustified, whitened squared residuals)
+  // after the last solve.
+  double finalCost() const { return final_cost_; }
 
   ceres::Problem& problem() { return *problem_; }
   // Whether camera c's blocks are parameters of the problem and not constant.
@@ -81,6 +91,7 @@ class CalibrationProblem {
   std::vector<bool> tag_in_problem_;
   bool has_odometry_ = false;
   bool bias_estimated_ = false;
+  double final_cost_ = 0.0;
 };
 
 }  // namespace visualloc::calib

@@ -47,20 +47,30 @@ std::string calibrationReportMarkdown(const CalibrationResult& r, const std::str
        << fmt("%.3f", c.rms_after_px) << " | " << fmt("%.2f", c.dpos_m * 1000.0) << " | "
        << fmt("%.3f", c.drot_rad * kDeg) << " | " << c.sightings_used << " | " << c.sightings_rejected << " |\n";
   }
-  md << "\nStandard deviations from the solver's covariance (ceres::Covariance at the optimum, the sightings "
-        "weighted by the estimated corner noise), translation in mm and rotation in deg about the base frame's "
-        "axes:\n\n";
-  md << "| camera | x | y | z | rot x | rot y | rot z |\n|---|---|---|---|---|---|---|\n";
+  md << "\nStandard deviations, translation in mm and rotation in deg about the base frame's axes. **honest**: "
+        "per DOF the larger of the formal and the bootstrap variance, plus the intrinsics'; **formal**: the "
+        "solver's covariance (ceres::Covariance at the optimum, every corner independent noise of the estimated "
+        "corner noise: too small when detector errors are correlated within a frame); **bootstrap**: the spread "
+        "over "
+     << r.bootstrap_replicates_used << " frame-block bootstrap replicates; **intrinsics**: rig.yaml's "
+     << "intrinsics_sigma propagated (" << r.intrinsics_perturbed << " parameters):\n\n";
+  md << "| camera | figure | x | y | z | rot x | rot y | rot z |\n|---|---|---|---|---|---|---|---|\n";
+  auto row = [&](const std::string& name, const char* figure, const Eigen::Matrix<double, 6, 1>& sd) {
+    md << "| " << name << " | " << figure << " |";
+    for (int i = 0; i < 3; ++i) md << " " << fmt("%.3f", sd[i] * 1000.0) << " |";
+    for (int i = 3; i < 6; ++i) md << " " << fmt("%.4f", sd[i] * kDeg) << " |";
+    md << "\n";
+  };
   for (const CameraCalibration& c : r.cameras) {
-    md << "| " << c.name << " |";
     if (c.fixed) {
-      md << " fixed | | | | | |\n";
+      md << "| " << c.name << " | fixed | | | | | | |\n";
     } else if (!c.has_stddev) {
-      md << " n/a | | | | | |\n";
+      md << "| " << c.name << " | n/a | | | | | | |\n";
     } else {
-      for (int i = 0; i < 3; ++i) md << " " << fmt("%.3f", c.stddev[i] * 1000.0) << " |";
-      for (int i = 3; i < 6; ++i) md << " " << fmt("%.4f", c.stddev[i] * kDeg) << " |";
-      md << "\n";
+      row(c.name, "honest", c.stddev);
+      row(c.name, "formal", c.formal_stddev);
+      if (c.has_bootstrap) row(c.name, "bootstrap", c.bootstrap_stddev);
+      if (c.has_intrinsics) row(c.name, "intrinsics", c.intrinsics_stddev);
     }
   }
   md << "\nRefined extrinsics T_base_camera (position [m] / orientation [x, y, z, w]):\n\n";

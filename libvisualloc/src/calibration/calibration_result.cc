@@ -40,6 +40,12 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
     }
     cov = computeExtrinsicCovariance(problem, &state_, std::max(1, options_.num_threads));
     if (cov.rank_deficient) result_.warnings.push_back(cov.message);
+    // The honest part (calibration_uncertainty.cc): what the per-corner
+    // independent noise of the formal covariance cannot show.
+    if (cov.computed) {
+      has_bootstrap_ = bootstrapCovariance(sel, &bootstrap_cov_);
+      has_intrinsics_ = intrinsicsCovariance(sel, &intrinsics_cov_);
+    }
   }
 
   std::vector<int> rejected(n_cameras, 0);
@@ -74,7 +80,21 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
     }
     if (estimated && cov.computed) {
       cc.has_stddev = true;
-      cc.stddev = cov.covariance[c].diagonal().cwiseSqrt();
+      // honest var = max(formal, bootstrap) + intrinsics, per DOF
+      const Eigen::Matrix<double, 6, 1> formal_var = cov.covariance[c].diagonal();
+      Eigen::Matrix<double, 6, 1> var = formal_var;
+      cc.formal_stddev = formal_var.cwiseSqrt();
+      if (has_bootstrap_) {
+        cc.has_bootstrap = true;
+        cc.bootstrap_stddev = bootstrap_cov_[c].diagonal().cwiseSqrt();
+        var = var.cwiseMax(bootstrap_cov_[c].diagonal());
+      }
+      if (has_intrinsics_) {
+        cc.has_intrinsics = true;
+        cc.intrinsics_stddev = intrinsics_cov_[c].diagonal().cwiseSqrt();
+        var += intrinsics_cov_[c].diagonal();
+      }
+      cc.stddev = var.cwiseSqrt();
       const auto weak = weakDegreesOfFreedom(cc.stddev, options_.unobservable_stddev_m, options_.unobservable_stddev_rad);
       if (!weak.empty()) {
         std::string names;

@@ -13,6 +13,7 @@
 #include "calibration/calibration_problem.h"
 #include "calibration/calibration_state.h"
 #include "calibration/frame_selection.h"
+#include "visualloc/core/covariance.h"
 #include "visualloc/calibration/extrinsic_calibration.h"
 
 namespace visualloc::calib {
@@ -59,6 +60,18 @@ class Calibrator {
   // calibration_result.cc: the guards against a diverged solution (errors).
   void checkSolution();
   FrameSelection select(bool throw_if_too_few);
+  // calibration_uncertainty.cc: the bootstrap and intrinsics covariances of
+  // every camera (zero for cameras not estimated) at the current solution,
+  // which they leave as they found it. False when not computed.
+  bool bootstrapCovariance(const FrameSelection& sel, std::vector<Cov6>* out);
+  bool intrinsicsCovariance(const FrameSelection& sel, std::vector<Cov6>* out);
+  // The extrinsics of the estimated cameras after a re-solve from the
+  // solution with `config` over `active`, as offsets (t - t0, Log(R R0^T))
+  // from the solution; the state is restored. False when Ceres failed.
+  bool resolveOffsets(const ProblemConfig& config, const std::vector<int>& active,
+                      std::vector<Eigen::Matrix<double, 6, 1>>* offsets);
+  ProblemConfig problemConfig(const std::string& stage, bool estimate, const std::vector<OdometryLink>& links,
+                              bool planar, double function_tolerance, double loss_scale_px) const;
   std::unique_ptr<CalibrationProblem> solveStage(const std::string& stage, bool estimate, const std::vector<int>& active,
                                                  const std::vector<OdometryLink>& links, bool planar,
                                                  double function_tolerance = 1e-8, double loss_scale_px = 0.0);
@@ -85,6 +98,8 @@ class Calibrator {
   std::vector<bool> observable_;
   std::vector<int> frame_pool_camera_;  // the one camera that placed each frame, or -1
   double pixel_sigma_px_ = 1.0;         // corner noise the sightings are weighted with
+  std::vector<Cov6> bootstrap_cov_, intrinsics_cov_;  // per camera (calibration_uncertainty.cc)
+  bool has_bootstrap_ = false, has_intrinsics_ = false;
 };
 
 }  // namespace visualloc::calib

@@ -258,10 +258,9 @@ FrameSelection Calibrator::select(bool throw_if_too_few) {
   return sel;
 }
 
-std::unique_ptr<CalibrationProblem> Calibrator::solveStage(const std::string& stage, bool estimate,
-                                                           const std::vector<int>& active,
-                                                           const std::vector<OdometryLink>& links, bool planar,
-                                                           double function_tolerance, double loss_scale_px) {
+ProblemConfig Calibrator::problemConfig(const std::string& stage, bool estimate,
+                                        const std::vector<OdometryLink>& links, bool planar,
+                                        double function_tolerance, double loss_scale_px) const {
   ProblemConfig config;
   config.rig = &rig_;
   config.map = &map_;
@@ -290,6 +289,14 @@ std::unique_ptr<CalibrationProblem> Calibrator::solveStage(const std::string& st
   config.progress = options_.progress;
   config.progress_every_n = options_.progress_every_n_iterations;
   config.start = start_;
+  return config;
+}
+
+std::unique_ptr<CalibrationProblem> Calibrator::solveStage(const std::string& stage, bool estimate,
+                                                           const std::vector<int>& active,
+                                                           const std::vector<OdometryLink>& links, bool planar,
+                                                           double function_tolerance, double loss_scale_px) {
+  const ProblemConfig config = problemConfig(stage, estimate, links, planar, function_tolerance, loss_scale_px);
   auto problem = std::make_unique<CalibrationProblem>(config, obs_, active, &state_);
   const SolveReport report = problem->solve();
   result_.iterations += report.iterations;
@@ -335,6 +342,30 @@ CalibrationResult Calibrator::run() {
   for (const RigCamera& c : rig_.cameras) state_.cameras.push_back(toQuatPose(c.T_base_camera));
   for (const MapTag& t : map_.tags()) state_.tags.push_back(toQuatPose(t.T_map_tag));
   state_.frames = groupIntoFrames(sightings_, &obs_, options_.frame_tolerance_ns);
+  // Camera clocks (RigCamera::time_offset_s): a frame's odometry is taken at
+  // its true capture time, stamp + time_offset_s (a frame of several
+  // cameras: the mean of theirs). From here on a frame's stamp is that time.
+  {
+    bool any_offset = false;
+    for (const RigCamera& c : rig_.cameras) any_offset = any_offset || c.time_offset_s != 0.0;
+    if (any_offset)
+      for (Frame& f : state_.frames) {
+        double sum = 0.0;
+        for (int oi : f.observations) sum += rig_.cameras[obs_[oi].camera].time_offset_s;
+        if (!f.observations.empty()) f.stamp_ns += secondsToNs(sum / static_cast<double>(f.observations.size()));
+      }
+    if (any_offset) {  // back into stamp order (the links join consecutive frames), observations re-pointed
+      std::vector<int> order(state_.frames.size());
+      for (std::size_t f = 0; f < order.size(); ++f) order[f] = static_cast<int>(f);
+      std::stable_sort(order.begin(), order.end(),
+                       [&](int a, int b) { return state_.frames[a].stamp_ns < state_.frames[b].stamp_ns; });
+      std::vector<Frame> sorted;
+      for (int f : order) sorted.push_back(state_.frames[f]);
+      state_.frames = std::move(sorted);
+      for (std::size_t f = 0; f < state_.frames.size(); ++f)
+        for (int oi : state_.frames[f].observations) obs_[oi].frame = static_cast<int>(f);
+    }
+  }
   const std::size_t unusable = result_.rejected.size();
   initialiseFrames();
   say(std::to_string(result_.rejected.size() - unusable) + " sightings dropped at initialisation (no pose)");
@@ -383,7 +414,7 @@ CalibrationResult Calibrator::run() {
   // Pixels against odometry and priors: from here on the sightings are
   // weighted by the corner noise that the inliers' residuals show.
   auto reweight = [&]() {
-    pixel_sigma_px_ = estimatePixelSigma(sel);
+    pixel_sigma_px_ = options_.pixel_sigma_px > 0.0 ? options_.pixel_sigma_px : estimatePixelSigma(sel);
     say("corner noise estimated from the residuals: " + std::to_string(pixel_sigma_px_).substr(0, 5) + " px");
   };
   for (int round = 0; round < options_.outlier_rounds && updateOutliers(sel); ++round) {
@@ -416,6 +447,7 @@ CalibrationResult Calibrator::run() {
     why << "outlier: RMS " << outlier_rms_[oi] << " px > " << outlier_threshold_px_ << " px";
     reject(obs_[oi].sighting, why.str(), outlier_rms_[oi]);
   }
+  result_.final_cost = problem->finalCost();
   fillResult(sel, problem.get());
   checkSolution();
   return result_;

@@ -247,7 +247,7 @@ Rig parseRig(const std::string& yaml_text, const std::string& source_name) {
     const YamlField entry = cameras.element(i);
     const YamlMapping keys(entry, {"name", "image_width", "image_height", "camera_matrix",
                                    "distortion_model", "distortion_coefficients", "position",
-                                   "orientation"});
+                                   "orientation", "intrinsics_sigma", "time_offset_s"});
     RigCamera cam;
     const YamlField name = keys.required("name");
     cam.name = name.asName();
@@ -266,6 +266,27 @@ Rig parseRig(const std::string& yaml_text, const std::string& source_name) {
       entry.fail(std::string("unusable camera intrinsics: ") + e.what());
     }
     cam.T_base_camera = makePose(t, q);
+    if (keys.has("intrinsics_sigma")) {
+      // fx, fy, cx, cy [px], then one per distortion coefficient; each >= 0.
+      const YamlField f = keys.get("intrinsics_sigma");
+      const int want = 4 + static_cast<int>(k.coefficients.size());
+      if (f.sequenceSize() != static_cast<std::size_t>(want))
+        f.fail("intrinsics_sigma lists the standard deviations of fx, fy, cx, cy and the " +
+               std::to_string(k.coefficients.size()) + " distortion coefficients: " + std::to_string(want) +
+               " values, got " + std::to_string(f.sequenceSize()));
+      cam.intrinsics_sigma = f.asFiniteDoubleList(want);
+      for (int j = 0; j < want; ++j)
+        if (!(cam.intrinsics_sigma[j] >= 0.0))
+          f.element(j).fail("a standard deviation must be >= 0, got " +
+                            io_internal::formatDouble(cam.intrinsics_sigma[j]));
+    }
+    if (keys.has("time_offset_s")) {
+      // true capture time = stamp + time_offset_s; a clock a second off is a broken log
+      const YamlField f = keys.get("time_offset_s");
+      cam.time_offset_s = f.asFiniteDouble();
+      if (!(std::abs(cam.time_offset_s) <= 1.0))
+        f.fail("must lie within -1..1 s, got " + io_internal::formatDouble(cam.time_offset_s));
+    }
     rig.cameras.push_back(std::move(cam));
   }
   return rig;
@@ -288,6 +309,9 @@ std::string rigToYaml(const Rig& rig) {
     out += "    distortion_coefficients: " + yamlNumberList(k.coefficients) + "\n";
     out += "    position: " + yamlNumberList(positionXyz(cam.T_base_camera)) + "\n";
     out += "    orientation: " + yamlNumberList(orientationXyzw(cam.T_base_camera)) + "\n";
+    if (!cam.intrinsics_sigma.empty()) out += "    intrinsics_sigma: " + yamlNumberList(cam.intrinsics_sigma) + "\n";
+    if (cam.time_offset_s != 0.0)
+      out += "    time_offset_s: " + io_internal::formatDouble(cam.time_offset_s) + "\n";
   }
   checkGenerated(out, "rig.yaml", parseRig);
   return out;

@@ -197,7 +197,7 @@ void applyRobot(const ScenarioNode& node, RobotSpec* r) {
 }
 
 void applyRates(const ScenarioNode& node, RatesSpec* r) {
-  const auto m = node.mapping({"odometry_hz", "groundtruth_hz", "camera_hz", "camera_phase_ms"});
+  const auto m = node.mapping({"odometry_hz", "groundtruth_hz", "camera_hz", "camera_phase_ms", "camera_time_offset_ms"});
   m.on("odometry_hz", [&](const ScenarioNode& n) { r->odometry_hz = n.inRange(1.0, 1000.0); });
   m.on("groundtruth_hz", [&](const ScenarioNode& n) { r->groundtruth_hz = n.inRange(1.0, 1000.0); });
   m.on("camera_hz", [&](const ScenarioNode& n) { r->camera_hz = n.inRange(0.1, 120.0); });
@@ -208,11 +208,19 @@ void applyRates(const ScenarioNode& node, RatesSpec* r) {
       r->camera_phase_ms[pm.required("camera").string()] = pm.required("phase_ms").inRange(0.0, 10000.0);
     }
   });
+  m.on("camera_time_offset_ms", [&](const ScenarioNode& n) {
+    r->camera_time_offset_ms.clear();
+    for (const auto& e : n.list()) {
+      const auto om = e.mapping({"camera", "offset_ms"});
+      r->camera_time_offset_ms[om.required("camera").string()] = om.required("offset_ms").inRange(-1000.0, 1000.0);
+    }
+  });
 }
 
 void applyNoise(const ScenarioNode& node, NoiseSpec* s) {
-  const auto m = node.mapping({"pixel_noise_px", "odometry"});
+  const auto m = node.mapping({"pixel_noise_px", "corner_noise_per_tag_px", "odometry"});
   m.on("pixel_noise_px", [&](const ScenarioNode& n) { s->pixel_noise_px = n.inRange(0.0, 5.0); });
+  m.on("corner_noise_per_tag_px", [&](const ScenarioNode& n) { s->corner_noise_per_tag_px = n.inRange(0.0, 5.0); });
   m.on("odometry", [&](const ScenarioNode& n) {
     const auto om = n.mapping({"scale_error", "turn_scale_error", "yaw_drift_deg_per_m",
                                "distance_noise_m_per_sqrt_m", "distance_noise_m_per_sqrt_rad", "yaw_noise_deg_per_sqrt_m",
@@ -377,6 +385,12 @@ void validateScenario(const Scenario& s) {
     for (const auto& c : s.robot.cameras) known = known || c.name == name;
     if (!known) fail("rates.camera_phase_ms", "no camera called '" + name + "' on the robot");
     (void)phase;
+  }
+  for (const auto& [name, offset] : s.rates.camera_time_offset_ms) {
+    bool known = false;
+    for (const auto& c : s.robot.cameras) known = known || c.name == name;
+    if (!known) fail("rates.camera_time_offset_ms", "no camera called '" + name + "' on the robot");
+    (void)offset;
   }
   std::set<std::string> walls, columns;
   for (const auto& w : s.world.walls)

@@ -22,7 +22,7 @@ using sim_internal::uniform;
 constexpr double kDeg = M_PI / 180.0;
 
 // Random streams of one run (deriveSeed's `stream`).
-enum Stream : std::uint64_t { kOdometryStream = 1, kSightingStream = 2 };
+enum Stream : std::uint64_t { kOdometryStream = 1, kSightingStream = 2, kTagShiftStream = 3 };
 
 // The true motion, with the kidnap's jump: before at_s the route is driven
 // as planned; from at_s on, `skip_s` of it are skipped at once.
@@ -192,9 +192,12 @@ SimulatedRun simulate(const Scenario& s, const SimulationOptions& opt) {
     const auto it = s.rates.camera_phase_ms.find(run.rig.cameras[c].name);
     const double phase = it == s.rates.camera_phase_ms.end() ? 0.0 : 1e-3 * it->second;
     const Pose3& T_base_camera = run.rig.cameras[c].T_base_camera;
+    // RatesSpec::camera_time_offset_ms: stamp = true capture time - offset.
+    const auto off = s.rates.camera_time_offset_ms.find(run.rig.cameras[c].name);
+    const TimeNs offset_ns = off == s.rates.camera_time_offset_ms.end() ? 0 : secondsToNs(1e-3 * off->second);
     for (double t : stampsUpTo(duration, s.rates.camera_hz, phase)) {
       SimulatedFrame f;
-      f.stamp_ns = stamp(t);
+      f.stamp_ns = stamp(t) - offset_ns;
       f.camera = static_cast<int>(c);
       f.T_map_camera = toPose3(truth.at(t).pose) * T_base_camera;
       const double t_open = std::max(0.0, t - half_exposure), t_close = std::min(duration, t + half_exposure);
@@ -219,6 +222,8 @@ SimulatedRun simulate(const Scenario& s, const SimulationOptions& opt) {
   }
   Rng rng(deriveSeed(opt.seed, kSightingStream));
   const double sigma = s.noise.pixel_noise_px;
+  Rng tag_rng(deriveSeed(opt.seed, kTagShiftStream));  // NoiseSpec::corner_noise_per_tag_px
+  const double tag_sigma = s.noise.corner_noise_per_tag_px;
   for (SimulatedFrame& f : run.frames) {
     const RigCamera& cam = run.rig.cameras[static_cast<std::size_t>(f.camera)];
     for (const MapTag& tag : run.world_tags.tags()) {
@@ -229,8 +234,10 @@ SimulatedRun simulate(const Scenario& s, const SimulationOptions& opt) {
       sg.camera = cam.name;
       sg.family = tag.family;
       sg.tag_id = tag.id;
+      Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+      if (tag_sigma > 0.0) shift = tag_sigma * Eigen::Vector2d(gaussian(tag_rng), gaussian(tag_rng));
       for (int k = 0; k < 4; ++k)
-        sg.corners_px[k] = v.corners_px[k] + sigma * Eigen::Vector2d(gaussian(rng), gaussian(rng));
+        sg.corners_px[k] = v.corners_px[k] + shift + sigma * Eigen::Vector2d(gaussian(rng), gaussian(rng));
       run.sightings.push_back(sg);
     }
     if (!fp_ids.empty() && sim_internal::uniform01(rng) < s.events.false_positives->rate_per_frame) {

@@ -199,6 +199,28 @@ struct CalibrationOptions {
   double max_camera_move_m = 0.5;
   double max_camera_move_rad = 30.0 * M_PI / 180.0;
 
+  // Honest uncertainty (calibration_uncertainty.cc). The solver's
+  // covariance treats every corner as independent noise; real detector
+  // errors are correlated within a tag and a frame (blur, lighting, rolling
+  // shutter), so it is far too small on real data. With
+  // bootstrap_replicates > 0, a frame-block bootstrap: that many replicates
+  // draw the used frames with replacement (frame f drawn n times weighs its
+  // sightings n times; a frame not drawn keeps only its odometry links and
+  // planar prior), each re-solved with Ceres from the solution; the spread
+  // of the extrinsics over the replicates is their covariance. Deterministic:
+  // replicate b draws with std::mt19937_64(bootstrap_seed + b). Fewer than
+  // half the replicates usable: no bootstrap (a warning). The odometry
+  // links are not resampled (their noise is estimated from their residuals).
+  int bootstrap_replicates = 0;
+  // > 0: weight the sightings with this corner noise [px] instead of the
+  // one estimated from their residuals (time-offset search: costs of
+  // different offsets must be comparable).
+  double pixel_sigma_px = 0.0;
+  unsigned long long bootstrap_seed = 1;
+  // A camera whose rig.yaml gives intrinsics_sigma has that uncertainty
+  // propagated into every estimated extrinsic: one re-solve per intrinsic
+  // with it moved by its sigma (independent errors, linearised), always on.
+
   int max_iterations = 100;
   int num_threads = 2;
   bool compute_covariance = true;
@@ -229,8 +251,16 @@ struct CameraCalibration {
   // from the solver's covariance, the sightings weighted by the corner noise
   // estimated from their residuals. Valid when has_stddev (the covariance
   // could be computed).
+  // stddev is the HONEST figure, what warnings and the JSON's std_* use:
+  //   var = max(formal var, bootstrap var) + intrinsics var   (per DOF)
+  // formal_stddev is the solver's alone (per-corner independent noise).
   bool has_stddev = false;
   Eigen::Matrix<double, 6, 1> stddev = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> formal_stddev = Eigen::Matrix<double, 6, 1>::Zero();
+  bool has_bootstrap = false;   // bootstrap_stddev valid
+  Eigen::Matrix<double, 6, 1> bootstrap_stddev = Eigen::Matrix<double, 6, 1>::Zero();
+  bool has_intrinsics = false;  // intrinsics_stddev valid (some camera gave intrinsics_sigma)
+  Eigen::Matrix<double, 6, 1> intrinsics_stddev = Eigen::Matrix<double, 6, 1>::Zero();
   int sightings_used = 0;
   int sightings_rejected = 0;
   // RMS corner residual [px] over the used sightings: before = the initial
@@ -275,9 +305,13 @@ struct CalibrationResult {
   double rms_before_px = 0.0;    // over all used sightings, as per camera
   double rms_after_px = 0.0;
   double pixel_sigma_px = 0.0;   // corner noise estimated from the residuals (weights the sightings)
+  int bootstrap_replicates_used = 0;    // replicates whose re-solve was usable
+  int bootstrap_replicates_failed = 0;
+  int intrinsics_perturbed = 0;         // intrinsic parameters propagated (intrinsics_sigma > 0)
   // Non-empty: the solution diverged (the guards of CalibrationOptions);
   // each entry says what went wrong and what to check. Do not use it.
   std::vector<std::string> errors;
+  double final_cost = 0.0;       // Ceres cost of the final solve (0.5 sum of robustified whitened r^2)
   int iterations = 0;            // Ceres iterations, all stages
   bool converged = false;        // last solve reported convergence
   double solve_time_s = 0.0;     // wall time of the whole calibration

@@ -128,6 +128,11 @@ struct RatesSpec {
   double groundtruth_hz = 50.0;
   double camera_hz = 15.0;
   std::map<std::string, double> camera_phase_ms;  // by camera name; absent = 0
+  // Camera clock offsets, by camera name (absent = 0), ms: a camera's stamps
+  // are shifted from the true capture time t, stamp = t - offset, i.e.
+  //   true capture time = stamp + offset   (rig.yaml time_offset_s's sign)
+  // The images, sightings and frames are those of the true time t.
+  std::map<std::string, double> camera_time_offset_ms;
 };
 
 // Wheel odometry error model (simulator.h, OdometrySimulator). For a true
@@ -160,6 +165,11 @@ struct OdometryNoiseSpec {
 struct NoiseSpec {
   OdometryNoiseSpec odometry;
   double pixel_noise_px = 0.25;  // std of each corner coordinate in sightings
+  // Correlated detector error: a common shift (std per coordinate, px) of
+  // all four corners of one tag in one image, added to the independent
+  // noise above (blur, lighting, rolling shutter move a tag's corners
+  // together). Drawn from its own stream: 0 leaves every draw unchanged.
+  double corner_noise_per_tag_px = 0.0;
 };
 
 // What a camera can see (sim/visibility.h).
