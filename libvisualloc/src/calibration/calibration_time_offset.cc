@@ -8,11 +8,13 @@
 
 #include "visualloc/core/error.h"
 
+#include <Eigen/Dense>
+
 namespace visualloc {
 
 namespace {
 
-constexpr double kSteps_s[] = {0.020, 0.005, 0.002};  // search half-widths, one round each
+constexpr double kSteps_s[] = {0.020, 0.008, 0.004, 0.002};  // difference steps, one Newton step each
 
 }  // namespace
 
@@ -62,44 +64,55 @@ TimeOffsetEstimate estimateTimeOffsets(const TagMap& map, const Rig& rig, const 
     }
   };
 
+  // Newton steps on a quadratic fitted to the cost around d: the gradient
+  // and the Hessian from central differences over the cameras that have
+  // sightings (the common offset of all cameras and their differences are
+  // determined very differently: a per-camera search would crawl along the
+  // valley). The marginal sigmas come from the inverse of the last Hessian.
+  std::vector<int> free;
+  for (std::size_t c = 0; c < n; ++c)
+    if (seen[c] > 0) free.push_back(static_cast<int>(c));
+  const int m = static_cast<int>(free.size());
   std::vector<double> d = out.offset_s;
-  std::vector<double> curvature(n, 0.0);
   double c0 = cost(d);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, m);
+  bool have_hessian = false;
   for (double h : kSteps_s) {
-    for (std::size_t c = 0; c < n; ++c) {
-      if (seen[c] == 0) continue;
-      std::vector<double> dm = d, dp = d;
-      dm[c] -= h;
-      dp[c] += h;
-      const double cm = cost(dm), cp = cost(dp);
-      const double a = (cp - 2.0 * c0 + cm) / (h * h);
-      curvature[c] = a;
-      if (!(a > 0.0) || !std::isfinite(a)) {  // no minimum within +-h: step to the lower side
-        if (cm < c0 && cm <= cp) {
-          d = dm;
-          c0 = cm;
-        } else if (cp < c0) {
-          d = dp;
-          c0 = cp;
-        }
-        continue;
+    auto at = [&](int i, double si, int j, double sj) {
+      std::vector<double> x = d;
+      x[free[i]] += si * h;
+      if (j >= 0) x[free[j]] += sj * h;
+      return cost(x);
+    };
+    Eigen::VectorXd g(m), fp(m), fm(m);
+    for (int i = 0; i < m; ++i) {
+      fp[i] = at(i, 1.0, -1, 0.0);
+      fm[i] = at(i, -1.0, -1, 0.0);
+      g[i] = (fp[i] - fm[i]) / (2.0 * h);
+      H(i, i) = (fp[i] - 2.0 * c0 + fm[i]) / (h * h);
+    }
+    for (int i = 0; i < m; ++i)
+      for (int j = i + 1; j < m; ++j) {
+        const double fpp = at(i, 1.0, j, 1.0);
+        H(i, j) = H(j, i) = (fpp - fp[i] - fp[j] + c0) / (h * h);
       }
-      const double step = std::clamp(-(cp - cm) / (2.0 * h * a), -2.0 * h, 2.0 * h);
-      std::vector<double> dn = d;
-      dn[c] += step;
-      const double cn = cost(dn);
-      if (cn <= std::min({c0, cm, cp})) {
-        d = dn;
-        c0 = cn;
-      } else if (cm < c0 && cm <= cp) {
-        d = dm;
-        c0 = cm;
-      } else if (cp < c0) {
-        d = dp;
-        c0 = cp;
-      }
+    if (!g.allFinite() || !H.allFinite()) break;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
+    have_hessian = eig.eigenvalues().minCoeff() > 0.0;
+    Eigen::VectorXd step = have_hessian ? Eigen::VectorXd(-H.ldlt().solve(g)) : Eigen::VectorXd(-g.normalized() * h);
+    for (int i = 0; i < m; ++i) step[i] = std::clamp(step[i], -3.0 * h, 3.0 * h);
+    std::vector<double> dn = d;
+    for (int i = 0; i < m; ++i) dn[free[i]] += step[i];
+    const double cn = cost(dn);
+    if (cn < c0) {
+      d = dn;
+      c0 = cn;
     }
   }
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Constant(m, m, std::numeric_limits<double>::quiet_NaN());
+  if (have_hessian) cov = H.inverse();
+  std::vector<double> curvature(n, 0.0);
+  for (int i = 0; i < m; ++i) curvature[free[i]] = have_hessian ? 1.0 / cov(i, i) : 0.0;
   for (std::size_t c = 0; c < n; ++c) {
     if (seen[c] == 0) {
       out.warnings.push_back("camera " + rig.cameras[c].name + ": no sightings used, its time offset is left at " +

@@ -9,13 +9,14 @@
 // time_offset_s of its camera (the robot pose interpolated between odometry
 // samples, odometry_links.h), so the odometry links of a wrong offset pull
 // against the sightings wherever the robot accelerates or turns. The offsets
-// minimise the calibration's final Ceres cost: a search per camera
-// (coordinate descent, a parabola through the cost at d - h, d, d + h,
-// h = 20, 5, 2 ms), each cost a full re-calibration from the previous
-// solution with the corner noise and the odometry noise held at the first
-// solution's (so that costs of different offsets compare). The standard
-// deviation is 1 / sqrt(curvature) of that cost (the cost is 0.5 chi^2):
-// the formal figure, given the extrinsics. Needs odometry.
+// minimise the calibration's final Ceres cost (the extrinsics, frames and
+// odometry errors re-solved for every offset): Newton steps on a quadratic
+// fitted by central differences (h = 20, 8, 4, 2 ms) over all cameras at
+// once, each cost a full re-calibration from the first solution with the
+// corner noise and the odometry noise held at the first solution's (so
+// that costs of different offsets compare). The standard deviation is the
+// marginal of the inverse Hessian of that cost (the cost is 0.5 chi^2): the
+// formal figure. Needs odometry.
 //
 // Limits: cameras synchronised with each other (frames of several cameras)
 // share their frame's pose; a frame then takes the mean offset of its
