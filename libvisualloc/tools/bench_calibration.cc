@@ -41,7 +41,9 @@ int runBenchCalibration(int argc, char** argv) {
 
   std::printf("%5s %-26s %4s %8s | %-44s | %-44s\n", "world", "rig", "cams", "time s",
               "max |err|/sigma per camera, honest", "formal");
-  int worlds = 0, stopped = 0, within = 0, formal_within = 0, cameras = 0, cameras_within = 0;
+  // A world none of whose cameras the data observe (all reported weak) is
+  // counted apart: it has nothing to cover.
+  int worlds = 0, stopped = 0, all_weak = 0, within = 0, formal_within = 0, cameras = 0, cameras_within = 0;
   double worst = 0.0;
   for (long long s = first; s < first + seeds; ++s) {
     const CalibrationSweepRow r = runCalibrationWorld(static_cast<std::uint64_t>(s), o);
@@ -52,8 +54,11 @@ int runBenchCalibration(int argc, char** argv) {
       std::fflush(stdout);
       continue;
     }
-    within += r.within;
-    formal_within += r.formal_within;
+    bool any_observable = false;
+    for (const CalibrationSweepCamera& c : r.results) any_observable = any_observable || c.observable;
+    if (!any_observable) ++all_weak;
+    within += any_observable && r.within;
+    formal_within += any_observable && r.formal_within;
     std::string honest, formal;
     for (const CalibrationSweepCamera& c : r.results) {
       char buf[64];
@@ -74,11 +79,11 @@ int runBenchCalibration(int argc, char** argv) {
                 formal.c_str(), r.within ? "" : "<-- outside");
     std::fflush(stdout);
   }
-  const int solved = worlds - stopped;
-  std::printf("\n%d worlds (tag noise %.2f px, %d bootstrap replicates): %d stopped with an error; of the %d "
-              "calibrated, every camera within 3 sigma in %d (%.0f %%) with the honest sigma, %d (%.0f %%) with "
-              "the formal one; cameras within: %d of %d; worst %.2f sigma\n",
-              worlds, o.corner_noise_per_tag_px, o.bootstrap_replicates, stopped, solved, within,
+  const int solved = worlds - stopped - all_weak;
+  std::printf("\n%d worlds (tag noise %.2f px, %d bootstrap replicates): %d stopped with an error, %d with every "
+              "camera reported weak; of the %d others, every observable camera within 3 sigma in %d (%.0f %%) with "
+              "the honest sigma, %d (%.0f %%) with the formal one; cameras within: %d of %d; worst %.2f sigma\n",
+              worlds, o.corner_noise_per_tag_px, o.bootstrap_replicates, stopped, all_weak, solved, within,
               solved ? 100.0 * within / solved : 0.0, formal_within, solved ? 100.0 * formal_within / solved : 0.0,
               cameras_within, cameras, worst);
   JsonObject json;
@@ -88,6 +93,7 @@ int runBenchCalibration(int argc, char** argv) {
       .add("bootstrap", static_cast<long long>(o.bootstrap_replicates))
       .add("worlds", static_cast<long long>(worlds))
       .add("stopped", static_cast<long long>(stopped))
+      .add("all_weak", static_cast<long long>(all_weak))
       .add("within_honest", static_cast<long long>(within))
       .add("within_formal", static_cast<long long>(formal_within))
       .add("cameras", static_cast<long long>(cameras))
