@@ -177,8 +177,9 @@ int runBench(int argc, char** argv) {
       "usage: visualloc bench detect IMAGE... [--repeat N] [--family F]...\n"
       "       visualloc bench localize DIR [--from-sightings] [--map-size N]\n"
       "       visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]\n"
-      "       visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors]\n";
-  if (argc < 2) throw CliError(std::string("expects a benchmark: detect, localize, sweep or survey\n") + usage);
+      "       visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors]\n"
+      "       visualloc bench calibration [--seeds N] [--first S] [--tag-noise PX] [--bootstrap N]\n";
+  if (argc < 2) throw CliError(std::string("expects a benchmark: detect, localize, sweep, survey or calibration\n") + usage);
   const std::string what = argv[1];
   if (what == "--help" || what == "-h") {
     std::printf("%s", usage);
@@ -188,7 +189,8 @@ int runBench(int argc, char** argv) {
   if (what == "localize") return runBenchLocalize(argc - 1, argv + 1);
   if (what == "sweep") return runBenchSweep(argc - 1, argv + 1);
   if (what == "survey") return runBenchSurvey(argc - 1, argv + 1);
-  throw CliError("unknown benchmark '" + what + "' (detect, localize, sweep or survey)");
+  if (what == "calibration") return runBenchCalibration(argc - 1, argv + 1);  // bench_calibration.cc
+  throw CliError("unknown benchmark '" + what + "' (detect, localize, sweep, survey or calibration)");
 }
 
 }  // namespace visualloc::cli
