@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -329,6 +330,52 @@ TEST(BenchLocalize, ComparesTheDetectionModesInOneRun) {
   EXPECT_EQ(jsonNumber(json, "full_ratio"), 1.0);
   EXPECT_NE(run("bench localize " + dir + "/data --map-size -1"), 0);
   EXPECT_NE(run("bench localize " + dir + "/nowhere"), 0);
+}
+
+// --config takes the node's parameter file (config/visualloc.yaml): the same
+// estimates as the built-in defaults (the file holds them), accurate; a
+// mistyped key in a copy fails naming the file, the line and the key.
+TEST(LocalizeEndToEnd, TheNodesConfigFileRunsAndAMistypedKeyIsNamed) {
+  const std::string dir = tmpDir("config");
+  simulate("warehouse_loop", dir, "--duration 40");
+  const std::string config = std::string(VISUALLOC_REPO_ROOT) + "/config/visualloc.yaml";
+  localize(dir, "ekf", "--config " + config);
+  ASSERT_EQ(run("localize " + dir + "/data --out " + dir + "/defaults.csv --force"), 0);
+  std::ifstream a(dir + "/ekf.csv"), b(dir + "/defaults.csv");
+  const std::string with_config((std::istreambuf_iterator<char>(a)), {}), defaults((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_GT(with_config.size(), 1000u);
+  EXPECT_EQ(with_config, defaults) << "config/visualloc.yaml does not hold the defaults";
+  const Figures f = compare(dir + "/data/groundtruth.csv", dir + "/ekf.csv");
+  expectCoverage(f, "--config");
+  EXPECT_LT(f.rmse_m, 0.05);
+
+  // The copy with one key misspelt, at a line found here.
+  std::ifstream in(config);
+  std::string text, line;
+  int bad_line = 0, n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.rfind("odom_timeout_s:", 0) == 0) {
+      line = "odom_timeout_sec:" + line.substr(15);
+      bad_line = n;
+    }
+    text += line + "\n";
+  }
+  ASSERT_GT(bad_line, 0);
+  const std::string bad = dir + "/bad.yaml";
+  std::ofstream(bad) << text;
+  const std::string cmd = std::string(VISUALLOC_CLI) + " localize " + dir + "/data --config " + bad + " --out " + dir +
+                          "/bad.csv --force 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string err;
+  char buf[4096];
+  while (std::size_t k = fread(buf, 1, sizeof(buf), p)) err.append(buf, k);
+  const int rc = pclose(p);
+  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 1) << err;
+  EXPECT_NE(err.find(bad + ":" + std::to_string(bad_line)), std::string::npos) << err;
+  EXPECT_NE(err.find("'odom_timeout_sec'"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir + "/bad.csv"));
 }
 
 TEST(LocalizeEndToEnd, BadInputIsAClearError) {

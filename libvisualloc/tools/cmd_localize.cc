@@ -1,7 +1,9 @@
-// visualloc localize DIR [--fusion ekf|seed|odometry] --out estimates.csv [--detection guided|full|d2]
+// visualloc localize DIR [--config visualloc.yaml] [--fusion ekf|seed|odometry] --out estimates.csv [--detection guided|full|d2]
 //   [--sightings-out sightings.csv] [--timing timing.csv] [--from-sightings] [--sightings F]
 //   [--pixel-sigma PX] [--image-latency-ms MS] [--force]
-// Runs the localizer over a dataset folder (doc/formats.md) and writes
+// Runs the online loop (what the node runs) over a dataset folder
+// (doc/formats.md) with the options of --config (the node's parameter file,
+// config/visualloc.yaml; flags given override it) and writes
 // estimates.csv: the pose columns, then cov_xx,cov_xy,cov_xyaw,cov_yy,
 // cov_yyaw,cov_yawyaw,tags_used.
 #include <cstdio>
@@ -12,6 +14,7 @@
 #include "output_guard.h"
 #include "visualloc/dataset_replay.h"
 #include "visualloc/core/error.h"
+#include "visualloc/localizer/localizer_options.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/dataset.h"
@@ -29,7 +32,10 @@ double mean(const std::vector<double>& v) {
 
 int runLocalize(int argc, char** argv) {
   Args args("visualloc localize DIR --out estimates.csv [options]",
-            {{"fusion", true, false, "ekf (default) | seed | odometry", "MODE"},
+            {{"config", true, false,
+              "localizer options from this YAML file (the node's config/visualloc.yaml; strict: an unknown key is an "
+              "error); the flags below override it", "FILE"},
+             {"fusion", true, false, "ekf (default) | seed | odometry", "MODE"},
              {"out", true, false, "estimates.csv to write", "FILE"},
              {"sightings-out", true, false, "also write every detection as sightings.csv", "FILE"},
              {"timing", true, false, "per-image stage times (detect, measure, fuse) as CSV", "FILE"},
@@ -61,13 +67,14 @@ int runLocalize(int argc, char** argv) {
   if (args.has("sightings-out")) outputs.check("--sightings-out", args.get("sightings-out"));
   if (args.has("timing")) outputs.check("--timing", args.get("timing"));
 
-  LocalizerOptions options;
-  if (!parseFusionMode(args.get("fusion", "ekf"), &options.mode))
+  LocalizerOptions options = args.has("config") ? loadLocalizerOptions(args.get("config")) : LocalizerOptions{};
+  if (args.has("fusion") && !parseFusionMode(args.get("fusion"), &options.mode))
     throw CliError("--fusion must be ekf, seed or odometry, got '" + args.get("fusion") + "'");
-  if (!parseDetectionMode(args.get("detection", "guided"), &options.detection))
+  if (args.has("detection") && !parseDetectionMode(args.get("detection"), &options.detection))
     throw CliError("--detection must be guided, full or d2, got '" + args.get("detection") + "'");
   options.measurement.pixel_sigma_px = args.getDouble("pixel-sigma", options.measurement.pixel_sigma_px);
   if (!(options.measurement.pixel_sigma_px > 0)) throw CliError("--pixel-sigma must be > 0");
+  options.online.wait_for_intrinsics = false;  // a dataset's rig has them (use_camera_info is the node's)
   ReplayOptions replay;
   replay.image_latency_ms = args.getDouble("image-latency-ms", replay.image_latency_ms);
   replay.use_images = !args.has("from-sightings");
@@ -124,6 +131,12 @@ int runLocalize(int argc, char** argv) {
               s.tags_seen, s.tags_rejected);
   if (s.images_rejected > 0)
     std::printf("warning: %ld images rejected as unusable (first: %s)\n", s.images_rejected, first_bad_image.c_str());
+  const OnlineStatus& online = result.online;
+  if (online.images_withheld > 0 || online.resets > 0 || online.faults > 0)
+    std::printf("online: %ld images not fused (odometry gaps, ahead of odometry, before a reset), %ld resets, "
+                "%ld faults%s%s\n",
+                online.images_withheld, online.resets, online.faults, online.fault.empty() ? "" : ": ",
+                online.fault.c_str());
   std::printf("measurements: %ld applied, %ld rejected, %ld relocalizations, %ld too old\n",
               s.measurements_applied, s.measurements_rejected, s.relocalizations, s.dropped_too_old);
   std::printf("mean per image: detect %.3f ms, measure %.3f ms, fuse %.3f ms\n", mean(result.detect_ms),
@@ -142,6 +155,9 @@ int runLocalize(int argc, char** argv) {
       .add("measurements_rejected", static_cast<long long>(s.measurements_rejected))
       .add("relocalizations", static_cast<long long>(s.relocalizations))
       .add("images_rejected", static_cast<long long>(s.images_rejected))
+      .add("images_not_fused", static_cast<long long>(online.images_withheld))
+      .add("resets", static_cast<long long>(online.resets))
+      .add("faults", static_cast<long long>(online.faults))
       .add("detect_ms", mean(result.detect_ms))
       .add("measure_ms", mean(result.measure_ms))
       .add("fuse_ms", mean(result.fuse_ms))

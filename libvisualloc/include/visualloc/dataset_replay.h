@@ -1,7 +1,9 @@
-// Runs the localizer over a dataset folder as a robot would have lived it:
-// odometry at its stamps, each image (or its logged sightings) arriving
+// Runs the online loop (localizer/online_localizer.h, what the node runs)
+// over a dataset folder as a robot would have lived it: odometry arriving at
+// its stamps, each image (or its logged sightings) arriving
 // `image_latency_ms` after its stamp (cameras lag odometry), so the filter's
-// delayed-measurement path is exercised. Used by `visualloc localize` and
+// delayed-measurement path is exercised; the robot's clock is the arrival
+// time (staleness, gaps and time jumps as on the robot). Used by `visualloc localize` and
 // `visualloc bench localize`.
 #pragma once
 
@@ -12,6 +14,7 @@
 
 #include "visualloc/io/dataset.h"
 #include "visualloc/localizer.h"
+#include "visualloc/localizer/online_localizer.h"
 
 namespace visualloc {
 
@@ -36,6 +39,7 @@ struct ReplayResult {
   std::vector<int> tags_used;           // same length
   std::vector<Sighting> detected;       // every tag detected (the sightings log)
   LocalizerStatus status;
+  OnlineStatus online;                  // the online loop's counters (withheld images, resets, faults)
   // per image timing, ms
   std::vector<double> detect_ms, measure_ms, fuse_ms;
   std::vector<int> tags_per_image;

@@ -6,8 +6,9 @@
 // Feed it odometry and images (or detections) as they arrive, in arrival
 // order; image stamps may lag odometry and arrive out of order. It never
 // throws on per-message problems: they are reported in the returned results
-// and in the counters of status(). Single-threaded: the caller serialises
-// calls (the node guards it with a mutex).
+// and in the counters of status(). Single-threaded: OnlineLocalizer
+// (localizer/online_localizer.h) serialises the calls and adds the online
+// rules (gaps, staleness, time jumps); the node and `visualloc localize` use that.
 #pragma once
 
 #include <memory>
@@ -33,6 +34,25 @@ enum class FusionMode { kEkf, kSeed, kOdometry };
 bool parseFusionMode(const std::string& name, FusionMode* mode);
 const char* fusionModeName(FusionMode m);
 
+// The online loop's rules (localizer/online_localizer.h): what is fused
+// and published between messages. Stamps and the caller's clock in seconds.
+struct OnlineOptions {
+  double odom_timeout_s = 0.5;     // odometry older than this (clock) is stale; a longer stall (stamps) is a gap [s]
+  double max_image_ahead_s = 0.1;  // an image this much newer than the newest odometry is not fused [s]
+  double time_jump_reset_s = 1.0;  // the clock or odometry stamps going back by more: reset [s]
+  // Stale odometry: the covariance grows as if the robot moved at up to these rates [m/s, rad/s].
+  double stale_odom_speed_mps = 1.5;
+  double stale_odom_yaw_rate_rad_s = 1.0;
+  // Per camera, by stamp: images closer to the previous are dropped (0: off) [Hz].
+  double max_image_rate_hz = 60.0;
+  // Seed and odometry modes estimate no covariance: the estimate carries this
+  // nominal one (1 sigma, m and rad), never zeros.
+  double nominal_sigma_m = 0.1;
+  double nominal_sigma_rad = 0.05;
+  // Intrinsics come from messages (CameraInfo): nothing is fused before every camera's.
+  bool wait_for_intrinsics = false;
+};
+
 struct LocalizerOptions {
   FusionMode mode = FusionMode::kEkf;
   // The published pose (ekf) follows the filter, but a correction (tags
@@ -54,6 +74,7 @@ struct LocalizerOptions {
   JointPoseOptions measurement;
   EkfOptions ekf;
   SeedOptions seed;
+  OnlineOptions online;
 };
 
 // What became of one tag of one image.
@@ -77,6 +98,7 @@ struct ImageReport {
   bool applied = false;         // the filter took it
   std::string outcome;          // measurementOutcomeName, or why nothing was measured
   bool bad_image = false;       // addImage: the image itself was unusable (size, channels); outcome says why
+  bool withheld = false;        // OnlineLocalizer: detected but kept from the filter; outcome says why
   Pose2 measurement;
   Cov3 measurement_covariance = Cov3::Zero();
   double detect_ms = 0.0, measure_ms = 0.0, fuse_ms = 0.0;  // thread CPU time per stage

@@ -131,6 +131,13 @@ std::string YamlField::asName() const {
   return s;
 }
 
+bool YamlField::asBool() const {
+  const std::string s = node_.IsScalar() ? node_.Scalar() : "";
+  if (s == "true" || s == "True" || s == "TRUE") return true;
+  if (s == "false" || s == "False" || s == "FALSE") return false;
+  fail("must be true or false, got " + describeType());
+}
+
 std::size_t YamlField::sequenceSize() const {
   if (!node_.IsSequence()) fail("must be a list, got " + describeType());
   return node_.size();
@@ -148,6 +155,13 @@ std::vector<double> YamlField::asFiniteDoubleList(int expected_size) const {
          std::to_string(n));
   std::vector<double> out(n);
   for (std::size_t i = 0; i < n; ++i) out[i] = element(i).asFiniteDouble();
+  return out;
+}
+
+std::vector<std::string> YamlField::asStringList() const {
+  const std::size_t n = sequenceSize();
+  std::vector<std::string> out(n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = element(i).asString();
   return out;
 }
 

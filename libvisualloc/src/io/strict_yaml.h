@@ -42,12 +42,15 @@ class YamlField {
   int asInt() const;                 // an integer in int range ("5.0" is not one)
   std::string asString() const;      // a scalar (not null); may be empty ("")
   std::string asName() const;        // io_internal::isValidName
+  bool asBool() const;               // true / false (also True, TRUE, False, FALSE)
 
   // Lists.
   std::size_t sequenceSize() const;  // fails unless a list
   YamlField element(std::size_t index) const;
   // A list of finite numbers; expected_size < 0 accepts any length.
   std::vector<double> asFiniteDoubleList(int expected_size = -1) const;
+  // A list of texts (each a scalar).
+  std::vector<std::string> asStringList() const;
 
   // A child path of this one: "tags" -> "tags[3]", "tags[3]" -> "tags[3].id".
   std::string childKey(const std::string& child) const;

@@ -36,9 +36,9 @@ ReplayResult replayDataset(const Dataset& ds, const LocalizerOptions& options, c
 std::vector<ReplayResult> replayDataset(const Dataset& ds, const std::vector<ReplayVariant>& variants,
                                         const ReplayOptions& replay) {
   std::vector<ReplayResult> outs(variants.size());
-  std::vector<std::unique_ptr<Localizer>> localizers;
+  std::vector<std::unique_ptr<OnlineLocalizer>> localizers;
   for (const ReplayVariant& v : variants)
-    localizers.push_back(std::make_unique<Localizer>(v.map ? *v.map : ds.map, ds.rig, v.options));
+    localizers.push_back(std::make_unique<OnlineLocalizer>(v.map ? *v.map : ds.map, ds.rig, v.options));
 
   // Group the inputs per image.
   std::vector<ImageGroup> images;
@@ -101,11 +101,13 @@ std::vector<ReplayResult> replayDataset(const Dataset& ds, const std::vector<Rep
     if (a.kind == 0) {
       for (std::size_t v = 0; v < variants.size(); ++v) {
         ReplayResult& out = outs[v];
-        localizers[v]->addOdometry(a.stamp_ns, ds.odometry[a.index].pose);
-        if (const auto est = localizers[v]->estimate()) {
-          out.estimates.push_back(StampedPose{est->stamp_ns, est->T_map_base});
-          out.covariances.push_back(est->covariance);
-          out.tags_used.push_back(est->tags_used);
+        // The robot's clock is the arrival time.
+        localizers[v]->addOdometry(a.stamp_ns, ds.odometry[a.index].pose, a.arrival_ns);
+        if (const auto online = localizers[v]->estimate(a.arrival_ns)) {
+          const Estimate& est = online->estimate;
+          out.estimates.push_back(StampedPose{est.stamp_ns, est.T_map_base});
+          out.covariances.push_back(est.covariance);
+          out.tags_used.push_back(est.tags_used);
         }
       }
       continue;
@@ -136,7 +138,12 @@ std::vector<ReplayResult> replayDataset(const Dataset& ds, const std::vector<Rep
       if (v == 0 && replay.on_image) replay.on_image(report);
     }
   }
-  for (std::size_t v = 0; v < variants.size(); ++v) outs[v].status = localizers[v]->status();
+  const TimeNs end_ns = arrivals.empty() ? 0 : arrivals.back().arrival_ns;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    const OnlineStatus s = localizers[v]->status(end_ns);
+    outs[v].status = s.localizer;
+    outs[v].online = s;
+  }
   return outs;
 }
 

@@ -1,10 +1,10 @@
 #include "visualloc/localizer.h"
 
-#include <time.h>
 #include <cmath>
 #include <algorithm>
 #include <map>
 
+#include "localizer/camera_detector.h"
 #include "visualloc/core/error.h"
 #include "visualloc/pose/tag_pose.h"
 
@@ -29,13 +29,7 @@ const char* fusionModeName(FusionMode m) {
 
 namespace {
 
-// Stage costs are thread CPU time, ms: what the stage cost this thread,
-// whatever else the machine is doing.
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
+// Stage costs are thread CPU time (threadCpuMs), ms.
 double msSince(double t0_ms) { return threadCpuMs() - t0_ms; }
 
 bool finitePose(const Pose3& T) { return T.matrix().allFinite(); }
@@ -54,8 +48,8 @@ constexpr double kSuspiciousShare = 0.3;
 struct Localizer::Impl {
   EkfFilter ekf;
   SeedFusion seed;
-  std::vector<std::unique_ptr<TagDetector>> detectors;  // one per camera, made on first use (full, d2)
-  std::vector<std::unique_ptr<GuidedDetector>> guided;  // likewise (guided)
+  std::vector<std::unique_ptr<CameraDetector>> detectors;  // one per camera, made on first use
+  std::vector<TagDetection> detections;                    // addImage's, reused
   // odometry mode: start pose and the odometry there
   std::optional<Pose2> odom_start_map, odom_start_odom;
   std::optional<Pose2> last_odom;
@@ -81,7 +75,6 @@ Localizer::Localizer(TagMap map, Rig rig, const LocalizerOptions& options)
   if (rig_.cameras.empty()) throw InputError("the rig has no cameras");
   if (!(options_.measurement.pixel_sigma_px > 0)) throw InputError("measurement pixel sigma must be > 0");
   impl_->detectors.resize(rig_.cameras.size());
-  impl_->guided.resize(rig_.cameras.size());
   options_.guided.max_range_m = options_.measurement.max_range_m;
   validateGuidedOptions(options_.guided);  // its errors now, not at the first image
 }
@@ -189,51 +182,18 @@ ImageReport Localizer::addImage(TimeNs stamp_ns, int camera_index, const ImageVi
     report.outcome = "unknown camera index " + std::to_string(camera_index);
     return report;
   }
-  const CameraModel& cam = rig_.cameras[camera_index].model;
-  if (image.width != cam.width() || image.height != cam.height()) {
-    report.outcome = "image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
-                     ", camera '" + rig_.cameras[camera_index].name + "' is " + std::to_string(cam.width()) +
-                     "x" + std::to_string(cam.height());
-    report.bad_image = true;
+  auto& detector = impl_->detectors[camera_index];
+  if (!detector) detector = std::make_unique<CameraDetector>(map_, options_);
+  const std::optional<GuidedPrior> prior =
+      usesGuidedSearch(options_) ? predict(stamp_ns) : std::optional<GuidedPrior>();
+  std::vector<TagDetection>& detections = impl_->detections;
+  if (!detector->detect(stamp_ns, rig_.cameras[camera_index], image, prior, &detections, &report)) {
     ++impl_->status.images_rejected;
     return report;
   }
-  const double t0 = threadCpuMs();
-  GuidedFrameInfo info;
-  info.full_frame = true;
-  info.searched_fraction = 1.0;
-  std::vector<TagDetection> whole;
-  const std::vector<TagDetection>* detections = &whole;
-  try {
-    if (options_.detection == DetectionMode::kGuided && options_.mode == FusionMode::kEkf) {
-      auto& guided = impl_->guided[camera_index];
-      if (!guided) guided = std::make_unique<GuidedDetector>(map_, options_.detector, options_.guided);
-      detections = &guided->detect(image, stamp_ns, cam, rig_.cameras[camera_index].T_base_camera,
-                                   predict(stamp_ns), &info);
-    } else {
-      auto& detector = impl_->detectors[camera_index];
-      if (!detector) {
-        DetectorOptions o = options_.detector;
-        if (options_.detection == DetectionMode::kDecimate2) o.decimate = 2.0f;
-        detector = std::make_unique<TagDetector>(o);
-      }
-      detector->detectAppend(image, 0, 0, image.width, image.height, &whole);
-    }
-  } catch (const InputError& e) {
-    report.outcome = std::string("bad image: ") + e.what();
-    report.bad_image = true;
-    ++impl_->status.images_rejected;
-    return report;
-  }
-  const double detect_ms = msSince(t0);
-  report = addDetections(stamp_ns, camera_index, *detections);
-  report.detect_ms = detect_ms;
-  report.full_frame = info.full_frame;
-  report.searched_fraction = info.searched_fraction;
-  report.search = options_.detection == DetectionMode::kGuided && options_.mode == FusionMode::kEkf
-                      ? info.why
-                      : detectionModeName(options_.detection);
-  return report;
+  ImageReport fused = addDetections(stamp_ns, camera_index, detections);
+  copyDetectionInfo(report, &fused);
+  return fused;
 }
 
 ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const std::vector<TagDetection>& detections) {
