@@ -3,6 +3,12 @@
 # out of range stops the node at start-up with a message naming the key.
 # Loaded by launch/visualloc.launch (used by robot.launch and demo.launch);
 # map_file and rig_file come from the launch arguments.
+# The same file drives the bench: `visualloc localize DIR --config
+# config/visualloc.yaml` reads the localizer's keys (fusion, detector,
+# guided_detection, measurement, ekf, seed and the odometry / image rules
+# below) strictly (file, line and key of any error) and runs the very online
+# loop the node runs (libvisualloc localizer/online_localizer.h); the node's
+# own keys (frames, topics, rates, files) are accepted there and not used.
 
 # --- files -------------------------------------------------------------------
 # map_file: map.yaml (doc/formats.md): where the tags hang. Required.
@@ -146,7 +152,8 @@ guided_detection:
   # should appear by the filter's pose at the image stamp and its covariance
   # (detection/guided_detector.h), and the whole frame periodically and
   # whenever lost, uncertain, or the expected tags were not found (unmapped
-  # ids, moved tags, a wrong pose).
+  # ids, moved tags, a wrong pose). enabled: false = whole frames at
+  # detector/decimate (the localizer's detection "full").
   enabled: true
   full_frame_period_s: 1.0   # each camera's whole frame at least this often [s]
   margin_fraction: 0.5       # search margin around a predicted tag, fraction of its size...

@@ -35,6 +35,12 @@ foreach(_t warehouse_loop bad_input node_faults)
   add_dependencies(ros_${_t}_test visualloc_node visualloc_sim_node visualloc ${PROJECT_NAME}_generate_messages_cpp)
 endforeach()
 target_link_libraries(ros_warehouse_loop_test visualloc_core)
+# Same data, same estimates: the node against `visualloc localize` on the folder it played.
+add_rostest_gtest(ros_node_vs_cli_test node_vs_cli.test node_vs_cli_test.cc)
+target_include_directories(ros_node_vs_cli_test SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(ros_node_vs_cli_test visualloc_core ${catkin_LIBRARIES})
+target_compile_definitions(ros_node_vs_cli_test PRIVATE VISUALLOC_CLI="$<TARGET_FILE:visualloc>")
+add_dependencies(ros_node_vs_cli_test visualloc_node visualloc_sim_node visualloc ${PROJECT_NAME}_generate_messages_cpp)
 # The same end-to-end checks with odometry from tf and intrinsics from CameraInfo.
 add_rostest(alternative_inputs.test DEPENDENCIES ros_warehouse_loop_test)
 

@@ -45,6 +45,8 @@ TEST(NodeOptions, ShippedConfigHoldsTheDefaults) {
   const NodeOptions d;
   EXPECT_EQ(o.cameras, d.cameras);
   EXPECT_EQ(o.use_camera_info, d.use_camera_info);
+  EXPECT_EQ(o.localizer.online.wait_for_intrinsics, d.use_camera_info);
+  EXPECT_EQ(o.localizer.detection, visualloc::DetectionMode::kGuided);  // guided_detection/enabled: true
   EXPECT_EQ(o.wait_for_files_s, d.wait_for_files_s);
   EXPECT_EQ(o.map_frame, d.map_frame);
   EXPECT_EQ(o.odom_frame, d.odom_frame);
@@ -53,21 +55,21 @@ TEST(NodeOptions, ShippedConfigHoldsTheDefaults) {
   EXPECT_EQ(o.publish_camera_tf, d.publish_camera_tf);
   EXPECT_EQ(o.odom_source, d.odom_source);
   EXPECT_EQ(o.odom_tf_poll_hz, d.odom_tf_poll_hz);
-  EXPECT_EQ(o.odom_timeout_s, d.odom_timeout_s);
+  EXPECT_EQ(o.localizer.online.odom_timeout_s, d.localizer.online.odom_timeout_s);
   EXPECT_EQ(o.odom_wait_s, d.odom_wait_s);
-  EXPECT_EQ(o.max_image_ahead_s, d.max_image_ahead_s);
-  EXPECT_EQ(o.stale_odom_speed_mps, d.stale_odom_speed_mps);
-  EXPECT_EQ(o.stale_odom_yaw_rate_rad_s, d.stale_odom_yaw_rate_rad_s);
-  EXPECT_EQ(o.max_image_rate_hz, d.max_image_rate_hz);
-  EXPECT_EQ(o.time_jump_reset_s, d.time_jump_reset_s);
+  EXPECT_EQ(o.localizer.online.max_image_ahead_s, d.localizer.online.max_image_ahead_s);
+  EXPECT_EQ(o.localizer.online.stale_odom_speed_mps, d.localizer.online.stale_odom_speed_mps);
+  EXPECT_EQ(o.localizer.online.stale_odom_yaw_rate_rad_s, d.localizer.online.stale_odom_yaw_rate_rad_s);
+  EXPECT_EQ(o.localizer.online.max_image_rate_hz, d.localizer.online.max_image_rate_hz);
+  EXPECT_EQ(o.localizer.online.time_jump_reset_s, d.localizer.online.time_jump_reset_s);
   EXPECT_EQ(o.tf_rate_hz, d.tf_rate_hz);
   EXPECT_EQ(o.transform_tolerance_s, d.transform_tolerance_s);
   EXPECT_EQ(o.camera_timeout_s, d.camera_timeout_s);
   EXPECT_EQ(o.image_queue_size, d.image_queue_size);
   EXPECT_EQ(o.odom_queue_size, d.odom_queue_size);
   EXPECT_EQ(o.max_position_sigma_m, d.max_position_sigma_m);
-  EXPECT_EQ(o.nominal_sigma_m, d.nominal_sigma_m);
-  EXPECT_EQ(o.nominal_sigma_rad, d.nominal_sigma_rad);
+  EXPECT_EQ(o.localizer.online.nominal_sigma_m, d.localizer.online.nominal_sigma_m);
+  EXPECT_EQ(o.localizer.online.nominal_sigma_rad, d.localizer.online.nominal_sigma_rad);
   EXPECT_EQ(o.sightings_file, d.sightings_file);
   EXPECT_EQ(o.log_sightings, d.log_sightings);
   EXPECT_EQ(o.sightings_flush_s, d.sightings_flush_s);
@@ -149,12 +151,16 @@ TEST(NodeOptions, WrongTypesAndValuesAreNamed) {
   ros::param::set("/case_values/odom_source", std::string("wheels"));
   ros::param::set("/case_values/transform_tolerance_s", -1.0);
   ros::param::set("/case_values/image_queue_size", 1.5);
+  ros::param::set("/case_values/ekf/gate_chi2", -1.0);      // checked by the core's one check
+  ros::param::set("/case_values/odom_timeout_s", 0.0);      // an online-loop key, likewise
   const std::string e = loadError("/case_values");
   EXPECT_NE(e.find("/case_values/tf_rate_hz: must be a finite number"), std::string::npos) << e;
   EXPECT_NE(e.find("/case_values/fusion: must be 'ekf', 'seed' or 'odometry', got 'kalman'"), std::string::npos) << e;
   EXPECT_NE(e.find("/case_values/odom_source"), std::string::npos) << e;
   EXPECT_NE(e.find("/case_values/transform_tolerance_s: must be in [0, 10]"), std::string::npos) << e;
   EXPECT_NE(e.find("/case_values/image_queue_size: must be an integer"), std::string::npos) << e;
+  EXPECT_NE(e.find("/case_values/ekf/gate_chi2: must be > 0 (got -1)"), std::string::npos) << e;
+  EXPECT_NE(e.find("/case_values/odom_timeout_s: must be > 0 (got 0)"), std::string::npos) << e;
 }
 
 TEST(NodeOptions, RequiredFilesAreNamed) {

@@ -1,6 +1,6 @@
-// The node's guided tag search as the node configures it: the camera
-// channels run the core's GuidedDetector (detection/guided_detector.h, tested
-// in the core) with the node's default guided_detection/* options (those of
+// The node's guided tag search as the node configures it: the core's online
+// loop runs GuidedDetector (detection/guided_detector.h, tested in the core)
+// with the node's default guided_detection/* options (those of
 // config/visualloc.yaml, pinned by the node_options rostest). On frames
 // rendered by the simulator, fed with the true pose as the prior and the
 // node's schedule (whole frames every full_frame_period_s), it must find

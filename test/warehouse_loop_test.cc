@@ -14,7 +14,8 @@
 //  - with initialpose_at_s, initialpose (the truth at 1 s, before any tag)
 //    localizes the robot: estimates from then on, within 5 cm;
 //  - ~log_sightings writes every tag seen meanwhile, in stamp order, in a
-//    file the core's sightings reader accepts;
+//    file the core's sightings reader accepts, and beside it the odometry
+//    of that span (odometry.csv format);
 //  - ~debug_image/left is published (only) once subscribed.
 // Also run (alternative_inputs.test) with odometry from tf and intrinsics
 // from CameraInfo.
@@ -319,6 +320,19 @@ TEST(WarehouseLoop, LocalizesWithinFiveCentimetresOfTruth) {
   EXPECT_NEAR(static_cast<double>(rows.size()), static_cast<double>(rec.tags_while_logging),
               0.05 * rec.tags_while_logging + 10);
   for (const auto& r : rows) EXPECT_TRUE(r.camera == "left" || r.camera == "right") << r.camera;
+  // Beside it the odometry of the same span (sightings -> odometry in the
+  // name), readable by the core: the folder feeds `visualloc survey`.
+  std::string odometry_path = sightings_path;
+  odometry_path.replace(odometry_path.rfind("sightings"), 9, "odometry");
+  std::vector<visualloc::StampedPose> odometry;
+  ASSERT_NO_THROW(odometry = visualloc::readPosesCsv(odometry_path)) << odometry_path;
+  ASSERT_GT(odometry.size(), 100u) << odometry_path;
+  for (std::size_t i = 1; i < odometry.size(); ++i)
+    ASSERT_GT(odometry[i].stamp_ns, odometry[i - 1].stamp_ns) << odometry_path << " row " << i + 1;
+  if (!rows.empty()) {
+    EXPECT_LE(odometry.front().stamp_ns, rows.front().stamp_ns + 100000000) << "the odometry log starts late";
+    EXPECT_GE(odometry.back().stamp_ns, rows.back().stamp_ns - 100000000) << "the odometry log stops early";
+  }
 
   // The debug image, once subscribed.
   EXPECT_GT(debug_images, 5) << "~debug_image/left not published while subscribed";

@@ -9,8 +9,7 @@ set(VISUALLOC_ROS_LIB_SOURCES
   node_diagnostics.cc
   sightings_log.cc
   debug_image.cc
-  camera_channel.cc
-  node_coasting.cc
+  camera_input.cc
   node.cc)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)

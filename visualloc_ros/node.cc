@@ -20,12 +20,6 @@ namespace {
 
 std::string opticalFrame(const std::string& camera) { return camera + "_optical_frame"; }
 
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.3f", v);
-  return buf;
-}
-
 // The rig restricted to `names` (all cameras when empty), in that order.
 visualloc::Rig selectCameras(const visualloc::Rig& rig, const std::vector<std::string>& names,
                              const std::string& rig_file) {
@@ -80,37 +74,35 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
       nh_(nh),
       pnh_(pnh),
       sightings_(),
-      odom_health_(options_.odom_timeout_s),
+      odom_health_(options_.localizer.online.odom_timeout_s),
       it_(nh),
       private_it_(pnh) {
   waitForFiles({options_.map_file, options_.rig_file}, options_.wait_for_files_s);
-  map_ = visualloc::loadTagMap(options_.map_file);
-  rig_ = selectCameras(visualloc::loadRig(options_.rig_file), options_.cameras, options_.rig_file);
-  if (rig_.cameras.empty()) throw std::runtime_error(options_.rig_file + ": the rig has no cameras");
-  if (options_.base_frame.empty()) options_.base_frame = rig_.base_frame;
-  if (options_.base_frame != rig_.base_frame) {
+  visualloc::TagMap map = visualloc::loadTagMap(options_.map_file);
+  visualloc::Rig rig = selectCameras(visualloc::loadRig(options_.rig_file), options_.cameras, options_.rig_file);
+  if (rig.cameras.empty()) throw std::runtime_error(options_.rig_file + ": the rig has no cameras");
+  if (options_.base_frame.empty()) options_.base_frame = rig.base_frame;
+  if (options_.base_frame != rig.base_frame) {
     ROS_WARN("visualloc: ~base_frame '%s' differs from the rig's base_frame '%s': the rig's extrinsics are "
-             "taken as relative to '%s'", options_.base_frame.c_str(), rig_.base_frame.c_str(),
+             "taken as relative to '%s'", options_.base_frame.c_str(), rig.base_frame.c_str(),
              options_.base_frame.c_str());
   }
-  if (map_.frame_id != options_.map_frame) {
+  if (map.frame_id != options_.map_frame) {
     ROS_WARN("visualloc: the map file's frame_id is '%s', ~map_frame is '%s': publishing in '%s'",
-             map_.frame_id.c_str(), options_.map_frame.c_str(), options_.map_frame.c_str());
+             map.frame_id.c_str(), options_.map_frame.c_str(), options_.map_frame.c_str());
   }
-  have_intrinsics_.assign(rig_.cameras.size(), !options_.use_camera_info);
+  have_intrinsics_.assign(rig.cameras.size(), !options_.use_camera_info);
+  core_ = std::make_unique<visualloc::OnlineLocalizer>(std::move(map), std::move(rig), options_.localizer);
 
   odometry_pub_ = pnh_.advertise<nav_msgs::Odometry>("odometry", 10);
   pose_pub_ = pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
   detections_pub_ = pnh_.advertise<visualloc::ImageDetections>("detections", 10);
   tag_map_pub_ = pnh_.advertise<std_msgs::String>("tag_map", 1, /*latch=*/true);
   rig_pub_ = pnh_.advertise<std_msgs::String>("rig", 1, /*latch=*/true);
-  {
-    std::lock_guard<std::mutex> lock(localizer_mutex_);
-    buildLocalizerLocked();  // throws InputError for options the core refuses; latches ~rig
-  }
   std_msgs::String map_text;
-  map_text.data = visualloc::tagMapToYaml(map_);
+  map_text.data = visualloc::tagMapToYaml(core_->map());
   tag_map_pub_.publish(map_text);
+  publishRig();
   publishStatic();
 
   updater_.setHardwareID("visualloc");
@@ -118,58 +110,34 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
     odom_health_.report(ros::Time::now(), s);
   });
   updater_.add("localizer", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
-    visualloc::LocalizerStatus status;
-    std::optional<visualloc::Estimate> e;
     const ros::Time now = ros::Time::now();
-    double stale_s = 0.0;
-    {
-      std::lock_guard<std::mutex> lock(localizer_mutex_);
-      if (localizer_) status = localizer_->status();
-      e = estimate_;
-      stale_s = odometryStaleLocked(now);
-    }
-    if (e && stale_s > 0.0) e->covariance = coastingCovariance(*e, stale_s);
-    reportLocalizer(status, e, visualloc::fusionModeName(options_.localizer.mode), options_.max_position_sigma_m,
-                    stale_s, odom_health_.resets(), sightings_.rowsWritten(), sightings_.rowsDropped(),
+    const visualloc::OnlineStatus status = core_->status(toTimeNs(now));
+    reportLocalizer(status, core_->estimate(toTimeNs(now)), visualloc::fusionModeName(options_.localizer.mode),
+                    options_.max_position_sigma_m, sightings_.rowsWritten(), sightings_.rowsDropped(),
                     sightings_.active() ? sightings_.path() : "", s);
   });
 
-  for (std::size_t i = 0; i < rig_.cameras.size(); ++i) {
-    CameraChannelConfig c;
-    c.name = rig_.cameras[i].name;
+  const visualloc::Rig& used = core_->rig();
+  for (std::size_t i = 0; i < used.cameras.size(); ++i) {
+    CameraInputConfig c;
+    c.name = used.cameras[i].name;
     c.index = static_cast<int>(i);
     c.frame_id = opticalFrame(c.name);
-    c.model = rig_.cameras[i].model;
-    c.T_base_camera = rig_.cameras[i].T_base_camera;
-    c.detector = options_.localizer.detector;
-    c.guided = options_.localizer.guided;
     c.axis_fraction = options_.debug_axis_fraction;
     c.queue_size = options_.image_queue_size;
-    c.max_image_rate_hz = options_.max_image_rate_hz;
-    c.time_jump_reset_s = options_.time_jump_reset_s;
     c.use_camera_info = options_.use_camera_info;
-    cameras_.push_back(std::make_unique<CameraChannel>(
-        c, nh_, it_, private_it_, map_, &detections_pub_, &sightings_,
-        [this](long g, visualloc::TimeNs t, int ci, const std::vector<visualloc::TagDetection>& d,
-               std::string* why) { return fuse(g, t, ci, d, why); },
-        [this] {
-          std::lock_guard<std::mutex> lock(localizer_mutex_);
-          return generation_;
+    c.camera_timeout_s = options_.camera_timeout_s;
+    c.odom_wait_s = options_.odom_wait_s;
+    cameras_.push_back(std::make_unique<CameraInput>(
+        c, nh_, it_, private_it_, core_.get(), &detections_pub_, &sightings_,
+        [this](const visualloc::ImageReport&) {
+          const ros::Time now = ros::Time::now();
+          if (const auto e = estimateNow(now)) publishPose(*e, toRosTime(e->estimate.stamp_ns));
         },
-        [this](visualloc::TimeNs stamp_ns) -> std::optional<visualloc::GuidedPrior> {
-          std::lock_guard<std::mutex> lock(localizer_mutex_);
-          // The filter's pose at the image stamp (ekf); seed / odometry: the estimate, nominal sigma.
-          if (localizer_)
-            if (auto p = localizer_->predict(stamp_ns)) return p;
-          if (!estimate_) return std::nullopt;
-          const visualloc::Cov3 c = publishedCovariance(*estimate_);
-          return visualloc::GuidedPrior{estimate_->T_map_base, std::sqrt(c(0, 0) + c(1, 1)), std::sqrt(c(2, 2))};
-        },
-        [this](int ci, const visualloc::CameraIntrinsics& k) { onIntrinsics(ci, k); },
-        options_.camera_timeout_s));
-    CameraChannel* channel = cameras_.back().get();
-    updater_.add("camera " + c.name, [channel](diagnostic_updater::DiagnosticStatusWrapper& s) {
-      channel->health().report(ros::Time::now(), s);
+        [this](int ci, const visualloc::CameraIntrinsics& k) { onIntrinsics(ci, k); }));
+    CameraInput* input = cameras_.back().get();
+    updater_.add("camera " + c.name, [input](diagnostic_updater::DiagnosticStatusWrapper& s) {
+      input->health().report(ros::Time::now(), s);
     });
   }
 
@@ -199,39 +167,29 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh)
     if (!res.success) throw std::runtime_error("~log_sightings: " + res.message);
   }
   std::string names;
-  for (const visualloc::RigCamera& c : rig_.cameras) names += " " + c.name;
-  ROS_INFO("visualloc: %zu tags, cameras:%s, fusion %s, odometry from %s; publishing %s -> %s at %.0f Hz",
-           map_.size(), names.c_str(), visualloc::fusionModeName(options_.localizer.mode),
-           options_.odom_source.c_str(), options_.map_frame.c_str(), options_.odom_frame.c_str(),
-           options_.tf_rate_hz);
+  for (const visualloc::RigCamera& c : used.cameras) names += " " + c.name;
+  ROS_INFO("visualloc: %zu tags, cameras:%s, fusion %s, detection %s, odometry from %s; publishing %s -> %s at %.0f Hz",
+           core_->map().size(), names.c_str(), visualloc::fusionModeName(options_.localizer.mode),
+           visualloc::detectionModeName(options_.localizer.detection), options_.odom_source.c_str(),
+           options_.map_frame.c_str(), options_.odom_frame.c_str(), options_.tf_rate_hz);
 }
 
 Node::~Node() {
   for (auto& c : cameras_) c->shutdown();
-  {
-    std::lock_guard<std::mutex> lock(localizer_mutex_);
-    odometry_cv_.notify_all();
-  }
   sightings_.stop();
 }
 
-void Node::buildLocalizerLocked() {
-  for (bool have : have_intrinsics_) {
-    if (!have) {
-      localizer_.reset();
-      return;  // built once every camera's CameraInfo has arrived
-    }
-  }
-  localizer_ = std::make_unique<visualloc::Localizer>(map_, rig_, options_.localizer);
+void Node::publishRig() {
+  if (core_->status(0).waiting_for_intrinsics) return;  // once every camera's CameraInfo has arrived
   std_msgs::String rig_text;
-  rig_text.data = visualloc::rigToYaml(rig_);
+  rig_text.data = visualloc::rigToYaml(core_->rig());
   rig_pub_.publish(rig_text);
 }
 
 void Node::publishStatic() {
   if (!options_.publish_camera_tf) return;
   std::vector<geometry_msgs::TransformStamped> all;
-  for (const visualloc::RigCamera& c : rig_.cameras) {
+  for (const visualloc::RigCamera& c : core_->rig().cameras) {
     geometry_msgs::TransformStamped t;
     t.header.stamp = ros::Time::now();
     t.header.frame_id = options_.base_frame;
@@ -243,29 +201,23 @@ void Node::publishStatic() {
 }
 
 void Node::onIntrinsics(int camera_index, const visualloc::CameraIntrinsics& k) {
-  std::lock_guard<std::mutex> lock(localizer_mutex_);
-  const bool first = !have_intrinsics_[camera_index];
-  rig_.cameras[camera_index].model = visualloc::CameraModel(k);
-  have_intrinsics_[camera_index] = true;
-  if (first) {
-    ROS_INFO("visualloc: %s: intrinsics from camera_info (fx %.1f, %dx%d)",
-             rig_.cameras[camera_index].name.c_str(), k.fx, k.width_px, k.height_px);
+  const std::string& name = core_->rig().cameras[camera_index].name;
+  if (!have_intrinsics_[camera_index]) {
+    ROS_INFO("visualloc: %s: intrinsics from camera_info (fx %.1f, %dx%d)", name.c_str(), k.fx, k.width_px,
+             k.height_px);
   } else {
-    ROS_WARN("visualloc: %s: camera_info changed the intrinsics: localizer rebuilt",
-             rig_.cameras[camera_index].name.c_str());
+    ROS_WARN("visualloc: %s: camera_info changed the intrinsics: localizer rebuilt", name.c_str());
   }
-  // The Localizer holds its own copy of the rig: rebuild it, keeping the pose.
-  const std::optional<visualloc::Estimate> keep = estimate_;
-  buildLocalizerLocked();
-  if (localizer_ && keep) {
-    localizer_->setPose(keep->stamp_ns, visualloc::toPose2(keep->T_map_base), publishedCovariance(*keep));
-  }
+  have_intrinsics_[camera_index] = true;
+  publishRig();
 }
 
 void Node::onOdometry(const nav_msgs::OdometryConstPtr& msg) {
   if (!msg->header.frame_id.empty() && msg->header.frame_id != options_.odom_frame) {
-    ROS_WARN_THROTTLE(10.0, "visualloc: odometry in frame '%s', ~odom_frame is '%s' (used anyway)",
+    ROS_WARN_THROTTLE(10.0, "visualloc: odometry in frame '%s' ignored: ~odom_frame is '%s'",
                       msg->header.frame_id.c_str(), options_.odom_frame.c_str());
+    odom_health_.rejected(ros::Time::now(), "frame '" + msg->header.frame_id + "' is not ~odom_frame");
+    return;
   }
   visualloc::Pose3 T_odom_base;
   if (!fromRosPose(msg->pose.pose, &T_odom_base)) {
@@ -285,6 +237,7 @@ void Node::pollOdometryTf(const ros::TimerEvent&) {
                       options_.base_frame.c_str(), error.c_str());
     return;
   }
+  std::unique_lock<std::mutex> lock(tf_mutex_);
   if (t->stamp == last_tf_odom_stamp_) return;  // nothing new
   geometry_msgs::Twist twist;
   if (last_tf_odom_ && t->stamp > last_tf_odom_stamp_) {  // finite difference, in base_link
@@ -296,110 +249,43 @@ void Node::pollOdometryTf(const ros::TimerEvent&) {
   }
   last_tf_odom_ = t->T_parent_child;
   last_tf_odom_stamp_ = t->stamp;
+  lock.unlock();
   addOdometry(t->stamp, t->T_parent_child, &twist);
 }
 
 void Node::addOdometry(const ros::Time& stamp, const visualloc::Pose3& T_odom_base,
                        const geometry_msgs::Twist* twist) {
   const ros::Time now = ros::Time::now();
-  if (stamp.isZero()) {
-    ROS_WARN_THROTTLE(5.0, "visualloc: odometry with a zero stamp ignored");
-    odom_health_.rejected(now, "zero stamp");
-    return;
+  const visualloc::OdometryOutcome outcome = core_->addOdometry(toTimeNs(stamp), T_odom_base, toTimeNs(now));
+  switch (outcome) {
+    case visualloc::OdometryOutcome::kDuplicate: return;  // tf republished: silently skipped
+    case visualloc::OdometryOutcome::kInPast:
+    case visualloc::OdometryOutcome::kNonFinite:
+    case visualloc::OdometryOutcome::kZeroStamp:
+      ROS_WARN_THROTTLE(5.0, "visualloc: odometry ignored: %s", visualloc::odometryOutcomeName(outcome));
+      odom_health_.rejected(now, visualloc::odometryOutcomeName(outcome));
+      return;
+    case visualloc::OdometryOutcome::kReset:
+      odom_health_.timeJump(now, "odometry stamps");
+      afterReset(core_->status(toTimeNs(now)).last_reset);
+      break;
+    case visualloc::OdometryOutcome::kAccepted:
+    case visualloc::OdometryOutcome::kNoLocalizer: break;
   }
-  const visualloc::TimeNs stamp_ns = toTimeNs(stamp);
-  visualloc::TimeNs newest;
-  {
-    std::lock_guard<std::mutex> lock(localizer_mutex_);
-    newest = newest_odom_ns_;
-  }
-  if (newest != 0 && stamp_ns <= newest) {
-    const double back_s = visualloc::nsToSeconds(newest - stamp_ns);
-    if (back_s > options_.time_jump_reset_s) {
-      odom_health_.timeJump(now, "odometry stamp by " + std::to_string(back_s) + " s");
-      reset("odometry stamps jumped back by " + std::to_string(back_s) + " s");
-    } else {
-      if (stamp_ns < newest) {
-        ROS_WARN_THROTTLE(5.0, "visualloc: odometry stamp %.3f s older than the previous one: ignored", back_s);
-        odom_health_.rejected(now, "stamp in the past");
-      }
-      return;  // an equal stamp is a duplicate (tf republished): silently skipped
-    }
-  }
-  std::optional<visualloc::Estimate> e;
-  {
-    std::lock_guard<std::mutex> lock(localizer_mutex_);
-    if (newest_odom_ns_ != 0 && stamp_ns - newest_odom_ns_ > visualloc::secondsToNs(options_.odom_timeout_s)) {
-      odom_gap_from_ns_ = newest_odom_ns_;  // the odometry stalled: remember where
-      odom_gap_to_ns_ = stamp_ns;
-    }
-    newest_odom_ns_ = stamp_ns;
-    last_odom_arrival_ = now;
-    if (localizer_) {
-      localizer_->addOdometry(stamp_ns, T_odom_base);
-      estimate_ = localizer_->estimate();
-      e = estimate_;
-    }
-  }
-  odometry_cv_.notify_all();
   odom_health_.accepted(now, stamp);
-  if (e) {
-    {
-      std::lock_guard<std::mutex> lock(tf_mutex_);
-      T_map_odom_ = e->T_map_odom;
-    }
-    publishOdometry(*e, twist);
-  }
+  sightings_.addOdometry(toTimeNs(stamp), T_odom_base);
+  if (const auto e = estimateNow(now)) publishOdometry(*e, toRosTime(e->estimate.stamp_ns), twist);
 }
 
-std::optional<visualloc::ImageReport> Node::fuse(long generation, visualloc::TimeNs stamp_ns, int camera_index,
-                                                 const std::vector<visualloc::TagDetection>& detections,
-                                                 std::string* why) {
-  std::unique_lock<std::mutex> lock(localizer_mutex_);
-  // Odometry may lag the image a little: wait for it (bounded), so that the
-  // measurement is applied after the motion up to its stamp is known.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.odom_wait_s);
-  odometry_cv_.wait_until(lock, deadline, [&] { return newest_odom_ns_ >= stamp_ns || generation != generation_; });
-  if (generation != generation_) {
-    *why = "dropped: arrived before a reset";
-    return std::nullopt;
+std::optional<visualloc::OnlineEstimate> Node::estimateNow(const ros::Time& now) {
+  const auto e = core_->estimate(toTimeNs(now));
+  if (!e) {
+    const std::string fault = core_->status(toTimeNs(now)).fault;
+    std::lock_guard<std::mutex> lock(tf_mutex_);
+    if (!fault.empty() && fault != last_fault_) ROS_ERROR("visualloc: estimate withheld: %s", fault.c_str());
+    last_fault_ = fault;
   }
-  if (!localizer_) {
-    *why = "waiting for camera_info";
-    return std::nullopt;
-  }
-  // Still far past the newest odometry (it stalled): the motion since is
-  // unknown, and the filter would take the robot as standing still there,
-  // then add the motion once more when odometry resumes. Not fused.
-  if (newest_odom_ns_ == 0 || stamp_ns - newest_odom_ns_ > visualloc::secondsToNs(options_.max_image_ahead_s)) {
-    *why = newest_odom_ns_ == 0 ? "not fused: no odometry yet"
-                                : "not fused: " + fmt(visualloc::nsToSeconds(stamp_ns - newest_odom_ns_)) +
-                                      " s after the newest odometry";
-    return std::nullopt;
-  }
-  // Taken during a stall of the odometry, processed once it resumed: the
-  // filter would interpolate the odometry linearly over the gap (wrong in a
-  // turn). Not fused either.
-  if (stamp_ns > odom_gap_from_ns_ + visualloc::secondsToNs(options_.max_image_ahead_s) &&
-      stamp_ns < odom_gap_to_ns_) {
-    *why = "not fused: in a " + fmt(visualloc::nsToSeconds(odom_gap_to_ns_ - odom_gap_from_ns_)) +
-           " s gap of the odometry";
-    return std::nullopt;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  visualloc::ImageReport report = localizer_->addDetections(stamp_ns, camera_index, detections);
-  report.fuse_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  estimate_ = localizer_->estimate();
-  const std::optional<visualloc::Estimate> e = estimate_;
-  lock.unlock();
-  if (e) {
-    {
-      std::lock_guard<std::mutex> tf_lock(tf_mutex_);
-      T_map_odom_ = e->T_map_odom;
-    }
-    if (report.applied) publishPose(*e);
-  }
-  return report;
+  return e;
 }
 
 void Node::onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg) {
@@ -410,13 +296,13 @@ void Node::onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr&
   }
   const std::string& frame = msg->header.frame_id;
   if (frame == options_.odom_frame) {
-    std::lock_guard<std::mutex> lock(tf_mutex_);
-    if (!T_map_odom_) {
-      ROS_WARN("visualloc: initialpose in '%s' ignored: %s -> %s is not known yet", frame.c_str(),
+    const auto e = core_->estimate(toTimeNs(ros::Time::now()));
+    if (!e || e->stale) {
+      ROS_WARN("visualloc: initialpose in '%s' ignored: %s -> %s is not known now", frame.c_str(),
                options_.map_frame.c_str(), frame.c_str());
       return;
     }
-    T = *T_map_odom_ * T;
+    T = e->estimate.T_map_odom * T;
   } else if (!frame.empty() && frame != options_.map_frame) {
     std::optional<StampedTransform> t;
     std::string error = "odom_source is not tf, the node does not listen to tf";
@@ -428,29 +314,14 @@ void Node::onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr&
     }
     T = t->T_parent_child * T;
   }
-  visualloc::Cov3 cov = planarFromRosCovariance(msg->pose.covariance);
-  const bool usable = cov.allFinite() && cov(0, 0) > 0.0 && cov(1, 1) > 0.0 && cov(2, 2) > 0.0;
-  if (!usable) {  // rviz sends a fixed covariance; a zero one would freeze the filter
-    const double sm = options_.localizer.ekf.init_sigma_m, sr = options_.localizer.ekf.init_sigma_rad;
-    cov = visualloc::Cov3::Zero();
-    cov.diagonal() << sm * sm, sm * sm, sr * sr;
-  }
-  const visualloc::Pose2 p = visualloc::toPose2(T);
-  std::lock_guard<std::mutex> lock(localizer_mutex_);
-  if (!localizer_) {
+  if (core_->status(0).waiting_for_intrinsics) {
     ROS_WARN("visualloc: initialpose ignored: the localizer waits for camera_info");
     return;
   }
-  visualloc::TimeNs stamp_ns = toTimeNs(msg->header.stamp);
-  if (stamp_ns == 0 || (newest_odom_ns_ != 0 && stamp_ns > newest_odom_ns_)) stamp_ns = newest_odom_ns_;
-  localizer_->setPose(stamp_ns, p, cov);
-  estimate_ = localizer_->estimate();
-  if (estimate_) {
-    std::lock_guard<std::mutex> tf_lock(tf_mutex_);
-    T_map_odom_ = estimate_->T_map_odom;
-  }
-  ROS_INFO("visualloc: pose set by initialpose: x %.3f y %.3f yaw %.3f rad (sigma %.2f m)", p.x, p.y, p.yaw,
-           std::sqrt(cov(0, 0)));
+  const visualloc::Cov3 cov = planarFromRosCovariance(msg->pose.covariance);
+  const visualloc::Pose2 p = visualloc::toPose2(T);
+  core_->setPose(toTimeNs(msg->header.stamp), p, cov);  // the core's rules: stamp, a missing covariance
+  ROS_INFO("visualloc: pose set by initialpose: x %.3f y %.3f yaw %.3f rad", p.x, p.y, p.yaw);
 }
 
 bool Node::onLogSightings(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
@@ -459,7 +330,7 @@ bool Node::onLogSightings(std_srvs::SetBool::Request& req, std_srvs::SetBool::Re
       const std::string path = sightings_.start(absolutePath(options_.sightings_file));
       res.success = true;
       res.message = path;
-      ROS_INFO("visualloc: logging sightings to %s", path.c_str());
+      ROS_INFO("visualloc: logging sightings to %s, odometry to %s", path.c_str(), sightings_.odometryPath().c_str());
     } catch (const std::exception& e) {
       res.success = false;
       res.message = e.what();
@@ -480,103 +351,74 @@ bool Node::onLogSightings(std_srvs::SetBool::Request& req, std_srvs::SetBool::Re
 void Node::publishMapToOdom(const ros::TimerEvent&) {
   const ros::Time now = ros::Time::now();
   if (now.isZero()) return;
-  std::optional<visualloc::Estimate> e;
-  double stale_s = 0.0;
-  {
-    std::lock_guard<std::mutex> lock(localizer_mutex_);
-    e = estimate_;
-    stale_s = odometryStaleLocked(now);
-  }
-  if (e && stale_s > 0.0) {
+  const auto e = estimateNow(now);
+  if (!e) return;
+  if (e->stale) {
     // No odometry: map -> odom is withheld (consumers cannot look up
-    // map -> base_link as if all were well) and the last estimate goes out
-    // stamped now with the uncertainty of a robot that may have moved since.
-    ROS_WARN_THROTTLE(5.0, "visualloc: no odometry for %.1f s: map -> odom withheld until it resumes", stale_s);
-    publishCoasting(*e, now, coastingCovariance(*e, stale_s));
+    // map -> base_link as if all were well) and the core's coasting estimate
+    // goes out stamped now.
+    ROS_WARN_THROTTLE(5.0, "visualloc: no odometry for %.1f s: map -> odom withheld until it resumes", e->stale_s);
+    publishOdometry(*e, now, nullptr);
+    publishPose(*e, now);
     return;
   }
   if (!options_.publish_tf) return;
-  std::optional<visualloc::Pose3> T;
   {
+    // Under sim time the timer can fire twice on one /clock value: tf2 would
+    // reject the second (TF_REPEATED_DATA warnings in every listener).
     std::lock_guard<std::mutex> lock(tf_mutex_);
-    T = T_map_odom_;
+    if (now == last_map_odom_now_) return;
+    last_map_odom_now_ = now;
   }
-  if (!T) return;
   geometry_msgs::TransformStamped t;
   // Stamped in the future (as amcl): consumers can look up map -> base_link
   // at the newest odometry stamp before the next republication arrives.
   t.header.stamp = now + ros::Duration(options_.transform_tolerance_s);
-  // Under sim time the timer can fire twice on one /clock value: tf2 would
-  // reject the second (TF_REPEATED_DATA warnings in every listener).
-  if (now == last_map_odom_now_) return;
-  last_map_odom_now_ = now;
   t.header.frame_id = options_.map_frame;
   t.child_frame_id = options_.odom_frame;
-  t.transform = toRosTransform(*T);
+  t.transform = toRosTransform(e->estimate.T_map_odom);
   tf_broadcaster_.sendTransform(t);
 }
 
-void Node::publishOdometry(const visualloc::Estimate& e, const geometry_msgs::Twist* twist) {
+void Node::publishOdometry(const visualloc::OnlineEstimate& e, const ros::Time& stamp,
+                           const geometry_msgs::Twist* twist) {
   if (odometry_pub_.getNumSubscribers() == 0) return;
   nav_msgs::Odometry msg;
-  msg.header.stamp = toRosTime(e.stamp_ns);
+  msg.header.stamp = stamp;
   msg.header.frame_id = options_.map_frame;
   msg.child_frame_id = options_.base_frame;
-  msg.pose.pose = toRosPose(e.T_map_base);
-  msg.pose.covariance = toRosCovariance(publishedCovariance(e));
+  msg.pose.pose = toRosPose(e.estimate.T_map_base);
+  msg.pose.covariance = toRosCovariance(e.estimate.covariance);
   if (twist) msg.twist.twist = *twist;  // in base_frame, as the odometry gave it
+  if (e.stale) msg.twist.covariance = toRosCovariance(e.stale_velocity_covariance, 0.0);  // unknown: zero, this variance
   odometry_pub_.publish(msg);
 }
 
-visualloc::Cov3 Node::publishedCovariance(const visualloc::Estimate& e) const {
-  const visualloc::Cov3& c = e.covariance;
-  if (c.allFinite() && c(0, 0) > 0.0 && c(1, 1) > 0.0 && c(2, 2) > 0.0) return c;
-  // seed / odometry fusion: no covariance estimated; a nominal one instead of zeros.
-  visualloc::Cov3 nominal = visualloc::Cov3::Zero();
-  const double sm = options_.nominal_sigma_m, sr = options_.nominal_sigma_rad;
-  nominal.diagonal() << sm * sm, sm * sm, sr * sr;
-  return nominal;
-}
-
-void Node::publishPose(const visualloc::Estimate& e) {
+void Node::publishPose(const visualloc::OnlineEstimate& e, const ros::Time& stamp) {
   geometry_msgs::PoseWithCovarianceStamped msg;
-  msg.header.stamp = toRosTime(e.stamp_ns);
+  msg.header.stamp = stamp;
   msg.header.frame_id = options_.map_frame;
-  msg.pose.pose = toRosPose(e.T_map_base);
-  msg.pose.covariance = toRosCovariance(publishedCovariance(e));
+  msg.pose.pose = toRosPose(e.estimate.T_map_base);
+  msg.pose.covariance = toRosCovariance(e.estimate.covariance);
   pose_pub_.publish(msg);
 }
 
 void Node::watchClock(const ros::WallTimerEvent&) {
   const ros::Time now = ros::Time::now();
   if (now.isZero()) return;  // sim time, no /clock yet
-  if (!last_now_.isZero() && now < last_now_) {
-    const double back_s = (last_now_ - now).toSec();
-    if (back_s > options_.time_jump_reset_s) {
-      odom_health_.timeJump(now, "ROS time by " + std::to_string(back_s) + " s");
-      reset("ROS time jumped back by " + std::to_string(back_s) + " s (bag loop? simulator restart?)");
-    }
+  if (core_->observeClock(toTimeNs(now))) {
+    odom_health_.timeJump(now, "ROS time");
+    afterReset(core_->status(toTimeNs(now)).last_reset + " (bag loop? simulator restart?)");
   }
-  last_now_ = now;
 }
 
-void Node::reset(const std::string& why) {
-  ROS_WARN("visualloc: %s: resetting the localizer (lost until it sees tags again)", why.c_str());
-  {
-    std::lock_guard<std::mutex> lock(localizer_mutex_);
-    ++generation_;
-    newest_odom_ns_ = 0;
-    odom_gap_from_ns_ = odom_gap_to_ns_ = 0;
-    last_odom_arrival_ = ros::Time();
-    estimate_.reset();
-    last_tf_odom_.reset();
-    last_tf_odom_stamp_ = ros::Time();
-    buildLocalizerLocked();
-  }
-  odometry_cv_.notify_all();
+void Node::afterReset(const std::string& why) {
+  ROS_WARN("visualloc: %s: the localizer was reset (lost until it sees tags again)", why.c_str());
   {
     std::lock_guard<std::mutex> lock(tf_mutex_);
-    T_map_odom_.reset();
+    last_tf_odom_.reset();
+    last_tf_odom_stamp_ = ros::Time();
+    last_map_odom_now_ = ros::Time();
   }
   if (tf_buffer_) tf_buffer_->clear();
   // diagnostic_updater schedules by ROS time and would stay silent until the

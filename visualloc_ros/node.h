@@ -1,25 +1,23 @@
-// The visualloc node: wires topics, tf and services to the core's Localizer.
-// It owns no algorithm: conversions are in msg_conversion / image_conversion /
-// time_conversion, per-camera work in CameraChannel, health in
-// node_diagnostics, parameters in node_options.
+// The visualloc node: wires topics, tf, services and diagnostics to the
+// core's online loop (visualloc/localizer/online_localizer.h), which owns
+// every rule between messages and estimates (detection and its schedule,
+// odometry gaps and staleness, time jumps and resets, faults). Conversions
+// are in msg_conversion / image_conversion / time_conversion, each camera's
+// subscription and worker in CameraInput, health in node_diagnostics,
+// parameters in node_options.
 //
 // Threads: the ROS callback thread (odometry, initial pose, timers, services)
-// and one worker per camera (detection, then fusion). The Localizer is
-// single-threaded: every call into it holds localizer_mutex_.
+// and one worker per camera (CameraInput); the core is thread-safe.
 //
-// Time: every stamp given to the core is a message's header stamp (sim time
-// or wall time, whatever ROS runs on). A jump back of ROS time or of the
-// odometry stamps by more than ~time_jump_reset_s (a bag loop, a simulator
-// restart) resets the localizer: it starts lost again and re-initializes from
-// the tags.
+// Time: every stamp given to the core is a message's header stamp, and the
+// core's clock is ROS time (sim time or wall time, whatever ROS runs on).
+// When the core resets (time jump back), the node clears its tf buffer and
+// starts a new sightings file.
 //
-// Stale odometry (none for ~odom_timeout_s): images are no longer fused (the
-// motion since is unknown; nor, once it resumes, those taken in the gap), map -> odom is withheld, and ~pose / ~odometry
-// carry the last estimate stamped now with a covariance growing at
-// ~stale_odom_speed_mps; all resumes with the next odometry sample.
+// Stale odometry (the core's OnlineEstimate::stale): map -> odom is
+// withheld, and ~pose / ~odometry carry the core's coasting estimate stamped now.
 #pragma once
 
-#include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -37,12 +35,12 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
-#include "camera_channel.h"
+#include "camera_input.h"
 #include "node_diagnostics.h"
 #include "node_options.h"
 #include "sightings_log.h"
 #include "tf_bridge.h"
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/online_localizer.h"
 
 namespace visualloc_ros {
 
@@ -63,51 +61,30 @@ class Node {
   void onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg);
   bool onLogSightings(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
   void onIntrinsics(int camera_index, const visualloc::CameraIntrinsics& k);
-  // Worker threads: fuse one image's detections (CameraChannel::Fuse).
-  std::optional<visualloc::ImageReport> fuse(long generation, visualloc::TimeNs stamp_ns, int camera_index,
-                                             const std::vector<visualloc::TagDetection>& detections,
-                                             std::string* why);
 
   // Outputs.
   void publishMapToOdom(const ros::TimerEvent&);
   void publishStatic();
-  void publishOdometry(const visualloc::Estimate& e, const geometry_msgs::Twist* twist);
-  void publishPose(const visualloc::Estimate& e);
-  visualloc::Cov3 publishedCovariance(const visualloc::Estimate& e) const;
-  // Stale odometry (none for more than ~odom_timeout_s of ROS time): its age
-  // [s], else 0. Holds localizer_mutex_.
-  double odometryStaleLocked(const ros::Time& now) const;
-  // The published covariance grown by ~stale_odom_* over stale_s seconds.
-  visualloc::Cov3 coastingCovariance(const visualloc::Estimate& e, double stale_s) const;
-  // ~pose and ~odometry while odometry is stale: the last estimate, stamped now.
-  void publishCoasting(const visualloc::Estimate& e, const ros::Time& now, const visualloc::Cov3& cov);
+  void publishRig();
+  void publishOdometry(const visualloc::OnlineEstimate& e, const ros::Time& stamp,
+                       const geometry_msgs::Twist* twist);
+  void publishPose(const visualloc::OnlineEstimate& e, const ros::Time& stamp);
+  std::optional<visualloc::OnlineEstimate> estimateNow(const ros::Time& now);
 
   // Time and resets.
   void watchClock(const ros::WallTimerEvent&);
-  void reset(const std::string& why);                  // takes localizer_mutex_
-  void buildLocalizerLocked();                         // holds localizer_mutex_
+  void afterReset(const std::string& why);  // what the node keeps: tf buffer, sightings file
 
   NodeOptions options_;
   ros::NodeHandle nh_, pnh_;
-  visualloc::TagMap map_;
-  visualloc::Rig rig_;                 // the cameras used (a subset of the rig file, in ~cameras order)
-  std::vector<bool> have_intrinsics_;  // use_camera_info: per camera
+  std::unique_ptr<visualloc::OnlineLocalizer> core_;
+  std::vector<bool> have_intrinsics_;  // use_camera_info: for the log
 
-  std::mutex localizer_mutex_;
-  std::condition_variable odometry_cv_;  // notified when newer odometry arrives
-  std::unique_ptr<visualloc::Localizer> localizer_;
-  long generation_ = 0;                // resets so far
-  visualloc::TimeNs newest_odom_ns_ = 0;
-  ros::Time last_odom_arrival_;        // ROS time the newest accepted odometry arrived
-  visualloc::TimeNs odom_gap_from_ns_ = 0, odom_gap_to_ns_ = 0;  // the last stall of the odometry (stamps)
-  std::optional<visualloc::Estimate> estimate_;
+  std::mutex tf_mutex_;  // the odom_source tf state and the tf timer's
   std::optional<visualloc::Pose3> last_tf_odom_;  // odom_source tf: for the twist
   ros::Time last_tf_odom_stamp_;
-  ros::Time last_now_;                 // clock watchdog
-
-  std::mutex tf_mutex_;
-  std::optional<visualloc::Pose3> T_map_odom_;  // what the tf timer republishes
-  ros::Time last_map_odom_now_;  // tf timer thread only: one map -> odom per clock value
+  ros::Time last_map_odom_now_;  // one map -> odom per clock value
+  std::string last_fault_;       // logged once per fault
 
   SightingsLog sightings_;
   OdometryHealth odom_health_;
@@ -125,7 +102,7 @@ class Node {
   ros::Timer tf_timer_, odom_poll_timer_, diagnostics_timer_, flush_timer_;
   ros::WallTimer clock_timer_;
   image_transport::ImageTransport it_, private_it_;
-  std::vector<std::unique_ptr<CameraChannel>> cameras_;  // last: their workers stop first
+  std::vector<std::unique_ptr<CameraInput>> cameras_;  // last: their workers stop first
 };
 
 }  // namespace visualloc_ros

@@ -210,10 +210,13 @@ void OdometryHealth::report(const ros::Time& now, diagnostic_updater::Diagnostic
   stat.add("last_event", last_event_);
 }
 
-void reportLocalizer(const visualloc::LocalizerStatus& s, const std::optional<visualloc::Estimate>& e,
-                     const std::string& fusion, double max_position_sigma_m, double odom_stale_s, long resets,
-                     long sightings_logged, long sightings_dropped, const std::string& sightings_path,
+void reportLocalizer(const visualloc::OnlineStatus& online, const std::optional<visualloc::OnlineEstimate>& oe,
+                     const std::string& fusion, double max_position_sigma_m, long sightings_logged,
+                     long sightings_dropped, const std::string& sightings_path,
                      diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  const visualloc::LocalizerStatus& s = online.localizer;
+  const std::optional<visualloc::Estimate> e = oe ? std::optional<visualloc::Estimate>(oe->estimate) : std::nullopt;
+  const double odom_stale_s = online.odometry_stale_s;
   double sigma_m = 0.0, sigma_yaw = 0.0;
   if (e) {
     sigma_m = std::sqrt(std::max(0.0, e->covariance(0, 0) + e->covariance(1, 1)));
@@ -223,7 +226,11 @@ void reportLocalizer(const visualloc::LocalizerStatus& s, const std::optional<vi
   for (const auto& [tag, count] : s.suspicious_tags) {
     suspicious += (suspicious.empty() ? "" : " ") + tag + "(" + std::to_string(count) + ")";
   }
-  if (!s.initialized || !e) {
+  if (!online.fault.empty()) {
+    stat.summary(DiagnosticStatus::ERROR, "filter fault, estimate withheld: " + online.fault);
+  } else if (online.waiting_for_intrinsics) {
+    stat.summary(DiagnosticStatus::WARN, "not localized: waiting for camera_info");
+  } else if (!s.initialized || !e) {
     stat.summary(DiagnosticStatus::WARN, "not localized: waiting for a view of mapped tags");
   } else if (odom_stale_s > 0.0) {
     stat.summary(DiagnosticStatus::ERROR, "odometry stale for " + fmt(odom_stale_s, 1) +
@@ -256,7 +263,11 @@ void reportLocalizer(const visualloc::LocalizerStatus& s, const std::optional<vi
   stat.add("measurements_too_old", s.dropped_too_old);
   stat.add("odometry_rejected_by_core", s.odometry_rejected);
   stat.add("suspicious_tags", suspicious);
-  stat.add("resets (time jumps)", resets);
+  stat.add("resets (time jumps)", online.resets);
+  stat.add("last_reset", online.last_reset);
+  stat.add("images_not_fused", online.images_withheld);
+  stat.add("faults", online.faults);
+  stat.add("fault", online.fault);
   stat.add("sightings_logged", sightings_logged);
   stat.add("sightings_dropped (late)", sightings_dropped);
   stat.add("sightings_file", sightings_path);

@@ -14,6 +14,7 @@
 #include <ros/time.h>
 
 #include "visualloc/localizer.h"
+#include "visualloc/localizer/online_localizer.h"
 
 namespace visualloc_ros {
 
@@ -88,12 +89,11 @@ class OdometryHealth {
   ros::Time last_event_time_;
 };
 
-// The localizer's own health from its status and estimate. odom_stale_s > 0:
-// odometry has been stale that long (the estimate's covariance is the grown one).
-void reportLocalizer(const visualloc::LocalizerStatus& status,
-                     const std::optional<visualloc::Estimate>& estimate, const std::string& fusion,
-                     double max_position_sigma_m, double odom_stale_s, long resets, long sightings_logged,
-                     long sightings_dropped, const std::string& sightings_path,
-                     diagnostic_updater::DiagnosticStatusWrapper& stat);
+// The localizer's own health from the core's status and estimate (a fault:
+// ERROR; stale odometry: ERROR, the estimate's covariance is the grown one).
+void reportLocalizer(const visualloc::OnlineStatus& status,
+                     const std::optional<visualloc::OnlineEstimate>& estimate, const std::string& fusion,
+                     double max_position_sigma_m, long sightings_logged, long sightings_dropped,
+                     const std::string& sightings_path, diagnostic_updater::DiagnosticStatusWrapper& stat);
 
 }  // namespace visualloc_ros

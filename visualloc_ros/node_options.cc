@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "strict_params.h"
+#include "visualloc/localizer/localizer_options.h"
 
 namespace visualloc_ros {
 namespace {
@@ -16,7 +17,7 @@ void loadDetector(StrictParams& p, visualloc::DetectorOptions* d) {
   p.get("detector/sharpening", &d->sharpening);
   p.get("detector/min_decision_margin", &d->min_decision_margin);
   p.get("detector/max_hamming", &d->max_hamming);
-  // The ranges are checked by the core's TagDetector when the node builds it.
+  // The ranges are checked by the core (OnlineLocalizer builds a TagDetector at start-up).
 }
 
 void loadGuided(StrictParams& p, visualloc::GuidedDetectionOptions* g) {
@@ -30,15 +31,6 @@ void loadGuided(StrictParams& p, visualloc::GuidedDetectionOptions* g) {
   p.get("guided_detection/min_tag_px", &g->min_tag_px);
   p.get("guided_detection/n_sigma", &g->n_sigma);
   p.get("guided_detection/sweep_period_s", &g->sweep_period_s);
-  p.nonNegative("guided_detection/n_sigma", g->n_sigma);
-  p.nonNegative("guided_detection/sweep_period_s", g->sweep_period_s);
-  p.nonNegative("guided_detection/retry_full_frame_s", g->retry_full_frame_s);
-  p.nonNegative("guided_detection/min_tag_px", g->min_tag_px);
-  p.nonNegative("guided_detection/full_frame_period_s", g->full_frame_period_s);
-  p.nonNegative("guided_detection/margin_fraction", g->margin_fraction);
-  p.nonNegative("guided_detection/min_margin_px", g->min_margin_px);
-  p.nonNegative("guided_detection/position_margin_m", g->position_margin_m);
-  p.positive("guided_detection/max_sigma_m", g->max_sigma_m);
 }
 
 void loadMeasurement(StrictParams& p, visualloc::JointPoseOptions* m) {
@@ -49,13 +41,6 @@ void loadMeasurement(StrictParams& p, visualloc::JointPoseOptions* m) {
   p.get("measurement/max_tag_rms_px", &m->max_tag_rms_px);
   p.get("measurement/ambiguity_chi2", &m->ambiguity_chi2);
   p.get("measurement/max_range_m", &m->max_range_m);
-  p.positive("measurement/pixel_sigma_px", m->pixel_sigma_px);
-  p.positive("measurement/max_height_error_m", m->max_height_error_m);
-  p.positive("measurement/consensus_tol_m", m->consensus_tol_m);
-  p.nonNegative("measurement/consensus_tol_per_m", m->consensus_tol_per_m);
-  p.positive("measurement/max_tag_rms_px", m->max_tag_rms_px);
-  p.nonNegative("measurement/ambiguity_chi2", m->ambiguity_chi2);
-  p.positive("measurement/max_range_m", m->max_range_m);
 }
 
 void loadEkf(StrictParams& p, visualloc::EkfOptions* e) {
@@ -78,24 +63,6 @@ void loadEkf(StrictParams& p, visualloc::EkfOptions* e) {
   p.get("ekf/turn_sigma", &e->turn_sigma);
   p.get("ekf/drift_sigma", &e->drift_sigma);
   p.get("ekf/odom_error_walk", &e->odom_error_walk);
-  p.nonNegative("ekf/a_tt", e->a_tt);
-  p.nonNegative("ekf/a_tr", e->a_tr);
-  p.nonNegative("ekf/a_rr", e->a_rr);
-  p.nonNegative("ekf/a_rt", e->a_rt);
-  p.nonNegative("ekf/floor_trans_m_per_sqrt_s", e->floor_trans_m_per_sqrt_s);
-  p.nonNegative("ekf/floor_rot_rad_per_sqrt_s", e->floor_rot_rad_per_sqrt_s);
-  p.positive("ekf/gate_chi2", e->gate_chi2);
-  p.positive("ekf/lone_tag_max_sigma_m", e->lone_tag_max_sigma_m);
-  p.nonNegative("ekf/scale_sigma", e->scale_sigma);
-  p.nonNegative("ekf/turn_sigma", e->turn_sigma);
-  p.nonNegative("ekf/drift_sigma", e->drift_sigma);
-  p.nonNegative("ekf/odom_error_walk", e->odom_error_walk);
-  p.check(e->reloc_count >= 1, "ekf/reloc_count", "must be >= 1");
-  p.positive("ekf/reloc_radius_m", e->reloc_radius_m);
-  p.positive("ekf/reloc_angle_rad", e->reloc_angle_rad);
-  p.positive("ekf/history_s", e->history_s);
-  p.positive("ekf/init_sigma_m", e->init_sigma_m);
-  p.positive("ekf/init_sigma_rad", e->init_sigma_rad);
 }
 
 void loadSeed(StrictParams& p, visualloc::SeedOptions* s) {
@@ -107,14 +74,6 @@ void loadSeed(StrictParams& p, visualloc::SeedOptions* s) {
   p.get("seed/disk_radius_m", &s->disk_radius_m);
   p.get("seed/disk_angle_rad", &s->disk_angle_rad);
   p.get("seed/odom_weight", &s->odom_weight);
-  p.positive("seed/range_near_m", s->range_near_m);
-  p.check(s->range_mid_m > s->range_near_m, "seed/range_mid_m", "must be > seed/range_near_m");
-  p.positive("seed/w_near", s->w_near);
-  p.positive("seed/w_mid", s->w_mid);
-  p.positive("seed/w_far", s->w_far);
-  p.positive("seed/disk_radius_m", s->disk_radius_m);
-  p.positive("seed/disk_angle_rad", s->disk_angle_rad);
-  p.nonNegative("seed/odom_weight", s->odom_weight);
 }
 
 }  // namespace
@@ -143,18 +102,14 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
           "must be 'topic' or 'tf', got '" + o.odom_source + "'");
   p.get("odom_tf_poll_hz", &o.odom_tf_poll_hz);
   p.positive("odom_tf_poll_hz", o.odom_tf_poll_hz);
-  p.get("odom_timeout_s", &o.odom_timeout_s);
-  p.positive("odom_timeout_s", o.odom_timeout_s);
+  visualloc::OnlineOptions& online = o.localizer.online;
+  p.get("odom_timeout_s", &online.odom_timeout_s);
   p.get("odom_wait_s", &o.odom_wait_s);
   p.nonNegative("odom_wait_s", o.odom_wait_s);
-  p.get("max_image_ahead_s", &o.max_image_ahead_s);
-  p.nonNegative("max_image_ahead_s", o.max_image_ahead_s);
-  p.get("time_jump_reset_s", &o.time_jump_reset_s);
-  p.nonNegative("time_jump_reset_s", o.time_jump_reset_s);
-  p.get("stale_odom_speed_mps", &o.stale_odom_speed_mps);
-  p.nonNegative("stale_odom_speed_mps", o.stale_odom_speed_mps);
-  p.get("stale_odom_yaw_rate_rad_s", &o.stale_odom_yaw_rate_rad_s);
-  p.nonNegative("stale_odom_yaw_rate_rad_s", o.stale_odom_yaw_rate_rad_s);
+  p.get("max_image_ahead_s", &online.max_image_ahead_s);
+  p.get("time_jump_reset_s", &online.time_jump_reset_s);
+  p.get("stale_odom_speed_mps", &online.stale_odom_speed_mps);
+  p.get("stale_odom_yaw_rate_rad_s", &online.stale_odom_yaw_rate_rad_s);
 
   p.get("tf_rate_hz", &o.tf_rate_hz);
   p.check(o.tf_rate_hz > 0.0 && o.tf_rate_hz <= 1000.0, "tf_rate_hz", "must be in (0, 1000]");
@@ -166,17 +121,14 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
   p.positive("camera_timeout_s", o.camera_timeout_s);
   p.get("image_queue_size", &o.image_queue_size);
   p.check(o.image_queue_size >= 1 && o.image_queue_size <= 10, "image_queue_size", "must be in 1..10");
-  p.get("max_image_rate_hz", &o.max_image_rate_hz);
-  p.nonNegative("max_image_rate_hz", o.max_image_rate_hz);
+  p.get("max_image_rate_hz", &online.max_image_rate_hz);
   p.get("odom_queue_size", &o.odom_queue_size);
   p.check(o.odom_queue_size >= 1, "odom_queue_size", "must be >= 1");
 
   p.get("max_position_sigma_m", &o.max_position_sigma_m);
   p.positive("max_position_sigma_m", o.max_position_sigma_m);
-  p.get("nominal_sigma_m", &o.nominal_sigma_m);
-  p.positive("nominal_sigma_m", o.nominal_sigma_m);
-  p.get("nominal_sigma_rad", &o.nominal_sigma_rad);
-  p.positive("nominal_sigma_rad", o.nominal_sigma_rad);
+  p.get("nominal_sigma_m", &online.nominal_sigma_m);
+  p.get("nominal_sigma_rad", &online.nominal_sigma_rad);
 
   p.get("sightings_file", &o.sightings_file);
   p.check(!o.sightings_file.empty(), "sightings_file", "must not be empty");
@@ -197,8 +149,15 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
   loadGuided(p, &o.localizer.guided);
   loadMeasurement(p, &o.localizer.measurement);
   o.localizer.guided.max_range_m = o.localizer.measurement.max_range_m;
+  o.localizer.detection = o.localizer.guided.enabled ? visualloc::DetectionMode::kGuided : visualloc::DetectionMode::kFull;
   loadEkf(p, &o.localizer.ekf);
   loadSeed(p, &o.localizer.seed);
+  online.wait_for_intrinsics = o.use_camera_info;
+  // The ranges: the core's one check, each problem named by its key.
+  for (const std::string& problem : visualloc::localizerOptionProblems(o.localizer)) {
+    const std::size_t colon = problem.find(": ");
+    p.check(false, problem.substr(0, colon), colon == std::string::npos ? problem : problem.substr(colon + 2));
+  }
 
   p.allow("diagnostic_period");  // read by diagnostic_updater itself
   p.finish();

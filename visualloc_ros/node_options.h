@@ -31,15 +31,8 @@ struct NodeOptions {
   // Odometry.
   std::string odom_source = "topic";  // "topic" (nav_msgs/Odometry on `odom`) or "tf" (odom -> base)
   double odom_tf_poll_hz = 50.0;   // odom_source tf: how often tf is polled
-  double odom_timeout_s = 0.5;     // odometry older than this (wall of ROS time) is stale: ERROR
-  double odom_wait_s = 0.1;        // an image newer than the newest odometry waits this long for it
-  double max_image_ahead_s = 0.1;  // ...and is not fused if still this much newer [s, stamps]
-  double time_jump_reset_s = 1.0;  // ROS time or odometry stamps going back by more: reset
-  // Stale odometry: map -> odom is withheld and ~pose / ~odometry carry the
-  // last estimate with a covariance grown as if the robot moved at up to
-  // these rates since the last odometry [m/s, rad/s].
-  double stale_odom_speed_mps = 1.5;
-  double stale_odom_yaw_rate_rad_s = 1.0;
+  double odom_wait_s = 0.1;        // an image newer than the newest odometry waits this long for it [s, wall]
+  int odom_queue_size = 50;
 
   // Output rates.
   double tf_rate_hz = 30.0;        // map -> odom is republished at this rate...
@@ -48,15 +41,9 @@ struct NodeOptions {
   // Cameras.
   double camera_timeout_s = 1.0;   // a camera silent for longer is reported (WARN)
   int image_queue_size = 1;        // ROS subscriber queue per camera (the worker keeps 1 more)
-  double max_image_rate_hz = 60.0; // per camera, by stamp: images closer to the previous are dropped (0: off)
-  int odom_queue_size = 50;
 
   // Health.
   double max_position_sigma_m = 0.5;  // 1-sigma position uncertainty above this: WARN
-  // Fusion modes seed and odometry estimate no covariance: ~pose and
-  // ~odometry then carry this nominal one (never zero).
-  double nominal_sigma_m = 0.1;
-  double nominal_sigma_rad = 0.05;
 
   // Sightings log (service ~log_sightings).
   std::string sightings_file = "sightings.csv";  // relative: to the node's cwd (ROS_HOME)
@@ -66,9 +53,12 @@ struct NodeOptions {
   // Debug image.
   double debug_axis_fraction = 0.5;  // drawn tag axes, as a fraction of the tag size
 
-  // guided_detection/* is localizer.guided (the cameras' guided search,
-  // detection/guided_detector.h); the node detects in its camera channels and
-  // gives the localizer detections, so localizer.detection is not used.
+  // Everything the core decides (visualloc/localizer.h, LocalizerOptions):
+  // fusion, detector/*, guided_detection/* (enabled: localizer.detection
+  // guided, else full), measurement/*, ekf/*, seed/*, and the online loop's
+  // odom_timeout_s, max_image_ahead_s, time_jump_reset_s, stale_odom_*,
+  // max_image_rate_hz, nominal_sigma_*, use_camera_info (online.*). Checked
+  // by the core's validateLocalizerOptions, the one check.
   visualloc::LocalizerOptions localizer;
 };
 

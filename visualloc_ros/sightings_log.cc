@@ -30,6 +30,17 @@ std::string firstFreePath(const std::string& path) {
   throw std::runtime_error(path + ": no free file name for a new sightings log");
 }
 
+// The odometry log beside the sightings log `path` (see the header).
+std::string odometryPathFor(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  const std::size_t at = name.rfind("sightings");
+  if (at != std::string::npos) return dir + name.replace(at, 9, "odometry");
+  const std::size_t dot = name.find_last_of('.');
+  return dir + (dot == std::string::npos || dot == 0 ? name + "_odometry" : name.substr(0, dot) + "_odometry" + name.substr(dot));
+}
+
 }  // namespace
 
 std::string SightingsLog::start(const std::string& path) {
@@ -40,6 +51,15 @@ std::string SightingsLog::start(const std::string& path) {
   if (!f) throw std::runtime_error(chosen + ": cannot open for writing: " + std::strerror(errno));
   std::fputs("stamp_ns,camera,family,tag_id,c0x,c0y,c1x,c1y,c2x,c2y,c3x,c3y\n", f);
   std::fflush(f);
+  const std::string odometry = firstFreePath(odometryPathFor(chosen));
+  std::FILE* o = std::fopen(odometry.c_str(), "w");
+  if (!o) {
+    std::fclose(f);
+    throw std::runtime_error(odometry + ": cannot open for writing: " + std::strerror(errno));
+  }
+  std::fputs("stamp_ns,x,y,z,qx,qy,qz,qw\n", o);
+  odometry_file_ = o;
+  odometry_path_ = odometry;
   file_ = f;
   path_ = chosen;
   held_.clear();
@@ -56,6 +76,8 @@ void SightingsLog::stop() {
   writeLocked(true);
   std::fclose(file_);
   file_ = nullptr;
+  std::fclose(odometry_file_);
+  odometry_file_ = nullptr;
 }
 
 bool SightingsLog::active() const {
@@ -86,6 +108,21 @@ void SightingsLog::flush() {
   if (!file_) return;
   writeLocked(false);
   std::fflush(file_);
+  std::fflush(odometry_file_);
+}
+
+void SightingsLog::addOdometry(visualloc::TimeNs stamp_ns, const visualloc::Pose3& T) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!odometry_file_) return;
+  const Eigen::Quaterniond q(T.rotation());
+  const Eigen::Vector3d& t = T.translation();
+  std::fprintf(odometry_file_, "%lld,%.9g,%.9g,%.9g,%.12g,%.12g,%.12g,%.12g\n", static_cast<long long>(stamp_ns),
+               t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+}
+
+std::string SightingsLog::odometryPath() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return odometry_path_;
 }
 
 void SightingsLog::writeLocked(bool all) {

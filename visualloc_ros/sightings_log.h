@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "visualloc/core/transform.h"
 #include "visualloc/io/csv_files.h"
 
 namespace visualloc_ros {
@@ -35,6 +36,9 @@ class SightingsLog {
   std::string path() const;
 
   void add(const std::vector<visualloc::Sighting>& rows);
+  // One odometry sample (newer than the previous one: the core accepted it).
+  void addOdometry(visualloc::TimeNs stamp_ns, const visualloc::Pose3& T_odom_base);
+  std::string odometryPath() const;
   // Writes the rows older than the newest stamp minus hold_ns and flushes the file.
   void flush();
 
@@ -47,7 +51,8 @@ class SightingsLog {
   const visualloc::TimeNs hold_ns_;
   mutable std::mutex mutex_;
   std::FILE* file_ = nullptr;
-  std::string path_;
+  std::FILE* odometry_file_ = nullptr;
+  std::string path_, odometry_path_;
   std::vector<visualloc::Sighting> held_;
   visualloc::TimeNs newest_ns_ = 0;
   visualloc::TimeNs last_written_ns_ = 0;

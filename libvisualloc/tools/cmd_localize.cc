@@ -1,6 +1,6 @@
 // visualloc localize DIR [--config visualloc.yaml] [--fusion ekf|seed|odometry] --out estimates.csv [--detection guided|full|d2]
 //   [--sightings-out sightings.csv] [--timing timing.csv] [--from-sightings] [--sightings F]
-//   [--pixel-sigma PX] [--image-latency-ms MS] [--force]
+//   [--pixel-sigma PX] [--image-latency-ms MS] [--camera-skew-ms MS] [--no-initial-pose] [--force]
 // Runs the online loop (what the node runs) over a dataset folder
 // (doc/formats.md) with the options of --config (the node's parameter file,
 // config/visualloc.yaml; flags given override it) and writes
@@ -46,6 +46,9 @@ int runLocalize(int argc, char** argv) {
               "full (whole frames, decimate 1) | d2 (whole frames, decimate 2)", "MODE"},
              {"pixel-sigma", true, false, "corner noise of the measurement model, px (default 0.3)", "PX"},
              {"image-latency-ms", true, false, "how late images arrive after their stamp (default 40)", "MS"},
+             {"camera-skew-ms", true, false,
+              "each further camera's images arrive this much later again (default 15: out of order)", "MS"},
+             {"no-initial-pose", false, false, "ignore initial_pose.csv: start lost, as the node without an operator"},
              {"force", false, false, "replace existing output files (never the dataset's own files)"}},
             argc, argv);
   if (args.help()) {
@@ -77,9 +80,11 @@ int runLocalize(int argc, char** argv) {
   options.online.wait_for_intrinsics = false;  // a dataset's rig has them (use_camera_info is the node's)
   ReplayOptions replay;
   replay.image_latency_ms = args.getDouble("image-latency-ms", replay.image_latency_ms);
+  replay.camera_latency_skew_ms = args.getDouble("camera-skew-ms", replay.camera_latency_skew_ms);
   replay.use_images = !args.has("from-sightings");
 
   Dataset ds = loadDataset(dir);
+  if (args.has("no-initial-pose")) ds.initial_pose.reset();
   if (args.has("sightings")) {
     ds.sightings = readSightingsCsv(args.get("sightings"));
     for (const auto& s : ds.sightings)

@@ -395,6 +395,7 @@ std::optional<OnlineEstimate> OnlineLocalizer::estimateLocked(TimeNs clock_ns) c
     out.estimate.covariance(0, 0) += dm * dm;
     out.estimate.covariance(1, 1) += dm * dm;
     out.estimate.covariance(2, 2) += dr * dr;
+    out.stale_velocity_covariance = diagonal(options_.online.stale_odom_speed_mps, options_.online.stale_odom_yaw_rate_rad_s);
   }
   return out;
 }

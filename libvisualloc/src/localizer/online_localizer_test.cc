@@ -153,6 +153,8 @@ TEST(OnlineLocalizer, StaleOdometryGrowsTheCovarianceAtTheAssumedTopSpeeds) {
   EXPECT_NEAR(stale->estimate.covariance(1, 1), fresh->estimate.covariance(1, 1) + 9.0, 1e-12);
   EXPECT_NEAR(stale->estimate.covariance(2, 2), fresh->estimate.covariance(2, 2) + 4.0, 1e-12);
   EXPECT_EQ(stale->estimate.T_map_base.matrix(), fresh->estimate.T_map_base.matrix());
+  EXPECT_EQ(fresh->stale_velocity_covariance, Cov3::Zero());
+  EXPECT_EQ(stale->stale_velocity_covariance, Cov3(Eigen::Vector3d(2.25, 2.25, 1.0).asDiagonal()));
   EXPECT_DOUBLE_EQ(loc.status(3000 * kMs).odometry_stale_s, 2.0);
   // Odometry resumes: no longer stale.
   loc.addOdometry(3000 * kMs, odomAt(0), 3000 * kMs);

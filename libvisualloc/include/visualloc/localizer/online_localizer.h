@@ -92,6 +92,10 @@ struct OnlineEstimate {
   Estimate estimate;
   bool stale = false;      // no odometry for odom_timeout_s: last estimate, covariance grown
   double stale_s = 0.0;    // clock time since the last odometry arrived [s] when stale, else 0
+  // While stale the velocity is unknown: taken as zero with the variance of
+  // the assumed top speeds, (vx, vy, yaw rate) in the base frame [m^2/s^2,
+  // rad^2/s^2]; zero when not stale (the odometry's own twist applies).
+  Cov3 stale_velocity_covariance = Cov3::Zero();
 };
 
 struct OnlineStatus {

@@ -1,0 +1,151 @@
+// Same data, same estimates: the node (visualloc_node, fed by the sim node)
+// and `visualloc localize` run the same online loop (the core's
+// OnlineLocalizer) with the same options (config/visualloc.yaml, which both
+// load). On the same dataset folder, with the arrival model the node saw
+// (images published at their stamps, odometry likewise; no operator's pose),
+// they must detect the same tags at the same corners, and the node's
+// ~odometry must follow the CLI's estimates within 1 mm RMS. Waits are on
+// robot time (the ground truth's span); the wall timeout is a safety net.
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+
+#include "ros_test_support.h"
+#include "visualloc/ImageDetections.h"
+#include "visualloc/core/transform.h"
+#include "visualloc/io/csv_files.h"
+
+namespace {
+
+struct Recorded {
+  std::mutex mutex;
+  std::map<int64_t, visualloc::Pose2> estimates;  // by stamp [ns]
+  // (stamp, camera) -> tag id -> corners
+  std::map<std::pair<int64_t, std::string>, std::map<int, std::vector<double>>> detections;
+  long images = 0;
+};
+
+TEST(NodeVsCli, SameDetectionsAndPosesWithinAMillimetre) {
+  ros::NodeHandle nh, pnh("~");
+  double play_s = 25.0, wall_timeout_s = 600.0;
+  std::string dir, config;
+  pnh.param("play_s", play_s, play_s);
+  pnh.param("wall_timeout_s", wall_timeout_s, wall_timeout_s);
+  pnh.param("dataset_dir", dir, dir);
+  pnh.param("config", config, config);
+  ASSERT_FALSE(dir.empty() || config.empty());
+
+  visualloc_test::GroundTruth truth(nh);
+  Recorded rec;
+  ros::Subscriber odo = nh.subscribe<nav_msgs::Odometry>("visualloc/odometry", 5000, [&](const nav_msgs::OdometryConstPtr& m) {
+    const auto& q = m->pose.pose.orientation;
+    std::lock_guard<std::mutex> lock(rec.mutex);
+    rec.estimates[static_cast<int64_t>(m->header.stamp.toNSec())] =
+        visualloc::Pose2{m->pose.pose.position.x, m->pose.pose.position.y,
+                         visualloc_test::yawOfQuaternion(q.x, q.y, q.z, q.w)};
+  });
+  ros::Subscriber det = nh.subscribe<visualloc::ImageDetections>(
+      "visualloc/detections", 1000, [&](const visualloc::ImageDetectionsConstPtr& m) {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        ++rec.images;
+        auto& tags = rec.detections[{static_cast<int64_t>(m->header.stamp.toNSec()), m->camera}];
+        for (const auto& t : m->tags) tags[t.id] = std::vector<double>(t.corners_px.begin(), t.corners_px.end());
+      });
+  ASSERT_TRUE(visualloc_test::startPlayback({&truth.subscriber(), &odo, &det}));
+  // Robot time: the whole drive played, and the node's estimates up to its end.
+  ASSERT_TRUE(visualloc_test::waitFor([&] { return truth.span_s() >= play_s - 0.05; }, wall_timeout_s))
+      << "the simulated robot did not play " << play_s << " s of robot time";
+  visualloc_test::waitFor(
+      [&] {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        return !rec.estimates.empty() &&
+               rec.estimates.rbegin()->first >= static_cast<int64_t>(truth.lastStamp().toNSec()) - 100000000;
+      },
+      60.0);
+
+  // The CLI on the same folder, as the node lived it.
+  const std::string out = dir + "_cli_estimates.csv", sightings = dir + "_cli_sightings.csv";
+  const std::string cmd = std::string(VISUALLOC_CLI) + " localize " + dir + " --config " + config +
+                          " --image-latency-ms 0 --camera-skew-ms 0 --no-initial-pose --out " + out +
+                          " --sightings-out " + sightings + " --force > " + dir + "_cli.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const std::vector<visualloc::StampedPose> cli = visualloc::readPosesCsv(out);
+  const std::vector<visualloc::Sighting> cli_sightings = visualloc::readSightingsCsv(sightings);
+  std::remove(out.c_str());
+  std::remove(sightings.c_str());
+  ASSERT_GT(cli.size(), 500u);
+
+  std::lock_guard<std::mutex> lock(rec.mutex);
+  // Detections: every image the node reported with tags, against the CLI's.
+  std::map<std::pair<int64_t, std::string>, std::map<int, std::vector<double>>> by_image;
+  for (const auto& s : cli_sightings) {
+    std::vector<double> c;
+    for (const auto& p : s.corners_px) c.insert(c.end(), {p.x(), p.y()});
+    by_image[{s.stamp_ns, s.camera}][s.tag_id] = c;
+  }
+  long images_with_tags = 0, same_ids = 0, tags = 0;
+  double worst_px = 0.0;
+  for (const auto& [key, node_tags] : rec.detections) {
+    const auto it = by_image.find(key);
+    const std::map<int, std::vector<double>> none;
+    const auto& cli_tags = it == by_image.end() ? none : it->second;
+    if (node_tags.empty() && cli_tags.empty()) continue;
+    ++images_with_tags;
+    std::set<int> a, b;
+    for (const auto& t : node_tags) a.insert(t.first);
+    for (const auto& t : cli_tags) b.insert(t.first);
+    if (a != b) continue;
+    ++same_ids;
+    for (const auto& [id, corners] : node_tags) {
+      ++tags;
+      for (std::size_t k = 0; k < 8; ++k) worst_px = std::max(worst_px, std::abs(corners[k] - cli_tags.at(id)[k]));
+    }
+  }
+  std::printf("detections: %ld images reported by the node, %ld with tags, %ld with the CLI's tag ids (%ld tags, "
+              "corners within %.2g px)\n",
+              rec.images, images_with_tags, same_ids, tags, worst_px);
+  EXPECT_GT(images_with_tags, 100);
+  EXPECT_GE(same_ids, 0.98 * images_with_tags) << "the node and the CLI detect different tags";
+  EXPECT_LT(worst_px, 0.01);
+
+  // Poses: each node estimate against the CLI's at its stamp.
+  std::map<int64_t, visualloc::Pose2> by_stamp;
+  for (const auto& e : cli) by_stamp[e.stamp_ns] = visualloc::toPose2(e.pose);
+  double sum2 = 0.0, worst_m = 0.0;
+  long matched = 0, unmatched = 0;
+  for (const auto& [stamp, p] : rec.estimates) {
+    const auto it = by_stamp.find(stamp);
+    if (it == by_stamp.end()) {
+      ++unmatched;
+      continue;
+    }
+    const double d = std::hypot(p.x - it->second.x, p.y - it->second.y);
+    sum2 += d * d;
+    worst_m = std::max(worst_m, d);
+    ++matched;
+  }
+  const double rms_m = matched > 0 ? std::sqrt(sum2 / matched) : 1e9;
+  std::printf("poses: %ld node estimates at the CLI's stamps (%ld without one): RMS %.3g mm, worst %.3g mm\n",
+              matched, unmatched, 1e3 * rms_m, 1e3 * worst_m);
+  EXPECT_GT(matched, 500);
+  EXPECT_LE(unmatched, 0.02 * (matched + unmatched)) << "the node estimated where the CLI did not";
+  EXPECT_LT(rms_m, 0.001);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "node_vs_cli_test");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
