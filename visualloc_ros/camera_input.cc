@@ -117,9 +117,11 @@ void CameraInput::process(const Item& item) {
     }
   }
   if (report.bad_image) {
+    // ~detections' outcome names it for a monitor: "bad_image: <why>".
+    if (report.outcome.rfind("bad_image", 0) != 0) report.outcome = "bad_image: " + report.outcome;
     ROS_WARN_THROTTLE(2.0, "visualloc: %s: bad image (encoding '%s'): %s", config_.name.c_str(),
                       msg.encoding.c_str(), report.outcome.c_str());
-    health_.badImage(ros::Time::now(), report.outcome);
+    health_.badImage(ros::Time::now(), report.outcome.substr(11));
   } else if (report.withheld) {
     health_.notFused(report.outcome);
   }

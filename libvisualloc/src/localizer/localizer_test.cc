@@ -6,31 +6,15 @@
 
 #include <random>
 
-#include "testing/synthetic_scene.h"
+#include "localizer/localizer_test_scene.h"
 
 namespace visualloc {
 namespace {
 
 constexpr TimeNs kMs = 1000000;
 
-TagMap sceneMap() {
-  TagMap map;
-  for (int i = 0; i < 6; ++i) map.add(testing::wallTag(i, 6.0, -2.5 + i, 1.2));
-  return map;
-}
-
-std::vector<TagDetection> detect(const TagMap& map, const Rig& rig, int cam, const Pose2& truth, std::mt19937* rng) {
-  std::vector<TagDetection> out;
-  for (const auto& tag : map.tags())
-    if (const auto px = testing::projectTag(rig, cam, toPose3(truth), tag, 0.3, rng)) {
-      TagDetection d;
-      d.family = tag.family;
-      d.id = tag.id;
-      d.corners_px = *px;
-      out.push_back(d);
-    }
-  return out;
-}
+TagMap sceneMap() { return testing::wallOfSixTags(); }
+const auto& detect = testing::detectionsAt;
 
 TEST(Localizer, StartsLostThenInitializesAndTracks) {
   const TagMap map = sceneMap();

@@ -382,7 +382,7 @@ std::optional<OnlineEstimate> OnlineLocalizer::estimateLocked(TimeNs clock_ns) c
     const std::string why = "the filter's covariance is not finite and positive definite (diagonal " +
                             fmt(e->covariance(0, 0)) + ", " + fmt(e->covariance(1, 1)) + ", " +
                             fmt(e->covariance(2, 2)) + ")";
-    if (status_.fault != why) ++status_.faults;
+    if (status_.fault.empty()) ++status_.faults;  // counted once per faulty stretch
     status_.fault = why;
     return std::nullopt;
   }
