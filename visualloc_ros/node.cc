@@ -189,7 +189,8 @@ void Node::publishRig() {
 void Node::publishStatic() {
   if (!options_.publish_camera_tf) return;
   std::vector<geometry_msgs::TransformStamped> all;
-  for (const visualloc::RigCamera& c : core_->rig().cameras) {
+  const visualloc::Rig rig = core_->rig();
+  for (const visualloc::RigCamera& c : rig.cameras) {
     geometry_msgs::TransformStamped t;
     t.header.stamp = ros::Time::now();
     t.header.frame_id = options_.base_frame;
@@ -201,7 +202,7 @@ void Node::publishStatic() {
 }
 
 void Node::onIntrinsics(int camera_index, const visualloc::CameraIntrinsics& k) {
-  const std::string& name = core_->rig().cameras[camera_index].name;
+  const std::string name = core_->rig().cameras[camera_index].name;  // a copy: rig() returns a copy
   if (!have_intrinsics_[camera_index]) {
     ROS_INFO("visualloc: %s: intrinsics from camera_info (fx %.1f, %dx%d)", name.c_str(), k.fx, k.width_px,
              k.height_px);

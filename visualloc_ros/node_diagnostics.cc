@@ -215,7 +215,7 @@ void reportLocalizer(const visualloc::OnlineStatus& online, const std::optional<
                      long sightings_dropped, const std::string& sightings_path,
                      diagnostic_updater::DiagnosticStatusWrapper& stat) {
   const visualloc::LocalizerStatus& s = online.localizer;
-  const std::optional<visualloc::Estimate> e = oe ? std::optional<visualloc::Estimate>(oe->estimate) : std::nullopt;
+  const visualloc::Estimate* e = oe ? &oe->estimate : nullptr;
   const double odom_stale_s = online.odometry_stale_s;
   double sigma_m = 0.0, sigma_yaw = 0.0;
   if (e) {
