@@ -282,15 +282,16 @@ ImageReport OnlineLocalizer::fuse(long generation, const ImageTicket& ticket,
   const TimeNs stamp_ns = ticket.stamp_ns;
   const int camera_index = ticket.camera_index;
   std::unique_lock<std::mutex> lock(mutex_);
+  // Odometry may lag the image a little: wait for it (bounded), so that the
+  // measurement is applied once the motion up to its stamp is known. First,
+  // so that the cameras wait for it side by side, not one after the other.
+  if (max_wait.count() > 0.0)
+    odometry_cv_.wait_for(lock, max_wait,
+                          [&] { return (have_odom_ && newest_odom_ns_ >= stamp_ns) || generation != generation_; });
   // Admission order: the earlier admitted images first (bounded: a caller
   // that lost a ticket must not stop the others).
   const auto earlier_done = [&] { return pending_.empty() || *pending_.begin() >= ticket.id; };
   if (!earlier_done() && !odometry_cv_.wait_for(lock, std::chrono::seconds(1), earlier_done)) ++status_.order_timeouts;
-  // Odometry may lag the image a little: wait for it (bounded), so that the
-  // measurement is applied once the motion up to its stamp is known.
-  if (max_wait.count() > 0.0)
-    odometry_cv_.wait_for(lock, max_wait,
-                          [&] { return (have_odom_ && newest_odom_ns_ >= stamp_ns) || generation != generation_; });
   finishLocked(ticket.id);
   if (camera_index < 0 || camera_index >= static_cast<int>(cameras_.size())) {
     detected.outcome = "unknown camera index " + std::to_string(camera_index);
