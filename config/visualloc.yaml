@@ -128,6 +128,12 @@ fusion: ekf
 #   once. <= 0: publish the filter state as it is.
 max_correction_speed_mps: 0.5
 max_correction_rate_rad_s: 0.1
+# first_fix_max_sigma_m (ekf): a fix from tags (the first, and after each
+#   relocalization) and a rough initialpose (ekf/init_sigma_m) are published
+#   only once the filter's position sigma sqrt(var x + var y) is at most this
+#   [m]: a lone far tag gives a fix tens of cm off with a sigma to match.
+#   Until then no pose and no map->odom are published. <= 0: publish at once.
+first_fix_max_sigma_m: 0.05
 
 detector:
   # families: AprilTag families to detect (tag36h11 tag25h9 tag16h5 tagStandard41h12).
@@ -191,6 +197,8 @@ ekf:  # fusion: ekf (fusion/ekf_filter.h); defaults: a warehouse AGV's wheel odo
   floor_rot_rad_per_sqrt_s: 0.0001
   gate_chi2: 16.27           # Mahalanobis gate, 3 dof (99.9 %)
   lone_tag_max_sigma_m: 0.25 # a lone tag is used only once the position is this certain (1 sigma) [m]
+  lone_tags_while_unsure: true  # before that, a lone tag whose planar flip is ruled out (fisheye rigs, sparse tags)
+  doubt_s: 0.5               # robot time after a gated measurement during which whole frames are searched [s]
   reloc_count: 3             # consecutive agreeing gated-out multi-tag measurements that relocalize
   reloc_radius_m: 0.3
   reloc_angle_rad: 0.1

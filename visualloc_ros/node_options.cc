@@ -52,6 +52,8 @@ void loadEkf(StrictParams& p, visualloc::EkfOptions* e) {
   p.get("ekf/floor_rot_rad_per_sqrt_s", &e->floor_rot_rad_per_sqrt_s);
   p.get("ekf/gate_chi2", &e->gate_chi2);
   p.get("ekf/lone_tag_max_sigma_m", &e->lone_tag_max_sigma_m);
+  p.get("ekf/lone_tags_while_unsure", &e->lone_tags_while_unsure);
+  p.get("ekf/doubt_s", &e->doubt_s);
   p.get("ekf/reloc_count", &e->reloc_count);
   p.get("ekf/reloc_radius_m", &e->reloc_radius_m);
   p.get("ekf/reloc_angle_rad", &e->reloc_angle_rad);
@@ -145,6 +147,7 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
           "must be 'ekf', 'seed' or 'odometry', got '" + fusion + "'");
   p.get("max_correction_speed_mps", &o.localizer.max_correction_speed_mps);
   p.get("max_correction_rate_rad_s", &o.localizer.max_correction_rate_rad_s);
+  p.get("first_fix_max_sigma_m", &o.localizer.first_fix_max_sigma_m);
   loadDetector(p, &o.localizer.detector);
   loadGuided(p, &o.localizer.guided);
   loadMeasurement(p, &o.localizer.measurement);

@@ -142,6 +142,9 @@ class Localizer {
   ~Localizer();
 
   void addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base);
+  // stamp_ns is the camera's stamp; the image is fused at the capture time on
+  // the odometry clock, stamp_ns + the camera's RigCamera::time_offset_s
+  // (rig.yaml, `visualloc calibrate --estimate-time-offset`). Reports keep stamp_ns.
   ImageReport addDetections(TimeNs stamp_ns, int camera_index, const std::vector<TagDetection>& detections);
   // Detects (one detector per camera), then addDetections. A bad image (empty,
   // wrong channels) yields a report whose outcome names the problem.
@@ -162,6 +165,8 @@ class Localizer {
 
  private:
   void publish(TimeNs stamp_ns, const Pose2& odom);
+  // stamp_ns + the camera's time offset (camera_index valid).
+  TimeNs captureStamp(int camera_index, TimeNs stamp_ns) const;
   struct Impl;
   TagMap map_;
   Rig rig_;

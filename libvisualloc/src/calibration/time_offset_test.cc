@@ -2,7 +2,8 @@
 // warehouse_loop (two unsynchronised cameras, odometry) with its cameras'
 // stamps shifted by the scenario's camera_time_offset_ms from the true
 // capture time, against those injected offsets; and nothing changes when
-// no offset is injected and none estimated.
+// no offset is injected and none estimated; the localizer with the
+// estimated offsets as accurate as with the true ones.
 #include "visualloc/calibration/time_offset.h"
 
 #include <gtest/gtest.h>
@@ -13,6 +14,8 @@
 #include <string>
 #include <tuple>
 
+#include "visualloc/dataset_replay.h"
+#include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 
@@ -52,6 +55,34 @@ TEST(TimeOffset, InjectedOffsetsAreRecoveredWithin1ms) {
   const Pose3& want = run.rig.cameras[r].T_base_camera;
   EXPECT_LT((got.translation() - want.translation()).norm(), 0.003);
   EXPECT_LT(rotationAngleBetween(got.linear(), want.linear()), 0.1 * M_PI / 180.0);
+
+  // The localizer (ekf, from the sightings) fuses each image at stamp +
+  // time_offset_s: with the estimated offsets as accurate as with the true
+  // ones, and both better than ignoring them.
+  auto localize = [&](double left_s, double right_s) {
+    Dataset d;
+    d.dir = "time_offset_test";
+    d.map = run.map;
+    d.rig = run.rig;
+    d.rig.cameras[l].time_offset_s = left_s;
+    d.rig.cameras[r].time_offset_s = right_s;
+    d.odometry = run.odometry;
+    d.groundtruth = run.groundtruth;
+    d.sightings = run.sightings;
+    d.initial_pose = run.initial_pose;
+    ReplayOptions replay;
+    replay.use_images = false;
+    const std::vector<ReplayResult> res = replayDataset(d, {ReplayVariant{}}, replay);
+    return evaluateTrajectory(run.groundtruth, res.front().estimates);
+  };
+  const TrajectoryMetrics none = localize(0.0, 0.0), truth = localize(0.025, -0.015),
+                          estimated = localize(e.offset_s[l], e.offset_s[r]);
+  std::printf("localizer pos RMSE / yaw RMSE: offsets ignored %.2f mm / %.3f deg, true %.2f mm / %.3f deg, "
+              "estimated %.2f mm / %.3f deg\n", 1e3 * none.pos_rmse_m, none.yaw_rmse_deg, 1e3 * truth.pos_rmse_m,
+              truth.yaw_rmse_deg, 1e3 * estimated.pos_rmse_m, estimated.yaw_rmse_deg);
+  EXPECT_LE(estimated.pos_rmse_m, 1.1 * truth.pos_rmse_m + 0.0002);
+  EXPECT_LE(estimated.yaw_rmse_deg, 1.1 * truth.yaw_rmse_deg + 0.002);
+  EXPECT_GT(none.pos_rmse_m, truth.pos_rmse_m) << "the offsets should matter to the localizer";
 }
 
 TEST(TimeOffset, TheScenarioShiftsOnlyTheStampsOfItsCameras) {

@@ -188,6 +188,10 @@ void Localizer::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& co
   }
 }
 
+TimeNs Localizer::captureStamp(int camera_index, TimeNs stamp_ns) const {
+  return stamp_ns + secondsToNs(rig_.cameras[camera_index].time_offset_s);
+}
+
 ImageReport Localizer::addImage(TimeNs stamp_ns, int camera_index, const ImageView& image) {
   ImageReport report;
   report.stamp_ns = stamp_ns;
@@ -199,7 +203,7 @@ ImageReport Localizer::addImage(TimeNs stamp_ns, int camera_index, const ImageVi
   auto& detector = impl_->detectors[camera_index];
   if (!detector) detector = std::make_unique<CameraDetector>(map_, options_);
   const std::optional<GuidedPrior> prior =
-      usesGuidedSearch(options_) ? predict(stamp_ns) : std::optional<GuidedPrior>();
+      usesGuidedSearch(options_) ? predict(captureStamp(camera_index, stamp_ns)) : std::optional<GuidedPrior>();
   std::vector<TagDetection>& detections = impl_->detections;
   if (!detector->detect(stamp_ns, rig_.cameras[camera_index], image, prior, &detections, &report)) {
     ++impl_->status.images_rejected;
@@ -226,6 +230,8 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   }
   ++m.status.images_with_tags;
   m.status.tags_seen += static_cast<long>(detections.size());
+  // Fused where the odometry clock says the image was taken (rig.yaml time_offset_s).
+  const TimeNs capture_ns = captureStamp(camera_index, stamp_ns);
 
   std::vector<TagObservation> observations;
   observations.reserve(detections.size());
@@ -294,7 +300,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
     // turn after turn the filter's turn-scale state learnt that bias.
     // The covariance is the newest (it changes little over that time).
     const auto s = m.ekf.current();
-    const auto at_stamp = m.ekf.poseAt(stamp_ns);
+    const auto at_stamp = m.ekf.poseAt(capture_ns);
     if (s && at_stamp) prior = std::make_pair(*at_stamp, s->P);
   }
   const double t0 = threadCpuMs();
@@ -332,7 +338,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   }
 
   const double t1 = threadCpuMs();
-  PlanarMeasurement meas{stamp_ns, joint.T_map_base, joint.covariance, joint.tags_used};
+  PlanarMeasurement meas{capture_ns, joint.T_map_base, joint.covariance, joint.tags_used};
   meas.unambiguous = joint.tags_used == 1 && !joint.ambiguous;
   const auto prior_state = m.ekf.current();
   const MeasurementOutcome outcome = m.ekf.addMeasurement(meas);

@@ -37,6 +37,7 @@ std::vector<std::string> localizerOptionProblems(const LocalizerOptions& o) {
   c.check(std::isfinite(o.max_correction_rate_rad_s), "max_correction_rate_rad_s", "must be finite",
           o.max_correction_rate_rad_s);
   c.positive("max_smoothed_relocalization_m", o.max_smoothed_relocalization_m);
+  c.check(std::isfinite(o.first_fix_max_sigma_m), "first_fix_max_sigma_m", "must be finite", o.first_fix_max_sigma_m);
 
   const GuidedDetectionOptions& g = o.guided;
   c.nonNegative("guided_detection/n_sigma", g.n_sigma);
@@ -77,6 +78,7 @@ std::vector<std::string> localizerOptionProblems(const LocalizerOptions& o) {
   c.positive("ekf/history_s", e.history_s);
   c.positive("ekf/init_sigma_m", e.init_sigma_m);
   c.positive("ekf/init_sigma_rad", e.init_sigma_rad);
+  c.nonNegative("ekf/doubt_s", e.doubt_s);
 
   const SeedOptions& s = o.seed;
   c.positive("seed/range_near_m", s.range_near_m);
@@ -168,6 +170,7 @@ LocalizerOptions parseLocalizerOptions(const std::string& yaml_text, const std::
          if (!parseFusionMode(v, &o.mode)) f.fail("must be 'ekf', 'seed' or 'odometry', got '" + v + "'");
        }},
       {"max_correction_speed_mps", number(&o.max_correction_speed_mps)},
+      {"first_fix_max_sigma_m", number(&o.first_fix_max_sigma_m)},
       {"max_correction_rate_rad_s", number(&o.max_correction_rate_rad_s)},
       {"odom_timeout_s", number(&n.odom_timeout_s)},
       {"max_image_ahead_s", number(&n.max_image_ahead_s)},
@@ -211,6 +214,8 @@ LocalizerOptions parseLocalizerOptions(const std::string& yaml_text, const std::
                   {"floor_rot_rad_per_sqrt_s", number(&e.floor_rot_rad_per_sqrt_s)},
                   {"gate_chi2", number(&e.gate_chi2)},
                   {"lone_tag_max_sigma_m", number(&e.lone_tag_max_sigma_m)},
+                  {"lone_tags_while_unsure", boolean(&e.lone_tags_while_unsure)},
+                  {"doubt_s", number(&e.doubt_s)},
                   {"reloc_count", integer(&e.reloc_count)},
                   {"reloc_radius_m", number(&e.reloc_radius_m)},
                   {"reloc_angle_rad", number(&e.reloc_angle_rad)},
