@@ -121,6 +121,7 @@ TEST(OnlineLocalizer, StaleOdometryGrowsTheCovarianceAtTheAssumedTopSpeeds) {
   o.online.stale_odom_speed_mps = 1.5;
   o.online.stale_odom_yaw_rate_rad_s = 1.0;
   o.online.odom_timeout_s = 0.5;
+  o.first_fix_max_sigma_m = 0.0;  // the operator's 0.28 m pose published at once (that rule: localizer_test)
   OnlineLocalizer loc(map, rig, o);
   const Cov3 P0 = Eigen::Vector3d(0.04, 0.04, 0.01).asDiagonal();
   loc.addOdometry(1000 * kMs, odomAt(0), 1000 * kMs);
@@ -201,6 +202,7 @@ TEST(OnlineLocalizer, TheOperatorsPoseWithoutACovarianceTakesTheInitialOne) {
   LocalizerOptions o;
   o.ekf.init_sigma_m = 0.4;
   o.ekf.init_sigma_rad = 0.2;
+  o.first_fix_max_sigma_m = 0.0;  // published at once, to read its covariance (the gate: localizer_test)
   OnlineLocalizer loc(map, rig, o);
   loc.addOdometry(500 * kMs, odomAt(0), 500 * kMs);
   // rviz's zero covariance, stamped in the future: at the newest odometry, with init_sigma.
@@ -223,6 +225,7 @@ TEST(OnlineLocalizer, AFaultyFilterCovarianceIsReportedAndTheEstimateWithheld) {
   LocalizerOptions o;
   o.ekf.a_tt = 1e200;  // finite, but var = a^2 |d| overflows to infinity with the first motion
   o.ekf.floor_trans_m_per_sqrt_s = 0.0;
+  o.first_fix_max_sigma_m = 0.0;  // the operator's 0.14 m pose published at once (the gate: localizer_test)
   OnlineLocalizer loc(map, rig, o);
   loc.addOdometry(20 * kMs, odomAt(0), 20 * kMs);
   loc.setPose(20 * kMs, truthAt(0), Eigen::Vector3d(0.01, 0.01, 0.01).asDiagonal());
