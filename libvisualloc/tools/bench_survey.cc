@@ -149,13 +149,7 @@ int runBenchSurvey(int argc, char** argv) {
     // The surveyed map in the truth's frame (without anchors: through the fit).
     TagMap surveyed = r.map;
     for (std::size_t i = 0; i < surveyed.size(); ++i) surveyed.setPose(i, T_truth_survey * surveyed.tags()[i].T_map_tag);
-    Dataset d;
-    d.map = run.map;
-    d.rig = run.rig;
-    d.odometry = run.odometry;
-    d.groundtruth = run.groundtruth;
-    d.sightings = run.sightings;
-    d.initial_pose = run.initial_pose;
+    Dataset d = datasetOf(run);
     std::vector<ReplayVariant> variants(2);
     variants[0].map = &run.world_tags;
     variants[1].map = &surveyed;

@@ -60,16 +60,9 @@ TEST(TimeOffset, InjectedOffsetsAreRecoveredWithin1ms) {
   // time_offset_s: with the estimated offsets as accurate as with the true
   // ones, and both better than ignoring them.
   auto localize = [&](double left_s, double right_s) {
-    Dataset d;
-    d.dir = "time_offset_test";
-    d.map = run.map;
-    d.rig = run.rig;
+    Dataset d = datasetOf(run);
     d.rig.cameras[l].time_offset_s = left_s;
     d.rig.cameras[r].time_offset_s = right_s;
-    d.odometry = run.odometry;
-    d.groundtruth = run.groundtruth;
-    d.sightings = run.sightings;
-    d.initial_pose = run.initial_pose;
     ReplayOptions replay;
     replay.use_images = false;
     const std::vector<ReplayResult> res = replayDataset(d, {ReplayVariant{}}, replay);

@@ -36,14 +36,7 @@ WorldSweepRow runRandomWorld(std::uint64_t seed, const WorldSweepOptions& option
     row.coverage = std::min(1.0, static_cast<double>(seen.size()) / static_cast<double>(bins));
   }
 
-  Dataset d;
-  d.dir = scenario.source_file;
-  d.map = run.map;
-  d.rig = run.rig;
-  d.odometry = run.odometry;
-  d.groundtruth = run.groundtruth;
-  d.sightings = run.sightings;
-  d.initial_pose = run.initial_pose;
+  Dataset d = datasetOf(run);
   std::vector<ReplayVariant> variants(2);
   variants[0].options = variants[1].options = options.localizer;
   for (ReplayVariant& v : variants) v.options.ekf.lone_tags_while_unsure = options.lone_tags_while_unsure;

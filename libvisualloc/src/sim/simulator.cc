@@ -252,4 +252,16 @@ SimulatedRun simulate(const Scenario& s, const SimulationOptions& opt) {
   return run;
 }
 
+Dataset datasetOf(const SimulatedRun& run) {
+  Dataset d;
+  d.dir = "simulated:" + run.scenario.name;
+  d.map = run.map;
+  d.rig = run.rig;
+  d.odometry = run.odometry;
+  d.groundtruth = run.groundtruth;
+  d.sightings = run.sightings;
+  d.initial_pose = run.initial_pose;
+  return d;
+}
+
 }  // namespace visualloc

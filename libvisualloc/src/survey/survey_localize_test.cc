@@ -86,13 +86,7 @@ TEST(SurveyThenLocalize, SixLapsOfTheWarehouseWithThreeAnchors) {
   EXPECT_LT(max_m, 0.025);
   EXPECT_LT(max_rad, 0.6 * kDeg);
 
-  Dataset d;
-  d.map = run.map;
-  d.rig = run.rig;
-  d.odometry = run.odometry;
-  d.groundtruth = run.groundtruth;
-  d.sightings = run.sightings;
-  d.initial_pose = run.initial_pose;
+  Dataset d = datasetOf(run);
   std::vector<ReplayVariant> variants(2);
   variants[0].map = &run.world_tags;
   variants[1].map = &r.map;

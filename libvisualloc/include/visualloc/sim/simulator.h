@@ -16,6 +16,7 @@
 #include "visualloc/camera/rig.h"
 #include "visualloc/core/time.h"
 #include "visualloc/io/csv_files.h"
+#include "visualloc/io/dataset.h"
 #include "visualloc/map/tag_map.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/world.h"
@@ -64,6 +65,12 @@ Rig buildRig(const RobotSpec& robot);
 // cannot run (a moved tag id not in the map, a kidnap the route cannot make,
 // false-positive ids that are all in the map).
 SimulatedRun simulate(const Scenario& scenario, const SimulationOptions& options);
+
+// The run as the dataset folder `visualloc simulate` would write (map, rig,
+// odometry, ground truth, sightings, initial pose; no images), in memory:
+// what a test or benchmark replays without writing it. dir names the run
+// ("simulated:" + scenario name) for error messages.
+Dataset datasetOf(const SimulatedRun& run);
 
 struct DatasetWriteOptions {
   bool images = false;  // frames.csv + images/<camera>/<stamp_ns>.png
