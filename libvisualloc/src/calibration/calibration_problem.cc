@@ -10,21 +10,6 @@ namespace visualloc::calib {
 
 namespace {
 
-ceres::LossFunction* makeLoss(RobustLoss loss, double scale_px, double pixel_sigma_px) {
-  // The loss acts on a sighting's 8 residuals: |r| = 2 * (its RMS corner
-  // error), so Ceres' scale a = 2 * scale_px puts the knee (Huber) or the
-  // peak of influence (Cauchy) at an RMS corner error of scale_px. The
-  // weight 1 / sigma^2 whitens the pixels against odometry and priors.
-  ceres::LossFunction* robust = nullptr;
-  switch (loss) {
-    case RobustLoss::kHuber: robust = new ceres::HuberLoss(2.0 * scale_px); break;
-    case RobustLoss::kCauchy: robust = new ceres::CauchyLoss(2.0 * scale_px); break;
-    case RobustLoss::kNone: break;
-  }
-  if (pixel_sigma_px == 1.0) return robust;
-  return new ceres::ScaledLoss(robust, 1.0 / (pixel_sigma_px * pixel_sigma_px), ceres::TAKE_OWNERSHIP);
-}
-
 class ProgressCallback : public ceres::IterationCallback {
  public:
   explicit ProgressCallback(const ProblemConfig& config) : config_(config) {}
@@ -46,6 +31,21 @@ class ProgressCallback : public ceres::IterationCallback {
 
 }  // namespace
 
+ceres::LossFunction* makeSightingLoss(RobustLoss loss, double scale_px, double pixel_sigma_px) {
+  // The loss acts on a sighting's 8 residuals: |r| = 2 * (its RMS corner
+  // error), so Ceres' scale a = 2 * scale_px puts the knee (Huber) or the
+  // peak of influence (Cauchy) at an RMS corner error of scale_px. The
+  // weight 1 / sigma^2 whitens the pixels against odometry and priors.
+  ceres::LossFunction* robust = nullptr;
+  switch (loss) {
+    case RobustLoss::kHuber: robust = new ceres::HuberLoss(2.0 * scale_px); break;
+    case RobustLoss::kCauchy: robust = new ceres::CauchyLoss(2.0 * scale_px); break;
+    case RobustLoss::kNone: break;
+  }
+  if (pixel_sigma_px == 1.0) return robust;
+  return new ceres::ScaledLoss(robust, 1.0 / (pixel_sigma_px * pixel_sigma_px), ceres::TAKE_OWNERSHIP);
+}
+
 CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::vector<Observation>& observations,
                                        const std::vector<int>& active, State* state)
     : config_(config), state_(state), problem_(std::make_unique<ceres::Problem>()) {
@@ -55,7 +55,7 @@ CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::v
   camera_in_problem_.assign(state_->cameras.size(), false);
   tag_in_problem_.assign(state_->tags.size(), false);
   // shared by all sightings, owned by the problem
-  ceres::LossFunction* loss = makeLoss(config_.loss, config_.loss_scale_px, config_.pixel_sigma_px);
+  ceres::LossFunction* loss = makeSightingLoss(config_.loss, config_.loss_scale_px, config_.pixel_sigma_px);
   // Bootstrap weights: one loss per multiplicity (the problem owns each once).
   std::vector<ceres::LossFunction*> weighted_loss(1, loss);
   auto lossFor = [&](int oi) -> ceres::LossFunction* {
@@ -64,7 +64,7 @@ CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::v
     if (static_cast<int>(weighted_loss.size()) <= n) weighted_loss.resize(n + 1, nullptr);
     if (n == 1) return loss;
     if (weighted_loss[n] == nullptr)
-      weighted_loss[n] = makeLoss(config_.loss, config_.loss_scale_px, config_.pixel_sigma_px / std::sqrt(double(n)));
+      weighted_loss[n] = makeSightingLoss(config_.loss, config_.loss_scale_px, config_.pixel_sigma_px / std::sqrt(double(n)));
     return weighted_loss[n];
   };
 

@@ -15,6 +15,12 @@
 
 namespace visualloc::calib {
 
+// The loss of one sighting's 8 pixel residuals, shared by the calibration and
+// the survey: robust (Huber / Cauchy, knee at an RMS corner error of
+// scale_px) and whitened by 1 / pixel_sigma_px^2. Owned by the caller (Ceres'
+// problem); null when neither robust nor scaled.
+ceres::LossFunction* makeSightingLoss(RobustLoss loss, double scale_px, double pixel_sigma_px);
+
 struct ProblemConfig {
   const Rig* rig = nullptr;
   const TagMap* map = nullptr;

@@ -11,25 +11,6 @@
 
 namespace visualloc::survey {
 
-namespace {
-
-// The calibration's loss convention (calibration_problem.cc, makeLoss): the
-// loss acts on a sighting's 8 residuals, |r| = 2 * its RMS corner error, so
-// Ceres' scale 2 * scale_px puts the knee at an RMS of scale_px; the weight
-// 1 / sigma^2 whitens the pixels against odometry and priors.
-ceres::LossFunction* makeLoss(RobustLoss loss, double scale_px, double pixel_sigma_px) {
-  ceres::LossFunction* robust = nullptr;
-  switch (loss) {
-    case RobustLoss::kHuber: robust = new ceres::HuberLoss(2.0 * scale_px); break;
-    case RobustLoss::kCauchy: robust = new ceres::CauchyLoss(2.0 * scale_px); break;
-    case RobustLoss::kNone: break;
-  }
-  if (pixel_sigma_px == 1.0) return robust;
-  return new ceres::ScaledLoss(robust, 1.0 / (pixel_sigma_px * pixel_sigma_px), ceres::TAKE_OWNERSHIP);
-}
-
-}  // namespace
-
 std::unique_ptr<SurveyProblem> solveSurveyStage(const Rig& rig, const TagMap& map, const SurveyOptions& options,
                                                 const std::vector<calib::Observation>& observations,
                                                 const std::vector<int>& active, const StageConfig& stage,
@@ -39,7 +20,7 @@ std::unique_ptr<SurveyProblem> solveSurveyStage(const Rig& rig, const TagMap& ma
   out->problem_ = std::make_unique<ceres::Problem>();
   ceres::Problem& p = *out->problem_;
   std::vector<bool> frame_in(state->frames.size(), false), tag_in(state->tags.size(), false);
-  ceres::LossFunction* loss = makeLoss(o.loss, stage.loss_scale_px, stage.pixel_sigma_px);  // owned by p
+  ceres::LossFunction* loss = calib::makeSightingLoss(o.loss, stage.loss_scale_px, stage.pixel_sigma_px);  // owned by p
   for (int oi : active) {
     const calib::Observation& ob = observations[oi];
     double* frame = state->frames[ob.frame].pose.x;
