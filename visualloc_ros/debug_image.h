@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "visualloc/camera/camera_model.h"
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 #include "visualloc/map/tag_map.h"
 
 namespace visualloc_ros {

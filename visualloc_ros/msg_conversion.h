@@ -22,7 +22,7 @@
 #include "visualloc/camera/camera_model.h"
 #include "visualloc/core/covariance.h"
 #include "visualloc/core/transform.h"
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 
 namespace visualloc_ros {
 

@@ -13,7 +13,7 @@
 #include <diagnostic_updater/DiagnosticStatusWrapper.h>
 #include <ros/time.h>
 
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 #include "visualloc/localizer/online_localizer.h"
 
 namespace visualloc_ros {

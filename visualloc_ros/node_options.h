@@ -9,7 +9,7 @@
 
 #include <ros/node_handle.h>
 
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 
 namespace visualloc_ros {
 
@@ -53,7 +53,7 @@ struct NodeOptions {
   // Debug image.
   double debug_axis_fraction = 0.5;  // drawn tag axes, as a fraction of the tag size
 
-  // Everything the core decides (visualloc/localizer.h, LocalizerOptions):
+  // Everything the core decides (visualloc/localizer/localizer.h, LocalizerOptions):
   // fusion, detector/*, guided_detection/* (enabled: localizer.detection
   // guided, else full), measurement/*, ekf/*, seed/*, and the online loop's
   // odom_timeout_s, max_image_ahead_s, time_jump_reset_s, stale_odom_*,

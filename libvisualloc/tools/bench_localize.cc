@@ -28,7 +28,7 @@
 #include "commands.h"
 #include "json_writer.h"
 #include "visualloc/core/error.h"
-#include "visualloc/dataset_replay.h"
+#include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/io/dataset.h"
 

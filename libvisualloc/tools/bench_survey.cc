@@ -26,7 +26,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "json_writer.h"
-#include "visualloc/dataset_replay.h"
+#include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/sim/random_world.h"
 #include "visualloc/sim/scenario.h"

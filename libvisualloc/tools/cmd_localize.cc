@@ -12,7 +12,7 @@
 #include "commands.h"
 #include "json_writer.h"
 #include "output_guard.h"
-#include "visualloc/dataset_replay.h"
+#include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/core/error.h"
 #include "visualloc/localizer/localizer_options.h"
 #include "visualloc/io/atomic_file.h"

@@ -14,7 +14,7 @@
 #include <string>
 #include <tuple>
 
-#include "visualloc/dataset_replay.h"
+#include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"

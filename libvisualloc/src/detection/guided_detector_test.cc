@@ -14,7 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "visualloc/core/error.h"
-#include "visualloc/dataset_replay.h"
+#include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/detection/guided_detector.h"
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/io/dataset.h"

@@ -24,7 +24,7 @@
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/yaml_files.h"
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 
 namespace visualloc {
 namespace {

@@ -16,7 +16,7 @@
 #include "visualloc/camera/rig.h"
 #include "visualloc/detection/guided_detector.h"
 #include "visualloc/detection/tag_detector.h"
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 
 namespace visualloc {
 

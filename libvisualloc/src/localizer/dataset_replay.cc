@@ -1,4 +1,4 @@
-#include "visualloc/dataset_replay.h"
+#include "visualloc/localizer/dataset_replay.h"
 
 #include <algorithm>
 #include <map>

@@ -1,4 +1,4 @@
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 
 #include <cmath>
 #include <algorithm>

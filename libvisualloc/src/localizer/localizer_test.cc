@@ -1,6 +1,6 @@
 // The localizer's online API on a synthetic scene: starts lost, initializes
 // from several tags, follows odometry, reports bad input instead of failing.
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 
 #include <gtest/gtest.h>
 

@@ -4,7 +4,7 @@
 #include <set>
 
 #include "visualloc/core/error.h"
-#include "visualloc/dataset_replay.h"
+#include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/io/dataset.h"
 #include "visualloc/sim/simulator.h"
 

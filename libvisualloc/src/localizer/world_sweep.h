@@ -9,7 +9,7 @@
 #include <string>
 
 #include "visualloc/eval/trajectory_metrics.h"
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 #include "visualloc/sim/random_world.h"
 
 namespace visualloc {

@@ -20,7 +20,7 @@
 #include <map>
 #include <set>
 
-#include "visualloc/dataset_replay.h"
+#include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"

@@ -57,7 +57,7 @@
 #include <string>
 #include <vector>
 
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 
 namespace visualloc {
 

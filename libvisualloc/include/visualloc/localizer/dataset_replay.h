@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "visualloc/io/dataset.h"
-#include "visualloc/localizer.h"
+#include "visualloc/localizer/localizer.h"
 #include "visualloc/localizer/online_localizer.h"
 
 namespace visualloc {
