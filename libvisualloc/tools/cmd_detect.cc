@@ -29,10 +29,10 @@
 #include "commands.h"
 #include "io/image_file.h"
 #include "json_writer.h"
-#include "pose/camera_pose.h"
 #include "visualloc/core/error.h"
 #include "visualloc/detection/tag_detector.h"
 #include "visualloc/io/yaml_files.h"
+#include "visualloc/pose/camera_pose.h"
 #include "visualloc/pose/tag_pose.h"
 
 namespace visualloc::cli {

@@ -1,4 +1,4 @@
-#include "pose/camera_pose.h"
+#include "visualloc/pose/camera_pose.h"
 
 #include <algorithm>
 #include <cmath>

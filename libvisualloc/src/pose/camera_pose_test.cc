@@ -1,6 +1,6 @@
 // Camera pose from all mapped tags of one image, against a known camera pose;
 // corners projected independently by OpenCV.
-#include "pose/camera_pose.h"
+#include "visualloc/pose/camera_pose.h"
 
 #include <algorithm>
 #include <random>

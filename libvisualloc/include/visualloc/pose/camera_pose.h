@@ -1,4 +1,4 @@
-// Internal: the pose of ONE camera in the map from every mapped tag it sees
+// The pose of ONE camera in the map from every mapped tag it sees
 // in one image (used by `visualloc detect --map`). Free 6-DoF: no rig, no
 // floor constraint (pose/joint_pose.h is the robot measurement).
 //
