@@ -41,16 +41,42 @@ find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
-add_library(visualloc_core SHARED "")
-set_target_properties(visualloc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_compile_options(visualloc_core PRIVATE -Wall -Wextra)
-target_include_directories(visualloc_core
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(visualloc_core
-  PUBLIC Eigen3::Eigen
-  PRIVATE ${OpenCV_LIBS} apriltag::apriltag Ceres::ceres yaml-cpp Threads::Threads)
-target_include_directories(visualloc_core SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# The libraries, each a shared library that links only the ones above it, so
+# the link graph holds the architecture (-Wl,--no-undefined: a library that
+# calls into one it does not link fails to link, e.g. the core into the sim):
+#   visualloc_core   what the robot links (the node, the CLI): core, camera,
+#                    map, io, detection, pose, fusion, localizer, calibration,
+#                    survey (the robot's own map from its own drive; it shares
+#                    the calibration's problem and costs, src/calibration/).
+#   visualloc_sim    the simulated warehouse (src/sim) and the tag-image
+#                    renderer of the tests (src/detection/synthetic_tag_image).
+#   visualloc_eval   errors against the ground truth, the top-view plot, and
+#                    the sweeps over simulated worlds (src/eval); links the sim.
+#   visualloc_viz    geometry and state of the rviz displays (src/viz).
+#   visualloc_testing  INTERFACE: the tests' helpers (src/testing/*.h).
+# Each src/<stage>/CMakeLists.txt adds its sources to its library by name.
+set(VISUALLOC_PRIVATE_DEPS ${OpenCV_LIBS} apriltag::apriltag Ceres::ceres yaml-cpp Threads::Threads)
+function(visualloc_add_library name)
+  add_library(${name} SHARED "")
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_include_directories(${name}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen ${ARGN} PRIVATE ${VISUALLOC_PRIVATE_DEPS})
+  if(NOT VISUALLOC_SANITIZE AND NOT VISUALLOC_FUZZ)
+    # (the sanitizer runtimes are linked into executables only)
+    target_link_options(${name} PRIVATE -Wl,--no-undefined)
+  endif()
+endfunction()
+visualloc_add_library(visualloc_core)
+visualloc_add_library(visualloc_sim visualloc_core)
+visualloc_add_library(visualloc_eval visualloc_sim visualloc_core)
+visualloc_add_library(visualloc_viz visualloc_core)
+add_library(visualloc_testing INTERFACE)
+target_include_directories(visualloc_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(visualloc_testing INTERFACE visualloc_eval visualloc_sim visualloc_core)
 
 if(VISUALLOC_BUILD_TESTS)
   find_package(GTest REQUIRED)
@@ -71,8 +97,10 @@ function(visualloc_add_test name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(${name} visualloc_core ${OpenCV_LIBS} apriltag::apriltag Ceres::ceres
-                        yaml-cpp GTest::gtest GTest::gtest_main Threads::Threads)
+  # Tests may use the simulator and the evaluation (their ground truth) and the
+  # helpers of src/testing; the libraries themselves never do.
+  target_link_libraries(${name} visualloc_testing visualloc_viz ${VISUALLOC_PRIVATE_DEPS}
+                        GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     VISUALLOC_SHARED_DATA="${VISUALLOC_SHARED_DATA}"
     VISUALLOC_REPO_ROOT="${_visualloc_repo_root}"
@@ -101,7 +129,7 @@ add_subdirectory(src/viz)
 add_subdirectory(tools)
 add_subdirectory(fuzz)
 
-install(TARGETS visualloc_core visualloc
+install(TARGETS visualloc_core visualloc_sim visualloc_eval visualloc_viz visualloc
   LIBRARY DESTINATION lib ARCHIVE DESTINATION lib RUNTIME DESTINATION bin)
 install(DIRECTORY include/ DESTINATION include)
 install(DIRECTORY scenarios/ DESTINATION share/visualloc/scenarios)

@@ -9,7 +9,8 @@ endif()
 add_library(visualloc_fuzz_entries STATIC
   entries.cc yaml_entries.cc csv_entry.cc detector_entry.cc)
 target_compile_options(visualloc_fuzz_entries PRIVATE -Wall -Wextra)
-target_link_libraries(visualloc_fuzz_entries PUBLIC visualloc_core)
+# (the scenario fuzzer reads the simulator's scenario files)
+target_link_libraries(visualloc_fuzz_entries PUBLIC visualloc_sim visualloc_core)
 
 visualloc_add_test(fuzz_regression_test fuzz_regression_test.cc)
 visualloc_add_test(fuzz_entries_test fuzz_entries_test.cc)

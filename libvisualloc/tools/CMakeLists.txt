@@ -6,7 +6,8 @@ add_executable(visualloc
   bench_survey.cc bench_calibration.cc)
 target_include_directories(visualloc PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(visualloc SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(visualloc PRIVATE visualloc_core ${OpenCV_LIBS} apriltag::apriltag yaml-cpp Threads::Threads)
+# The robot library, and the simulator and evaluation of `simulate`, `evaluate`, `bench`.
+target_link_libraries(visualloc PRIVATE visualloc_eval visualloc_sim visualloc_core ${OpenCV_LIBS} apriltag::apriltag yaml-cpp Threads::Threads)
 
 # CLI tests run the built tool (VISUALLOC_CLI).
 visualloc_add_test(cli_detect_test cli_detect_test.cc)

@@ -1,6 +1,6 @@
 // `visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant]`:
 // the randomized worlds (sim/random_world.h) simulated and localized from
-// their sightings (with --images DIR: rendered, then from their images) by the ekf and by seed (localizer/world_sweep.h), against
+// their sightings (with --images DIR: rendered, then from their images) by the ekf and by seed (eval/world_sweep.h), against
 // the simulator's ground truth. One row per world (its rig by camera model,
 // tag size, coverage: the share of 0.5 s intervals with a mapped tag in some
 // camera's view), then the summary by camera model that README's "Any rig"
@@ -16,8 +16,8 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "eval/world_sweep.h"
 #include "json_writer.h"
-#include "localizer/world_sweep.h"
 
 namespace visualloc::cli {
 

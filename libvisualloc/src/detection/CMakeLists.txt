@@ -1,6 +1,9 @@
 # detection: libapriltag behind TagDetector (corners in our pixel convention),
-# and a small renderer of tags with known poses for the tests.
-target_sources(visualloc_core PRIVATE tag_detector.cc guided_detector.cc synthetic_tag_image.cc)
+# and the guided search around predicted tags (the robot library)...
+target_sources(visualloc_core PRIVATE tag_detector.cc guided_detector.cc)
+# ...and a small renderer of tags with known poses for the tests: not the
+# robot's, so in the simulator's library.
+target_sources(visualloc_sim PRIVATE synthetic_tag_image.cc)
 visualloc_add_test(tag_detector_test tag_detector_test.cc)
 visualloc_add_test(guided_detector_test guided_detector_test.cc)
 if(TARGET tag_detector_test)

@@ -1,11 +1,11 @@
-# sim: the simulated warehouse (scenarios as data), ground truth, odometry
+# sim (library visualloc_sim): the simulated warehouse (scenarios as data), ground truth, odometry
 # with AGV errors, sightings and rendered images.
-target_sources(visualloc_core PRIVATE
+target_sources(visualloc_sim PRIVATE
   scenario_yaml.cc scenario_parser.cc scenario_search.cc world.cc visibility.cc
   route_trajectory.cc odometry_simulator.cc simulator.cc image_renderer.cc dataset_writer.cc
   random_world.cc)
 # Built-in scenarios: the source tree's folder, and the installed one.
-target_compile_definitions(visualloc_core PRIVATE
+target_compile_definitions(visualloc_sim PRIVATE
   VISUALLOC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
   VISUALLOC_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_PREFIX}/share/visualloc/scenarios")
 visualloc_add_test(sim_scenario_test scenario_test.cc)

@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "localizer/world_sweep.h"
+#include "eval/world_sweep.h"
 
 namespace visualloc {
 namespace {

@@ -1,11 +1,11 @@
-#include "localizer/world_sweep.h"
+#include "eval/world_sweep.h"
 
 #include <cmath>
 #include <set>
 
 #include "visualloc/core/error.h"
-#include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/io/dataset.h"
+#include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/sim/simulator.h"
 
 namespace visualloc {
