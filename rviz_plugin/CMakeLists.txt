@@ -1,7 +1,7 @@
 # rviz_plugin: the rviz displays of visualloc (library libvisualloc_rviz, listed
 # in plugin_description.xml, exported by the root package.xml). Added by the
 # root CMakeLists when catkin is found. The geometry comes from the core
-# (visualloc/viz/); the displays only draw it.
+# (visualloc/viz/, library visualloc_viz); the displays only draw it.
 find_package(rviz REQUIRED)
 find_package(pluginlib REQUIRED)
 find_package(Qt5 REQUIRED COMPONENTS Core Widgets)
@@ -23,7 +23,7 @@ target_include_directories(visualloc_rviz SYSTEM PRIVATE
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION}
   ${catkin_INCLUDE_DIRS} ${rviz_INCLUDE_DIRS} ${pluginlib_INCLUDE_DIRS})
 target_link_libraries(visualloc_rviz
-  visualloc_core ${rviz_LIBRARIES} ${pluginlib_LIBRARIES} ${catkin_LIBRARIES} Qt5::Core Qt5::Widgets)
+  visualloc_viz visualloc_core ${rviz_LIBRARIES} ${pluginlib_LIBRARIES} ${catkin_LIBRARIES} Qt5::Core Qt5::Widgets)
 add_dependencies(visualloc_rviz ${PROJECT_NAME}_generate_messages_cpp)
 
 install(TARGETS visualloc_rviz

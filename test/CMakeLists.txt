@@ -13,7 +13,8 @@ endif()
 
 catkin_add_gtest(ros_guided_detection_test ros_guided_detection_test.cc TIMEOUT 300)
 if(TARGET ros_guided_detection_test)
-  target_link_libraries(ros_guided_detection_test visualloc_ros_node)
+  # (scores the guided detection against the simulator's truth: the evaluation library)
+  target_link_libraries(ros_guided_detection_test visualloc_ros_node visualloc_eval)
   target_compile_definitions(ros_guided_detection_test PRIVATE
     VISUALLOC_ROS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/ros_test_tmp"
     VISUALLOC_CLI="$<TARGET_FILE:visualloc>")

@@ -1,5 +1,7 @@
-# The ROS 1 node(s): thin wrappers of the core (added by the root CMakeLists
-# when catkin is found; catkin_package() and the messages are declared there).
+# The ROS 1 node visualloc_node: a thin wrapper of the robot library
+# visualloc_core (added by the root CMakeLists when catkin is found;
+# catkin_package() and the messages are declared there). The simulated robot
+# that feeds it in the demo and the rostests is in sim/.
 set(VISUALLOC_ROS_LIB_SOURCES
   msg_conversion.cc
   image_conversion.cc
@@ -26,12 +28,8 @@ add_dependencies(visualloc_ros_node ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(visualloc_node node_main.cc)
 target_link_libraries(visualloc_node visualloc_ros_node)
 
-# The simulated robot: plays a dataset (or a freshly simulated scenario) into ROS.
-add_executable(visualloc_sim_node sim_node_main.cc sim_node.cc sim_player.cc)
-target_include_directories(visualloc_sim_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(visualloc_sim_node visualloc_ros_node visualloc_core ${catkin_LIBRARIES} ${OpenCV_LIBS})
-target_compile_options(visualloc_sim_node PRIVATE -Wall -Wextra)
-# The sim node runs the `visualloc` tool to simulate a scenario: build it first.
-add_dependencies(visualloc_sim_node visualloc)
+# The node links the robot library only (visualloc_core, never the simulator).
+install(TARGETS visualloc_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(TARGETS visualloc_node visualloc_sim_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# The simulated robot (sim/, visualloc_sim_node): links the simulator library.
+add_subdirectory(sim)
