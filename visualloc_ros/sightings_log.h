@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "visualloc/core/sighting.h"
 #include "visualloc/core/transform.h"
-#include "visualloc/io/csv_files.h"
 
 namespace visualloc_ros {
 

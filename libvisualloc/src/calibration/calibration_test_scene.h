@@ -10,8 +10,9 @@
 #include <vector>
 
 #include "visualloc/camera/rig.h"
+#include "visualloc/core/sighting.h"
+#include "visualloc/core/stamped_pose.h"
 #include "visualloc/core/tag_geometry.h"
-#include "visualloc/io/csv_files.h"
 #include "visualloc/map/tag_map.h"
 #include "visualloc/sim/odometry_simulator.h"
 

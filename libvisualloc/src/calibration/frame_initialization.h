@@ -7,7 +7,8 @@
 
 #include "calibration/calibration_state.h"
 #include "visualloc/calibration/extrinsic_calibration.h"
-#include "visualloc/io/csv_files.h"
+#include "visualloc/core/sighting.h"
+#include "visualloc/core/stamped_pose.h"
 
 namespace visualloc::calib {
 

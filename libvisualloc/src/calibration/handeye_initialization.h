@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "visualloc/calibration/extrinsic_calibration.h"
-#include "visualloc/io/csv_files.h"
+#include "visualloc/core/stamped_pose.h"
 
 namespace visualloc::calib {
 

@@ -24,8 +24,8 @@
 
 #include "sim/random.h"
 #include "visualloc/camera/camera_model.h"
+#include "visualloc/core/sighting.h"
 #include "visualloc/core/transform.h"
-#include "visualloc/io/csv_files.h"
 #include "visualloc/map/tag_map.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/world.h"

@@ -6,7 +6,7 @@
 
 #include "calibration/calibration_state.h"
 #include "visualloc/camera/rig.h"
-#include "visualloc/io/csv_files.h"
+#include "visualloc/core/stamped_pose.h"
 #include "visualloc/map/tag_map.h"
 
 namespace visualloc::survey {

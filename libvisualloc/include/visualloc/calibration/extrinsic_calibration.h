@@ -59,9 +59,10 @@
 
 #include "visualloc/camera/rig.h"
 #include "visualloc/core/odometry_noise.h"
+#include "visualloc/core/sighting.h"
+#include "visualloc/core/stamped_pose.h"
 #include "visualloc/core/time.h"
 #include "visualloc/core/transform.h"
-#include "visualloc/io/csv_files.h"
 #include "visualloc/map/tag_map.h"
 
 namespace visualloc {

@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
+#include "visualloc/core/stamped_pose.h"
 #include "visualloc/core/time.h"
 #include "visualloc/core/transform.h"
-#include "visualloc/io/csv_files.h"
 
 namespace visualloc {
 

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "visualloc/core/stamped_pose.h"
 #include "visualloc/eval/trajectory_metrics.h"
-#include "visualloc/io/csv_files.h"
 #include "visualloc/map/tag_map.h"
 #include "visualloc/sim/world.h"
 

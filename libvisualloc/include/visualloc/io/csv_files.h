@@ -24,34 +24,19 @@
 #include <string>
 #include <vector>
 
-#include "visualloc/core/tag_geometry.h"
+#include "visualloc/core/sighting.h"
+#include "visualloc/core/stamped_pose.h"
 #include "visualloc/core/time.h"
-#include "visualloc/core/transform.h"
 
 namespace visualloc {
 
-// One tag seen by one camera at one image stamp; corners in raw pixels of
-// that camera (distorted), doc/formats.md order and pixel convention.
-struct Sighting {
-  TimeNs stamp_ns = 0;
-  std::string camera;
-  std::string family = "tag36h11";
-  int tag_id = 0;
-  TagCornersPx corners_px;
-};
-
-// stamp_ns,camera,family,tag_id,c0x,c0y,c1x,c1y,c2x,c2y,c3x,c3y
+// Sighting (core/sighting.h): stamp_ns,camera,family,tag_id,c0x,c0y,c1x,c1y,c2x,c2y,c3x,c3y
 std::vector<Sighting> readSightingsCsv(const std::string& path);
 std::vector<Sighting> parseSightingsCsv(const std::string& text, const std::string& source_name);
 void writeSightingsCsv(const std::string& path, const std::vector<Sighting>& sightings);
 
-struct StampedPose {
-  TimeNs stamp_ns = 0;
-  Pose3 pose = Pose3::Identity();
-};
-
-// stamp_ns,x,y,z,qx,qy,qz,qw[,extra...]. Extra columns after these are
-// allowed (estimates.csv); if the pointers are given they receive the extra
+// StampedPose (core/stamped_pose.h): stamp_ns,x,y,z,qx,qy,qz,qw[,extra...].
+// Extra columns after these are allowed (estimates.csv); if the pointers are given they receive the extra
 // column names and, per row, the extra values (numbers).
 std::vector<StampedPose> readPosesCsv(const std::string& path,
                                       std::vector<std::string>* extra_names = nullptr,

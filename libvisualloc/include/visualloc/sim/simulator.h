@@ -14,8 +14,9 @@
 #include <vector>
 
 #include "visualloc/camera/rig.h"
+#include "visualloc/core/sighting.h"
+#include "visualloc/core/stamped_pose.h"
 #include "visualloc/core/time.h"
-#include "visualloc/io/csv_files.h"
 #include "visualloc/io/dataset.h"
 #include "visualloc/map/tag_map.h"
 #include "visualloc/sim/scenario.h"

@@ -64,7 +64,8 @@
 #include "visualloc/calibration/extrinsic_calibration.h"
 #include "visualloc/camera/rig.h"
 #include "visualloc/core/covariance.h"
-#include "visualloc/io/csv_files.h"
+#include "visualloc/core/sighting.h"
+#include "visualloc/core/stamped_pose.h"
 #include "visualloc/map/tag_map.h"
 
 namespace visualloc {
