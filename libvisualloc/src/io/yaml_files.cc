@@ -120,7 +120,7 @@ TagMap io_internal::parseTagMapWithExtraKeys(const std::string& yaml_text, const
 
   const YamlField tags = top.required("tags");
   const std::size_t n = tags.sequenceSize();
-  std::unordered_map<std::string, int> first_line;  // "family#id" -> line
+  std::unordered_map<TagId, int> first_line;  // -> the line of its first entry
   for (std::size_t i = 0; i < n; ++i) {
     const YamlField entry = tags.element(i);
     std::vector<std::string> allowed = {"id", "family", "size", "position", "orientation"};
@@ -136,8 +136,7 @@ TagMap io_internal::parseTagMapWithExtraKeys(const std::string& yaml_text, const
     const Eigen::Vector3d t = readPosition(tag_keys.required("position"));
     const Eigen::Quaterniond q = readOrientation(tag_keys.required("orientation"));
     tag.T_map_tag = makePose(t, q);
-    const std::string unique_key = tag.family + "#" + std::to_string(tag.id);
-    const auto [it, inserted] = first_line.emplace(unique_key, id.line());
+    const auto [it, inserted] = first_line.emplace(tag.tagId(), id.line());
     if (!inserted || !map.add(tag))
       id.fail("duplicate tag id " + std::to_string(tag.id) + " in family " + tag.family +
               " (first at line " + std::to_string(it->second) + ")");

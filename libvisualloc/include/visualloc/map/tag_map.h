@@ -1,6 +1,6 @@
 // The map of fiducials: where each tag hangs in the building.
 //
-// A tag is identified by (family, id). T_map_tag places the tag frame
+// A tag is identified by (family, id) (core/tag_id.h). T_map_tag places the tag frame
 // (core/tag_geometry.h) in the map frame; size_m is its black-border edge.
 #pragma once
 
@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "visualloc/core/tag_id.h"
 #include "visualloc/core/transform.h"
 
 namespace visualloc {
@@ -17,6 +18,8 @@ struct MapTag {
   std::string family = "tag36h11";
   double size_m = 0.0;
   Pose3 T_map_tag = Pose3::Identity();
+
+  TagId tagId() const { return TagId{family, id}; }
 };
 
 class TagMap {
@@ -29,15 +32,15 @@ class TagMap {
   bool add(const MapTag& tag);
   // The tag, or nullptr if the map has none with this family and id. O(1).
   const MapTag* find(const std::string& family, int id) const;
+  const MapTag* find(const TagId& tag) const;
   const std::vector<MapTag>& tags() const { return tags_; }
   // Replaces the pose of an existing tag (used by map refinement).
   void setPose(std::size_t index, const Pose3& T_map_tag) { tags_[index].T_map_tag = T_map_tag; }
   std::size_t size() const { return tags_.size(); }
 
  private:
-  static std::string keyOf(const std::string& family, int id);
   std::vector<MapTag> tags_;
-  std::unordered_map<std::string, std::size_t> index_;
+  std::unordered_map<TagId, std::size_t> index_;  // into tags_
 };
 
 }  // namespace visualloc
