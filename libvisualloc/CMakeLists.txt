@@ -111,6 +111,13 @@ function(visualloc_add_test name)
     ENVIRONMENT "GTEST_OUTPUT=xml:${CMAKE_BINARY_DIR}/gtest_results/${name}.xml")
 endfunction()
 
+# The robot library and the node include no simulator, evaluation or test
+# helper header (the link graph catches calls; this, inline code).
+if(VISUALLOC_BUILD_TESTS)
+  add_test(NAME architecture_test
+           COMMAND ${CMAKE_COMMAND} -DROOT=${_visualloc_repo_root} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_architecture.cmake)
+endif()
+
 # The pipeline, one folder a stage: detect -> measure (pose) -> fuse; log ->
 # calibrate; and the simulator and evaluation every claim is measured on.
 add_subdirectory(src/core)
