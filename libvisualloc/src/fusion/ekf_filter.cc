@@ -209,12 +209,24 @@ void EkfFilter::addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base) {
     history_.back().after.stamp_ns = history_.back().stamp_ns;
     pending_odom_base_ = false;
   }
-  // Events already inserted past the newest odometry (an image whose stamp is
-  // ahead of odometry) stay after it, re-anchored on the new sample.
+  // Events inserted past the newest odometry (an image whose stamp was ahead
+  // of odometry when it arrived) got the odometry held at that sample: now
+  // that a newer sample brackets them, each is re-anchored on the odometry
+  // interpolated at its stamp, whether it lies before the new sample or after
+  // it. (Only those after it were, once: an image fused 4-18 ms ahead of the
+  // odometry was then applied where the robot had been at the older sample,
+  // up to 18 mm behind at 1 m/s; images arriving at their stamps, as in the
+  // node, gave 14.8 mm RMSE instead of 5.7 mm on warehouse_loop.)
+  const TimeNs prev_newest = newestOdometryStamp();
   const std::size_t index = insertEvent(e);
-  for (std::size_t k = index + 1; k < history_.size(); ++k)
-    if (history_[k].kind != Event::kOdometry) history_[k].odom = odometryAt(history_[k].stamp_ns);
-  replayFrom(index);
+  std::size_t first = index;
+  for (std::size_t k = 0; k < history_.size(); ++k) {
+    Event& x = history_[k];
+    if (x.kind == Event::kOdometry || x.stamp_ns <= prev_newest) continue;
+    x.odom = odometryAt(x.stamp_ns);
+    first = std::min(first, k);
+  }
+  replayFrom(first);
   trimHistory();
 }
 

@@ -84,6 +84,31 @@ TEST(EkfFilter, DelayedMeasurementEqualsInOrder) {
   EXPECT_NEAR((a.P - b.P).norm(), 0.0, 1e-12);
 }
 
+TEST(EkfFilter, MeasurementAheadOfOdometryEqualsDelayed) {
+  // An image stamped between two odometry samples that arrives before the
+  // second (what the node sees when images come at their stamps) is applied
+  // where the robot was at its stamp once the second sample brackets it:
+  // the same state as when it arrives after both. The robot drives at 1 m/s,
+  // so applying it at the older sample's odometry would be 10 mm off.
+  auto run = [](bool early) {
+    EkfFilter f;
+    f.setPose(0, Pose2{0, 0, 0}, diag(0.2, 0.2, 0.1));
+    const PlanarMeasurement m{510 * kMs, Pose2{0.515, 0.01, 0.0}, diag(0.01, 0.01, 0.01), 3};
+    for (int k = 1; k <= 50; ++k) {
+      const TimeNs t = k * 20 * kMs;
+      f.addOdometry(t, toPose3(Pose2{0.02 * k, 0, 0}));
+      if (early && t == 500 * kMs) EXPECT_EQ(f.addMeasurement(m), MeasurementOutcome::kApplied);
+    }
+    if (!early) EXPECT_EQ(f.addMeasurement(m), MeasurementOutcome::kApplied);
+    return *f.current();
+  };
+  const EkfState a = run(true), b = run(false);
+  EXPECT_NEAR(a.x.x, b.x.x, 1e-9);
+  EXPECT_NEAR(a.x.y, b.x.y, 1e-9);
+  EXPECT_NEAR(a.x.yaw, b.x.yaw, 1e-9);
+  EXPECT_NEAR((a.P_full - b.P_full).norm(), 0.0, 1e-12);
+}
+
 TEST(EkfFilter, SeveralLateMeasurementsAtOnceEqualInOrder) {
   // Four measurements (two cameras' images of the last second) arrive together
   // after the odometry has moved on, newest first and then shuffled: the
