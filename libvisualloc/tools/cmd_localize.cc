@@ -1,6 +1,6 @@
 // visualloc localize DIR [--config visualloc.yaml] [--fusion ekf|seed|odometry] --out estimates.csv [--detection guided|full|d2]
 //   [--sightings-out sightings.csv] [--timing timing.csv] [--from-sightings] [--sightings F]
-//   [--pixel-sigma PX] [--image-latency-ms MS] [--camera-skew-ms MS] [--no-initial-pose] [--force]
+//   [--pixel-sigma PX] [--image-latency-ms MS] [--camera-skew-ms MS] [--output-delay-ms MS] [--no-initial-pose] [--force]
 // Runs the online loop (what the node runs) over a dataset folder
 // (doc/formats.md) with the options of --config (the node's parameter file,
 // config/visualloc.yaml; flags given override it) and writes
@@ -48,6 +48,9 @@ int runLocalize(int argc, char** argv) {
              {"image-latency-ms", true, false, "how late images arrive after their stamp (default 40)", "MS"},
              {"camera-skew-ms", true, false,
               "each further camera's images arrive this much later again (default 15: out of order)", "MS"},
+             {"output-delay-ms", true, false,
+              "publish each estimate this long after its odometry stamp, with every image stamped up to it that "
+              "arrived by then (output_delay_s; default: --config's, else 0: at once)", "MS"},
              {"no-initial-pose", false, false, "ignore initial_pose.csv: start lost, as the node without an operator"},
              {"force", false, false, "replace existing output files (never the dataset's own files)"}},
             argc, argv);
@@ -78,6 +81,7 @@ int runLocalize(int argc, char** argv) {
   options.measurement.pixel_sigma_px = args.getDouble("pixel-sigma", options.measurement.pixel_sigma_px);
   if (!(options.measurement.pixel_sigma_px > 0)) throw CliError("--pixel-sigma must be > 0");
   options.online.wait_for_intrinsics = false;  // a dataset's rig has them (use_camera_info is the node's)
+  options.online.output_delay_s = args.getDouble("output-delay-ms", 1e3 * options.online.output_delay_s) * 1e-3;
   ReplayOptions replay;
   replay.image_latency_ms = args.getDouble("image-latency-ms", replay.image_latency_ms);
   replay.camera_latency_skew_ms = args.getDouble("camera-skew-ms", replay.camera_latency_skew_ms);
@@ -142,6 +146,10 @@ int runLocalize(int argc, char** argv) {
                 "%ld faults%s%s\n",
                 online.images_withheld, online.resets, online.faults, online.fault.empty() ? "" : ": ",
                 online.fault.c_str());
+  if (s.images_after_output > 0)
+    std::printf("warning: %ld images arrived after the estimates at their stamps were published (later than "
+                "output_delay_s %.3f s): those estimates lack them\n",
+                s.images_after_output, options.online.output_delay_s);
   std::printf("measurements: %ld applied, %ld rejected, %ld relocalizations, %ld too old\n",
               s.measurements_applied, s.measurements_rejected, s.relocalizations, s.dropped_too_old);
   std::printf("mean per image: detect %.3f ms, measure %.3f ms, fuse %.3f ms\n", mean(result.detect_ms),

@@ -51,6 +51,21 @@ struct OnlineOptions {
   double nominal_sigma_rad = 0.05;
   // Intrinsics come from messages (CameraInfo): nothing is fused before every camera's.
   bool wait_for_intrinsics = false;
+  // ekf: the estimate for an odometry sample stamped t is published once
+  // odometry stamped t + output_delay_s has arrived (or, OnlineLocalizer, no
+  // odometry came for that long of clock: all held samples go out), and is
+  // then the filter's state at t with every image stamped <= t fused that
+  // arrived by then (EkfFilter::stateAt). So the published estimates are a
+  // function of the data, not of when images arrive, for images arriving up
+  // to output_delay_s after their stamp (detection included); a later one is
+  // still fused, for the estimates after it, and counted
+  // (LocalizerStatus::images_after_output). Output latency: output_delay_s
+  // plus one odometry period. 0: publish at each sample the state as it is
+  // then (an image arriving after the next sample is missing from that
+  // sample's estimate: the estimates then depend on the images' latency,
+  // 1.6 mm RMS between 0 and 20 ms, 2.8 mm between 0 and 60 ms on a 20 s
+  // warehouse_loop). [s], < ekf.history_s
+  double output_delay_s = 0.0;
 };
 
 struct LocalizerOptions {
@@ -130,6 +145,9 @@ struct LocalizerStatus {
   long tags_seen = 0, tags_rejected = 0, relocalizations = 0, dropped_too_old = 0;
   long odometry_rejected = 0;   // non-finite or out-of-order samples
   long images_rejected = 0;     // addImage: unusable images (ImageReport::bad_image), not counted in `images`
+  // ekf with OnlineOptions::output_delay_s > 0: images fused after the
+  // estimate at their stamp was published (they arrived later than the delay).
+  long images_after_output = 0;
   // Mapped tags that repeatedly disagree with the others (moved since the map
   // was made?): "family:id", with how often they were rejected as outliers.
   std::vector<std::pair<std::string, int>> suspicious_tags;
@@ -153,7 +171,13 @@ class Localizer {
   void setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& covariance);
 
   // Nullopt while lost (no estimate written before the localizer has one).
+  // With OnlineOptions::output_delay_s > 0 (ekf): the newest published one,
+  // stamped output_delay_s or more before the newest odometry.
   std::optional<Estimate> estimate() const;
+  // output_delay_s > 0: publishes every odometry sample still held (the
+  // odometry stopped, or the end of a replay) and returns their estimates
+  // (oldest first; none while lost); estimate() is then the newest.
+  std::vector<Estimate> flushOutput();
   // The filter's pose at stamp_ns (an image's) with its uncertainty, for a
   // guided search; nullopt while lost and in seed / odometry modes (no covariance).
   std::optional<GuidedPrior> predict(TimeNs stamp_ns) const;
@@ -164,7 +188,14 @@ class Localizer {
   const LocalizerOptions& options() const { return options_; }
 
  private:
-  void publish(TimeNs stamp_ns, const Pose2& odom);
+  // The published pose (corrections spread out) for the odometry sample at
+  // stamp_ns, from the filter state s there; resets / operator poses: how
+  // many relocalizations and operator poses s includes.
+  void publish(TimeNs stamp_ns, const Pose2& odom, const std::optional<EkfState>& s, long resets, long operators);
+  // output_delay_s > 0: publishes the held samples stamped <= up_to_ns, in
+  // order; their estimates are appended to `released` if given.
+  void releaseOutput(TimeNs up_to_ns, std::vector<Estimate>* released = nullptr);
+  bool delayedOutput() const;
   // stamp_ns + the camera's time offset (camera_index valid).
   TimeNs captureStamp(int camera_index, TimeNs stamp_ns) const;
   struct Impl;

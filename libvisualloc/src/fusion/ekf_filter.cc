@@ -159,7 +159,24 @@ Pose2 EkfFilter::odometryAt(TimeNs t) const {
     }
   }
   if (!before) return after ? after->odom : Pose2{};
-  if (!after || after->stamp_ns == before->stamp_ns) return before->odom;
+  if (!after) {
+    // Past the newest sample (an image that arrived before the odometry of
+    // its stamp): extrapolated at the last increment's rate, for at most
+    // kMaxExtrapolation, until the next sample re-anchors it (addOdometry).
+    // Held instead, a measurement 4-18 ms ahead was first gated against a
+    // robot that had not moved (counted as a gated, "suspicious" tag, the
+    // filter put in doubt) although applied once re-anchored.
+    const Event* older = nullptr;
+    for (const Event& e : history_)
+      if (e.kind == Event::kOdometry && e.stamp_ns < before->stamp_ns) older = &e;
+    if (!older) return before->odom;
+    constexpr TimeNs kMaxExtrapolation = 200000000;  // 0.2 s
+    const TimeNs ahead = std::min(t - before->stamp_ns, kMaxExtrapolation);
+    const double s = static_cast<double>(ahead) / static_cast<double>(before->stamp_ns - older->stamp_ns);
+    const Pose2 d = between(older->odom, before->odom);
+    return compose(before->odom, Pose2{s * d.x, s * d.y, s * d.yaw});
+  }
+  if (after->stamp_ns == before->stamp_ns) return before->odom;
   const double s = static_cast<double>(t - before->stamp_ns) / static_cast<double>(after->stamp_ns - before->stamp_ns);
   const Pose2 d = between(before->odom, after->odom);
   return compose(before->odom, Pose2{s * d.x, s * d.y, s * d.yaw});
@@ -210,13 +227,14 @@ void EkfFilter::addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base) {
     pending_odom_base_ = false;
   }
   // Events inserted past the newest odometry (an image whose stamp was ahead
-  // of odometry when it arrived) got the odometry held at that sample: now
-  // that a newer sample brackets them, each is re-anchored on the odometry
-  // interpolated at its stamp, whether it lies before the new sample or after
-  // it. (Only those after it were, once: an image fused 4-18 ms ahead of the
-  // odometry was then applied where the robot had been at the older sample,
+  // of odometry when it arrived) got the odometry extrapolated from that
+  // sample (odometryAt): now that a newer sample brackets them, each is
+  // re-anchored on the odometry interpolated at its stamp, whether it lies
+  // before the new sample or after it. (Only those after it were, once, and
+  // the odometry was held, not extrapolated: an image fused 4-18 ms ahead of
+  // the odometry was applied where the robot had been at the older sample,
   // up to 18 mm behind at 1 m/s; images arriving at their stamps, as in the
-  // node, gave 14.8 mm RMSE instead of 5.7 mm on warehouse_loop.)
+  // node, gave 14.8 mm RMSE instead of 5.4 mm on a 20 s warehouse_loop.)
   const TimeNs prev_newest = newestOdometryStamp();
   const std::size_t index = insertEvent(e);
   std::size_t first = index;
@@ -351,6 +369,13 @@ std::optional<EkfState> EkfFilter::current() const {
 std::optional<Pose2> EkfFilter::poseAt(TimeNs stamp_ns) const {
   for (auto it = history_.rbegin(); it != history_.rend(); ++it)
     if (it->state_valid) return compose(it->after.x, between(it->odom, odometryAt(stamp_ns)));
+  return std::nullopt;
+}
+
+std::optional<EkfState> EkfFilter::stateAt(TimeNs stamp_ns) const {
+  if (history_.empty() || stamp_ns < history_.front().stamp_ns) return std::nullopt;
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it)
+    if (it->stamp_ns <= stamp_ns) return it->state_valid ? std::optional<EkfState>(it->after) : std::nullopt;
   return std::nullopt;
 }
 

@@ -96,19 +96,25 @@ std::vector<ReplayResult> replayDataset(const Dataset& ds, const std::vector<Rep
     localizers[v]->setPose(ds.initial_pose->stamp_ns, toPose2(ds.initial_pose->pose), P);
   }
 
+  // Each estimate once, at its stamp: with output_delay_s the estimate
+  // published after a sample is an older sample's (or the same, when none
+  // was released).
+  const auto record = [&](std::size_t v, TimeNs clock_ns) {
+    ReplayResult& out = outs[v];
+    const auto online = localizers[v]->estimate(clock_ns);
+    if (!online || (!out.estimates.empty() && online->estimate.stamp_ns <= out.estimates.back().stamp_ns)) return;
+    const Estimate& est = online->estimate;
+    out.estimates.push_back(StampedPose{est.stamp_ns, est.T_map_base});
+    out.covariances.push_back(est.covariance);
+    out.tags_used.push_back(est.tags_used);
+  };
   cv::Mat image;
   for (const Arrival& a : arrivals) {
     if (a.kind == 0) {
       for (std::size_t v = 0; v < variants.size(); ++v) {
-        ReplayResult& out = outs[v];
         // The robot's clock is the arrival time.
         localizers[v]->addOdometry(a.stamp_ns, ds.odometry[a.index].pose, a.arrival_ns);
-        if (const auto online = localizers[v]->estimate(a.arrival_ns)) {
-          const Estimate& est = online->estimate;
-          out.estimates.push_back(StampedPose{est.stamp_ns, est.T_map_base});
-          out.covariances.push_back(est.covariance);
-          out.tags_used.push_back(est.tags_used);
-        }
+        record(v, a.arrival_ns);
       }
       continue;
     }
@@ -140,6 +146,15 @@ std::vector<ReplayResult> replayDataset(const Dataset& ds, const std::vector<Rep
   }
   const TimeNs end_ns = arrivals.empty() ? 0 : arrivals.back().arrival_ns;
   for (std::size_t v = 0; v < variants.size(); ++v) {
+    // The end of the data: the samples still held by output_delay_s go out.
+    for (const OnlineEstimate& online : localizers[v]->flushOutput(end_ns)) {
+      ReplayResult& out = outs[v];
+      const Estimate& est = online.estimate;
+      if (!out.estimates.empty() && est.stamp_ns <= out.estimates.back().stamp_ns) continue;
+      out.estimates.push_back(StampedPose{est.stamp_ns, est.T_map_base});
+      out.covariances.push_back(est.covariance);
+      out.tags_used.push_back(est.tags_used);
+    }
     const OnlineStatus s = localizers[v]->status(end_ns);
     outs[v].status = s.localizer;
     outs[v].online = s;

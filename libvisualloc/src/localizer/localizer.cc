@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <deque>
 #include <map>
 
 #include "localizer/camera_detector.h"
@@ -46,6 +47,14 @@ constexpr double kSuspiciousShare = 0.3;
 // Position sigma [m] of a filter state: sqrt(var x + var y).
 double positionSigma(const Cov3& P) { return std::sqrt(std::max(0.0, P(0, 0) + P(1, 1))); }
 
+// Inserts r in stamp order (after those with the same stamp).
+template <typename Reset>
+void addOutputReset(std::deque<Reset>* resets, const Reset& r) {
+  auto it = resets->end();
+  while (it != resets->begin() && std::prev(it)->stamp_ns > r.stamp_ns) --it;
+  resets->insert(it, r);
+}
+
 }  // namespace
 
 struct Localizer::Impl {
@@ -69,6 +78,22 @@ struct Localizer::Impl {
   // The filter's fix is good enough to publish (LocalizerOptions::first_fix_max_sigma_m):
   // false from an initialization or relocalization by tags until the sigma is small.
   bool fix_confirmed = false;
+  // Delayed output (OnlineOptions::output_delay_s > 0, ekf): the odometry
+  // samples not yet published, and the filter's resets (operator poses,
+  // initializations, relocalizations) in stamp order, applied to the output
+  // when the published stamp reaches theirs; the newest published estimate.
+  struct OutputReset {
+    TimeNs stamp_ns = 0;
+    bool operator_pose = false;   // else a fix from tags
+    bool relocalization = false;  // a fix from tags that relocalized
+    bool confirmed = false;       // operator pose: sure enough to publish at once
+  };
+  std::deque<std::pair<TimeNs, Pose2>> held;
+  std::deque<OutputReset> output_resets;
+  long out_relocalizations = 0, out_operator_poses = 0;
+  TimeNs out_stamp = 0;
+  bool have_out = false;
+  std::optional<Estimate> output;
   LocalizerStatus status;
   std::map<std::string, int> suspicious;  // "family:id" -> times rejected against the others
   std::map<std::string, int> seen;        // "family:id" -> times seen in a measured image
@@ -119,12 +144,78 @@ void Localizer::addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base) {
       if (m.odom_start_map && !m.odom_start_odom) m.odom_start_odom = odom;
       break;
   }
-  if (options_.mode == FusionMode::kEkf) publish(stamp_ns, odom);
+  if (options_.mode != FusionMode::kEkf) return;
+  if (delayedOutput()) {
+    m.held.emplace_back(stamp_ns, odom);
+    releaseOutput(stamp_ns - secondsToNs(options_.online.output_delay_s));
+  } else {
+    publish(stamp_ns, odom, m.ekf.current(), m.ekf.relocalizations(), m.operator_poses);
+  }
 }
 
-void Localizer::publish(TimeNs stamp_ns, const Pose2& odom) {
+bool Localizer::delayedOutput() const {
+  return options_.mode == FusionMode::kEkf && options_.online.output_delay_s > 0.0;
+}
+
+namespace {
+
+// The estimate published for the odometry sample (stamp_ns, odom) from the
+// filter state s there and the published (smoothed) pose; nullopt while lost
+// or while a fix from tags is not yet sure enough (first_fix_max_sigma_m).
+std::optional<Estimate> ekfEstimate(TimeNs stamp_ns, const Pose2& odom, const std::optional<EkfState>& s,
+                                    const std::optional<Pose2>& published, bool fix_confirmed,
+                                    double first_fix_max_sigma_m, int tags_used) {
+  if (!s) return std::nullopt;
+  if (first_fix_max_sigma_m > 0 && !fix_confirmed && positionSigma(s->P) > first_fix_max_sigma_m) return std::nullopt;
+  Estimate e;
+  e.stamp_ns = stamp_ns;
+  e.tags_used = tags_used;
+  const Pose2 pose = published ? *published : s->x;
+  // The correction not yet published is error we know of: report it.
+  const Eigen::Vector3d off(s->x.x - pose.x, s->x.y - pose.y, wrapAngle(s->x.yaw - pose.yaw));
+  e.covariance = s->P + off * off.transpose();
+  e.T_map_base = toPose3(pose);
+  e.T_map_odom = e.T_map_base * toPose3(odom).inverse();
+  return e;
+}
+
+}  // namespace
+
+void Localizer::releaseOutput(TimeNs up_to_ns, std::vector<Estimate>* released) {
   Impl& m = *impl_;
-  const auto s = m.ekf.current();
+  while (!m.held.empty() && m.held.front().first <= up_to_ns) {
+    const auto [t, odom] = m.held.front();
+    m.held.pop_front();
+    // The resets the filter state at t includes, as the immediate output takes them.
+    while (!m.output_resets.empty() && m.output_resets.front().stamp_ns <= t) {
+      const Impl::OutputReset& r = m.output_resets.front();
+      if (r.operator_pose) {
+        ++m.out_operator_poses;
+        m.fix_confirmed = r.confirmed;
+      } else {
+        if (r.relocalization) ++m.out_relocalizations;
+        m.fix_confirmed = options_.first_fix_max_sigma_m <= 0;  // published once sure enough (publish)
+      }
+      m.output_resets.pop_front();
+    }
+    const std::optional<EkfState> s = m.ekf.stateAt(t);
+    publish(t, odom, s, m.out_relocalizations, m.out_operator_poses);
+    m.output = ekfEstimate(t, odom, s, m.published, m.fix_confirmed, options_.first_fix_max_sigma_m, m.last_tags_used);
+    m.out_stamp = t;
+    m.have_out = true;
+    if (released && m.output) released->push_back(*m.output);
+  }
+}
+
+std::vector<Estimate> Localizer::flushOutput() {
+  std::vector<Estimate> released;
+  if (delayedOutput() && !impl_->held.empty()) releaseOutput(impl_->held.back().first, &released);
+  return released;
+}
+
+void Localizer::publish(TimeNs stamp_ns, const Pose2& odom, const std::optional<EkfState>& s, long relocalizations,
+                        long operator_poses) {
+  Impl& m = *impl_;
   if (!s) {
     m.published.reset();
     m.fix_confirmed = false;
@@ -134,14 +225,14 @@ void Localizer::publish(TimeNs stamp_ns, const Pose2& odom) {
   const bool unpublished = !m.fix_confirmed;
   if (options_.first_fix_max_sigma_m <= 0 || positionSigma(s->P) <= options_.first_fix_max_sigma_m)
     m.fix_confirmed = true;
-  const long resets = m.ekf.relocalizations() + m.operator_poses;
+  const long resets = relocalizations + operator_poses;
   const double dt = m.published ? std::max(0.0, nsToSeconds(stamp_ns - m.published_stamp)) : 0.0;
   // A relocalization by less than max_smoothed_relocalization_m (the filter
   // drifted further than it believed, in a long stretch without tags) is a
   // correction like any other; a larger one (kidnapped robot) and the
   // operator's pose are taken at once.
   bool snap = !m.published || unpublished || options_.max_correction_speed_mps <= 0 ||
-              m.operator_poses != m.published_operator;
+              operator_poses != m.published_operator;
   if (!snap && resets != m.published_resets) {
     const Pose2 carried = compose(*m.published, between(m.published_odom, odom));
     snap = std::hypot(carried.x - s->x.x, carried.y - s->x.y) > options_.max_smoothed_relocalization_m ||
@@ -165,7 +256,7 @@ void Localizer::publish(TimeNs stamp_ns, const Pose2& odom) {
     m.published = compose(carried, d);
   }
   m.converged_before = m.converged;
-  m.published_operator = m.operator_poses;
+  m.published_operator = operator_poses;
   m.published_odom = odom;
   m.published_stamp = stamp_ns;
   m.published_resets = resets;
@@ -177,8 +268,13 @@ void Localizer::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& co
     case FusionMode::kEkf:
       m.ekf.setPose(stamp_ns, T_map_base, covariance);
       ++m.operator_poses;
-      // A rough pose ("about here", 1 m) is a prior, not a fix: published once the tags confirm it.
-      m.fix_confirmed = options_.first_fix_max_sigma_m <= 0 || positionSigma(covariance) <= options_.first_fix_max_sigma_m;
+      {
+        // A rough pose ("about here", 1 m) is a prior, not a fix: published once the tags confirm it.
+        const bool confirmed =
+            options_.first_fix_max_sigma_m <= 0 || positionSigma(covariance) <= options_.first_fix_max_sigma_m;
+        if (delayedOutput()) addOutputReset(&m.output_resets, Impl::OutputReset{stamp_ns, true, false, confirmed});
+        else m.fix_confirmed = confirmed;
+      }
       break;
     case FusionMode::kSeed: m.seed.setPose(T_map_base); break;
     case FusionMode::kOdometry:
@@ -341,12 +437,17 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   PlanarMeasurement meas{capture_ns, joint.T_map_base, joint.covariance, joint.tags_used};
   meas.unambiguous = joint.tags_used == 1 && !joint.ambiguous;
   const auto prior_state = m.ekf.current();
+  // Too late for the delayed output: the estimates at its stamp are out.
+  if (delayedOutput() && m.have_out && capture_ns <= m.out_stamp) ++m.status.images_after_output;
   const MeasurementOutcome outcome = m.ekf.addMeasurement(meas);
   report.fuse_ms = msSince(t1);
   report.outcome = measurementOutcomeName(outcome);
   report.applied = outcome == MeasurementOutcome::kApplied || outcome == MeasurementOutcome::kInitialized ||
                    outcome == MeasurementOutcome::kRelocalized;
-  if (outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized) {
+  if (delayedOutput() &&
+      (outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized)) {
+    addOutputReset(&m.output_resets, Impl::OutputReset{capture_ns, false, outcome == MeasurementOutcome::kRelocalized, false});
+  } else if (outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized) {
     m.fix_confirmed = options_.first_fix_max_sigma_m <= 0;  // published once sure enough
     if (const auto s = m.ekf.current(); s && positionSigma(s->P) <= options_.first_fix_max_sigma_m)
       m.fix_confirmed = true;
@@ -380,18 +481,10 @@ std::optional<Estimate> Localizer::estimate() const {
   e.tags_used = m.last_tags_used;
   Pose2 pose;
   switch (options_.mode) {
-    case FusionMode::kEkf: {
-      const auto s = m.ekf.current();
-      if (!s) return std::nullopt;
-      // A fix from tags not yet sure enough to publish (first_fix_max_sigma_m).
-      if (options_.first_fix_max_sigma_m > 0 && !m.fix_confirmed && positionSigma(s->P) > options_.first_fix_max_sigma_m)
-        return std::nullopt;
-      pose = m.published ? *m.published : s->x;
-      // The correction not yet published is error we know of: report it.
-      const Eigen::Vector3d off(s->x.x - pose.x, s->x.y - pose.y, wrapAngle(s->x.yaw - pose.yaw));
-      e.covariance = s->P + off * off.transpose();
-      break;
-    }
+    case FusionMode::kEkf:
+      if (delayedOutput()) return m.output;
+      return ekfEstimate(m.last_odom_stamp, *m.last_odom, m.ekf.current(), m.published, m.fix_confirmed,
+                         options_.first_fix_max_sigma_m, m.last_tags_used);
     case FusionMode::kSeed: {
       const auto s = m.seed.estimate();
       if (!s) return std::nullopt;

@@ -94,6 +94,9 @@ std::vector<std::string> localizerOptionProblems(const LocalizerOptions& o) {
   c.positive("odom_timeout_s", n.odom_timeout_s);
   c.nonNegative("max_image_ahead_s", n.max_image_ahead_s);
   c.nonNegative("time_jump_reset_s", n.time_jump_reset_s);
+  c.nonNegative("output_delay_s", n.output_delay_s);
+  c.check(!(n.output_delay_s >= o.ekf.history_s), "output_delay_s", "must be < ekf/history_s (the filter's history)",
+          n.output_delay_s);
   c.nonNegative("stale_odom_speed_mps", n.stale_odom_speed_mps);
   c.nonNegative("stale_odom_yaw_rate_rad_s", n.stale_odom_yaw_rate_rad_s);
   c.nonNegative("max_image_rate_hz", n.max_image_rate_hz);
@@ -175,6 +178,7 @@ LocalizerOptions parseLocalizerOptions(const std::string& yaml_text, const std::
       {"odom_timeout_s", number(&n.odom_timeout_s)},
       {"max_image_ahead_s", number(&n.max_image_ahead_s)},
       {"time_jump_reset_s", number(&n.time_jump_reset_s)},
+      {"output_delay_s", number(&n.output_delay_s)},
       {"stale_odom_speed_mps", number(&n.stale_odom_speed_mps)},
       {"stale_odom_yaw_rate_rad_s", number(&n.stale_odom_yaw_rate_rad_s)},
       {"max_image_rate_hz", number(&n.max_image_rate_hz)},

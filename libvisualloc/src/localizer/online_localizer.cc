@@ -370,8 +370,30 @@ double OnlineLocalizer::staleLocked(TimeNs clock_ns) const {
   return age > options_.online.odom_timeout_s ? age : 0.0;
 }
 
+std::vector<OnlineEstimate> OnlineLocalizer::flushOutput(TimeNs clock_ns) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<OnlineEstimate> out;
+  if (!localizer_) return out;
+  for (const Estimate& e : localizer_->flushOutput()) {
+    if (!soundCovariance(e.covariance)) continue;  // a fault: withheld (estimateLocked reports it)
+    OnlineEstimate o;
+    o.estimate = e;
+    out.push_back(o);
+  }
+  // Staleness as estimate(clock_ns) says (the newest only).
+  if (!out.empty())
+    if (const auto newest = estimateLocked(clock_ns)) out.back() = *newest;
+  return out;
+}
+
 std::optional<OnlineEstimate> OnlineLocalizer::estimateLocked(TimeNs clock_ns) const {
   if (!localizer_) return std::nullopt;
+  // The odometry stopped for output_delay_s of clock: no newer sample will
+  // come to release the held ones (LocalizerOptions::output_delay_s), so
+  // they all go out now. (The Localizer is held through a pointer: this
+  // const read of the estimate does release them.)
+  const double delay_s = options_.online.output_delay_s;
+  if (delay_s > 0.0 && have_odom_ && clock_ns >= last_odom_clock_ns_ + secondsToNs(delay_s)) localizer_->flushOutput();
   const std::optional<Estimate> e = localizer_->estimate();
   if (!e) return std::nullopt;
   OnlineEstimate out;

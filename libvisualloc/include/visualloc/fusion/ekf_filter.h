@@ -135,9 +135,15 @@ class EkfFilter {
   // The state at the newest odometry stamp (nullopt while lost).
   std::optional<EkfState> current() const;
   // The pose at stamp_ns by the newest state and the odometry between its
-  // stamp and stamp_ns (interpolated in the history; held at its ends, so a
-  // stamp newer than the newest odometry gets the newest pose). Nullopt while lost.
+  // stamp and stamp_ns (interpolated in the history; before it, held at its
+  // start; newer than the newest odometry, extrapolated at the last
+  // increment's rate for at most 0.2 s). Nullopt while lost.
   std::optional<Pose2> poseAt(TimeNs stamp_ns) const;
+  // The state after the last event stamped <= stamp_ns (an odometry
+  // sample's stamp: the state there, with every measurement stamped up to it
+  // that has been added so far); nullopt while lost there or when stamp_ns is
+  // older than the history (history_s).
+  std::optional<EkfState> stateAt(TimeNs stamp_ns) const;
   // The odometry pose at the newest stamp (for T_map_odom).
   std::optional<Pose2> currentOdometry() const;
 

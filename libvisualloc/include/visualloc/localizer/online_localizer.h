@@ -22,6 +22,18 @@
 //     odom_timeout_s between two samples) and fused once it resumed is not
 //     fused either (the filter would interpolate the motion linearly over the
 //     gap, wrong in a turn).
+//   - Output delay (output_delay_s > 0, ekf; LocalizerOptions::online): the
+//     estimate of the odometry sample stamped t is published once odometry
+//     stamped t + output_delay_s has been added, or once no odometry arrived
+//     for output_delay_s of clock (a stall: everything held goes out); it is
+//     the filter's state at t with the images stamped <= t that were fused by
+//     then, so images arriving up to output_delay_s after their stamp give
+//     the same estimates whatever their latency and order. A later image is
+//     fused all the same (for the estimates after it) and counted
+//     (status().localizer.images_after_output). What is held: the odometry
+//     samples of the last output_delay_s (their poses); the inputs are fused
+//     at once, reports are not delayed. Output latency: output_delay_s plus
+//     one odometry period; the estimate's stamp is the sample's.
 //   - Staleness: no odometry has arrived for more than odom_timeout_s of
 //     clock: the estimate is the last one, flagged stale, its covariance grown
 //     as if the robot moved at stale_odom_speed_mps / stale_odom_yaw_rate_rad_s
@@ -151,8 +163,13 @@ class OnlineLocalizer {
   // Lost again (why: for the status).
   void reset(const std::string& why);
 
-  // The estimate at clock_ns; nullopt while lost or when its covariance is faulty.
+  // The estimate at clock_ns; nullopt while lost or when its covariance is
+  // faulty. With output_delay_s > 0, the newest published one (see the rules).
   std::optional<OnlineEstimate> estimate(TimeNs clock_ns) const;
+  // Publishes every odometry sample held by output_delay_s (the end of a
+  // replay) and returns their estimates, oldest first (as estimate() would
+  // have given each; faulty ones left out).
+  std::vector<OnlineEstimate> flushOutput(TimeNs clock_ns);
   OnlineStatus status(TimeNs clock_ns) const;
   // The rig in use (with the intrinsics given by setCameraModel).
   Rig rig() const;
