@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <thread>
 
@@ -112,6 +113,59 @@ TEST(OnlineLocalizer, AnImageFarAheadOfTheOdometryIsNotFused) {
   const ImageReport near = loc.addDetections(70 * kMs, 0, detect(map, rig, 0, truthAt(3), &rng));
   EXPECT_FALSE(near.withheld) << near.outcome;
   EXPECT_TRUE(near.measured);
+}
+
+TEST(OnlineLocalizer, OutputDelayPublishesEachSampleWithTheImagesStampedBeforeIt) {
+  // output_delay_s 0.1: each image (stamped 10 ms before an odometry sample)
+  // arrives after that sample. The estimate published for a sample must be
+  // what the loop publishes at once when every image arrives in time (just
+  // after the sample before its stamp), and it goes out 0.1 s later (odometry
+  // stamps); when the odometry stops, the held samples go out after 0.1 s of clock.
+  const TagMap map = sceneMap();
+  const Rig rig = testing::testRig();
+  LocalizerOptions delayed_options;
+  delayed_options.online.output_delay_s = 0.1;
+  OnlineLocalizer delayed(map, rig, delayed_options), in_time(map, rig, LocalizerOptions{});
+  std::mt19937 rng(5);
+  std::map<TimeNs, OnlineEstimate> want, got;
+  const auto stampOf = [](int k) { return k * 20 * kMs + 1; };
+  for (int k = 0; k <= 150; ++k) {
+    const TimeNs t = stampOf(k);
+    std::vector<TagDetection> det;
+    const bool image = k % 3 == 2 && k < 150;  // stamped 10 ms before sample k + 1
+    if (image) det = detect(map, rig, (k / 3) % 2, truthAt(k) /* near enough */, &rng);
+    in_time.addOdometry(t, odomAt(k), t);
+    if (image) in_time.addDetections(t + 10 * kMs, (k / 3) % 2, det);
+    if (const auto e = in_time.estimate(t)) want[e->estimate.stamp_ns] = *e;
+    delayed.addOdometry(t, odomAt(k), t);
+    if (const auto e = delayed.estimate(t)) {
+      EXPECT_LE(e->estimate.stamp_ns, t - 100 * kMs) << "published before the delay";
+      EXPECT_GT(e->estimate.stamp_ns, t - 120 * kMs) << "held longer than the delay and one sample";
+      got[e->estimate.stamp_ns] = *e;
+    }
+    if (image) {
+      // Arrives after the sample it precedes: 10 ms late.
+      const ImageReport r = delayed.addDetections(t + 10 * kMs, (k / 3) % 2, det);
+      EXPECT_FALSE(r.withheld) << r.outcome;
+    }
+  }
+  ASSERT_GT(got.size(), 100u);
+  long compared = 0;
+  for (const auto& [stamp, e] : got) {
+    const auto it = want.find(stamp);
+    ASSERT_NE(it, want.end());
+    const Pose2 a = toPose2(e.estimate.T_map_base), b = toPose2(it->second.estimate.T_map_base);
+    EXPECT_NEAR(a.x, b.x, 1e-6) << stamp;
+    EXPECT_NEAR(a.y, b.y, 1e-6) << stamp;
+    EXPECT_NEAR(a.yaw, b.yaw, 1e-6) << stamp;
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
+  EXPECT_LT(errorM(got.rbegin()->second, truthAt(145)), 0.03);
+  EXPECT_EQ(delayed.status(stampOf(150)).localizer.images_after_output, 0);
+  // The odometry stops at stampOf(150): 50 ms of clock later still held, 100 ms later all out.
+  EXPECT_EQ(delayed.estimate(stampOf(150) + 50 * kMs)->estimate.stamp_ns, stampOf(145));
+  EXPECT_EQ(delayed.estimate(stampOf(150) + 100 * kMs)->estimate.stamp_ns, stampOf(150));
 }
 
 TEST(OnlineLocalizer, StaleOdometryGrowsTheCovarianceAtTheAssumedTopSpeeds) {
