@@ -188,10 +188,6 @@ class Localizer {
   const LocalizerOptions& options() const { return options_; }
 
  private:
-  // The published pose (corrections spread out) for the odometry sample at
-  // stamp_ns, from the filter state s there; resets / operator poses: how
-  // many relocalizations and operator poses s includes.
-  void publish(TimeNs stamp_ns, const Pose2& odom, const std::optional<EkfState>& s, long resets, long operators);
   // output_delay_s > 0: publishes the held samples stamped <= up_to_ns, in
   // order; their estimates are appended to `released` if given.
   void releaseOutput(TimeNs up_to_ns, std::vector<Estimate>* released = nullptr);

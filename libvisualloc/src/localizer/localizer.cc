@@ -6,6 +6,8 @@
 #include <map>
 
 #include "localizer/camera_detector.h"
+#include "localizer/output_smoother.h"
+#include "localizer/suspicious_tags.h"
 #include "visualloc/core/error.h"
 #include "visualloc/pose/tag_pose.h"
 
@@ -38,14 +40,6 @@ bool finitePose(const Pose3& T) { return T.matrix().allFinite(); }
 // A lone mapped tag gated out while the filter is confident is suspicious
 // (moved?) only if the filter is this sure of itself (1 sigma, m).
 constexpr double kConfidentSigmaM = 0.05;
-// Flagged once rejected this often, and in at least this share of its sightings.
-constexpr int kSuspiciousAfter = 3;
-// Corrections are spread out only once the filter has been this sure (1 sigma, m).
-constexpr double kConvergedSigmaM = 0.1;
-constexpr double kSuspiciousShare = 0.3;
-
-// Position sigma [m] of a filter state: sqrt(var x + var y).
-double positionSigma(const Cov3& P) { return std::sqrt(std::max(0.0, P(0, 0) + P(1, 1))); }
 
 // Inserts r in stamp order (after those with the same stamp).
 template <typename Reset>
@@ -67,17 +61,9 @@ struct Localizer::Impl {
   std::optional<Pose2> last_odom;
   TimeNs last_odom_stamp = 0;
   int last_tags_used = 0;
-  // ekf: the published pose (corrections spread out, see LocalizerOptions)
-  std::optional<Pose2> published;
-  Pose2 published_odom;
-  long published_resets = -1;  // relocalizations + operator poses when last snapped
+  // ekf: the published pose (corrections spread out, the first fix withheld until sure).
+  OutputSmoother smoother;
   long operator_poses = 0;
-  long published_operator = 0;
-  TimeNs published_stamp = 0;
-  bool converged = false, converged_before = false;  // sigma_xy < kConvergedSigmaM since the last reset
-  // The filter's fix is good enough to publish (LocalizerOptions::first_fix_max_sigma_m):
-  // false from an initialization or relocalization by tags until the sigma is small.
-  bool fix_confirmed = false;
   // Delayed output (OnlineOptions::output_delay_s > 0, ekf): the odometry
   // samples not yet published, and the filter's resets (operator poses,
   // initializations, relocalizations) in stamp order, applied to the output
@@ -86,7 +72,7 @@ struct Localizer::Impl {
     TimeNs stamp_ns = 0;
     bool operator_pose = false;   // else a fix from tags
     bool relocalization = false;  // a fix from tags that relocalized
-    bool confirmed = false;       // operator pose: sure enough to publish at once
+    Cov3 covariance = Cov3::Zero();  // operator pose: its covariance (sure enough to publish at once?)
   };
   std::deque<std::pair<TimeNs, Pose2>> held;
   std::deque<OutputReset> output_resets;
@@ -95,10 +81,9 @@ struct Localizer::Impl {
   bool have_out = false;
   std::optional<Estimate> output;
   LocalizerStatus status;
-  std::map<std::string, int> suspicious;  // "family:id" -> times rejected against the others
-  std::map<std::string, int> seen;        // "family:id" -> times seen in a measured image
+  SuspiciousTags suspicious;
 
-  Impl(const LocalizerOptions& o) : ekf(o.ekf), seed(o.seed) {}
+  Impl(const LocalizerOptions& o) : ekf(o.ekf), seed(o.seed), smoother(o) {}
 };
 
 Localizer::Localizer(TagMap map, Rig rig, const LocalizerOptions& options)
@@ -149,37 +134,13 @@ void Localizer::addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base) {
     m.held.emplace_back(stamp_ns, odom);
     releaseOutput(stamp_ns - secondsToNs(options_.online.output_delay_s));
   } else {
-    publish(stamp_ns, odom, m.ekf.current(), m.ekf.relocalizations(), m.operator_poses);
+    m.smoother.update(stamp_ns, odom, m.ekf.current(), m.ekf.relocalizations(), m.operator_poses);
   }
 }
 
 bool Localizer::delayedOutput() const {
   return options_.mode == FusionMode::kEkf && options_.online.output_delay_s > 0.0;
 }
-
-namespace {
-
-// The estimate published for the odometry sample (stamp_ns, odom) from the
-// filter state s there and the published (smoothed) pose; nullopt while lost
-// or while a fix from tags is not yet sure enough (first_fix_max_sigma_m).
-std::optional<Estimate> ekfEstimate(TimeNs stamp_ns, const Pose2& odom, const std::optional<EkfState>& s,
-                                    const std::optional<Pose2>& published, bool fix_confirmed,
-                                    double first_fix_max_sigma_m, int tags_used) {
-  if (!s) return std::nullopt;
-  if (first_fix_max_sigma_m > 0 && !fix_confirmed && positionSigma(s->P) > first_fix_max_sigma_m) return std::nullopt;
-  Estimate e;
-  e.stamp_ns = stamp_ns;
-  e.tags_used = tags_used;
-  const Pose2 pose = published ? *published : s->x;
-  // The correction not yet published is error we know of: report it.
-  const Eigen::Vector3d off(s->x.x - pose.x, s->x.y - pose.y, wrapAngle(s->x.yaw - pose.yaw));
-  e.covariance = s->P + off * off.transpose();
-  e.T_map_base = toPose3(pose);
-  e.T_map_odom = e.T_map_base * toPose3(odom).inverse();
-  return e;
-}
-
-}  // namespace
 
 void Localizer::releaseOutput(TimeNs up_to_ns, std::vector<Estimate>* released) {
   Impl& m = *impl_;
@@ -191,16 +152,16 @@ void Localizer::releaseOutput(TimeNs up_to_ns, std::vector<Estimate>* released) 
       const Impl::OutputReset& r = m.output_resets.front();
       if (r.operator_pose) {
         ++m.out_operator_poses;
-        m.fix_confirmed = r.confirmed;
+        m.smoother.operatorPose(r.covariance);
       } else {
         if (r.relocalization) ++m.out_relocalizations;
-        m.fix_confirmed = options_.first_fix_max_sigma_m <= 0;  // published once sure enough (publish)
+        m.smoother.startFixFromTags(std::nullopt);  // published once sure enough (OutputSmoother::update)
       }
       m.output_resets.pop_front();
     }
     const std::optional<EkfState> s = m.ekf.stateAt(t);
-    publish(t, odom, s, m.out_relocalizations, m.out_operator_poses);
-    m.output = ekfEstimate(t, odom, s, m.published, m.fix_confirmed, options_.first_fix_max_sigma_m, m.last_tags_used);
+    m.smoother.update(t, odom, s, m.out_relocalizations, m.out_operator_poses);
+    m.output = m.smoother.estimate(t, odom, s, m.last_tags_used);
     m.out_stamp = t;
     m.have_out = true;
     if (released && m.output) released->push_back(*m.output);
@@ -213,68 +174,15 @@ std::vector<Estimate> Localizer::flushOutput() {
   return released;
 }
 
-void Localizer::publish(TimeNs stamp_ns, const Pose2& odom, const std::optional<EkfState>& s, long relocalizations,
-                        long operator_poses) {
-  Impl& m = *impl_;
-  if (!s) {
-    m.published.reset();
-    m.fix_confirmed = false;
-    return;
-  }
-  // Nothing was published before the fix was confirmed: the first published pose is the filter's.
-  const bool unpublished = !m.fix_confirmed;
-  if (options_.first_fix_max_sigma_m <= 0 || positionSigma(s->P) <= options_.first_fix_max_sigma_m)
-    m.fix_confirmed = true;
-  const long resets = relocalizations + operator_poses;
-  const double dt = m.published ? std::max(0.0, nsToSeconds(stamp_ns - m.published_stamp)) : 0.0;
-  // A relocalization by less than max_smoothed_relocalization_m (the filter
-  // drifted further than it believed, in a long stretch without tags) is a
-  // correction like any other; a larger one (kidnapped robot) and the
-  // operator's pose are taken at once.
-  bool snap = !m.published || unpublished || options_.max_correction_speed_mps <= 0 ||
-              operator_poses != m.published_operator;
-  if (!snap && resets != m.published_resets) {
-    const Pose2 carried = compose(*m.published, between(m.published_odom, odom));
-    snap = std::hypot(carried.x - s->x.x, carried.y - s->x.y) > options_.max_smoothed_relocalization_m ||
-           !m.converged_before;
-  }
-  // Not yet localized (an operator's rough pose, a start): the first fix is
-  // taken at once too.
-  if (snap) m.converged = false;
-  if (std::sqrt(std::max(s->P(0, 0), s->P(1, 1))) < kConvergedSigmaM) m.converged = true;
-  if (snap || !m.converged_before) {
-    m.published = s->x;
-  } else {
-    // Where the last published pose is now by odometry, and the filter's correction of it.
-    const Pose2 carried = compose(*m.published, between(m.published_odom, odom));
-    Pose2 d = between(carried, s->x);
-    const double max_t = options_.max_correction_speed_mps * dt;
-    const double max_r = options_.max_correction_rate_rad_s * dt;
-    const double t = std::hypot(d.x, d.y);
-    if (t > max_t) d.x *= max_t / t, d.y *= max_t / t;
-    d.yaw = std::clamp(d.yaw, -max_r, max_r);
-    m.published = compose(carried, d);
-  }
-  m.converged_before = m.converged;
-  m.published_operator = operator_poses;
-  m.published_odom = odom;
-  m.published_stamp = stamp_ns;
-  m.published_resets = resets;
-}
-
 void Localizer::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& covariance) {
   Impl& m = *impl_;
   switch (options_.mode) {
     case FusionMode::kEkf:
       m.ekf.setPose(stamp_ns, T_map_base, covariance);
       ++m.operator_poses;
-      {
-        // A rough pose ("about here", 1 m) is a prior, not a fix: published once the tags confirm it.
-        const bool confirmed =
-            options_.first_fix_max_sigma_m <= 0 || positionSigma(covariance) <= options_.first_fix_max_sigma_m;
-        if (delayedOutput()) addOutputReset(&m.output_resets, Impl::OutputReset{stamp_ns, true, false, confirmed});
-        else m.fix_confirmed = confirmed;
-      }
+      // A rough pose ("about here", 1 m) is a prior, not a fix: published once the tags confirm it.
+      if (delayedOutput()) addOutputReset(&m.output_resets, Impl::OutputReset{stamp_ns, true, false, covariance});
+      else m.smoother.operatorPose(covariance);
       break;
     case FusionMode::kSeed: m.seed.setPose(T_map_base); break;
     case FusionMode::kOdometry:
@@ -411,9 +319,9 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
     t.distance_m = u.distance_m;
     t.T_camera_tag = u.T_camera_tag;
     if (!t.accepted) ++m.status.tags_rejected;
-    if (joint.valid && u.verdict != TagVerdict::kNotInMap) ++m.seen[t.family + ":" + std::to_string(t.id)];
+    if (joint.valid && u.verdict != TagVerdict::kNotInMap) m.suspicious.seen(t.family + ":" + std::to_string(t.id));
     if ((u.verdict == TagVerdict::kOutlierCluster || u.verdict == TagVerdict::kHighResidual) && joint.valid)
-      ++m.suspicious[t.family + ":" + std::to_string(t.id)];
+      m.suspicious.disagreed(t.family + ":" + std::to_string(t.id));
   }
   if (!joint.valid) {
     report.outcome = "no_measurement";
@@ -446,11 +354,10 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
                    outcome == MeasurementOutcome::kRelocalized;
   if (delayedOutput() &&
       (outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized)) {
-    addOutputReset(&m.output_resets, Impl::OutputReset{capture_ns, false, outcome == MeasurementOutcome::kRelocalized, false});
+    addOutputReset(&m.output_resets,
+                   Impl::OutputReset{capture_ns, false, outcome == MeasurementOutcome::kRelocalized, Cov3::Zero()});
   } else if (outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized) {
-    m.fix_confirmed = options_.first_fix_max_sigma_m <= 0;  // published once sure enough
-    if (const auto s = m.ekf.current(); s && positionSigma(s->P) <= options_.first_fix_max_sigma_m)
-      m.fix_confirmed = true;
+    m.smoother.startFixFromTags(m.ekf.current());  // published once sure enough
   }
   if (outcome == MeasurementOutcome::kRelocalized) {
     ++m.status.relocalizations;
@@ -468,7 +375,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
         std::sqrt(prior_state->P(0, 0) + prior_state->P(1, 1)) < kConfidentSigmaM)
       for (std::size_t i = 0; i < joint.tags.size(); ++i)
         if (joint.tags[i].verdict == TagVerdict::kUsed)
-          ++m.suspicious[report.tags[i].family + ":" + std::to_string(report.tags[i].id)];
+          m.suspicious.disagreed(report.tags[i].family + ":" + std::to_string(report.tags[i].id));
   }
   return report;
 }
@@ -483,8 +390,7 @@ std::optional<Estimate> Localizer::estimate() const {
   switch (options_.mode) {
     case FusionMode::kEkf:
       if (delayedOutput()) return m.output;
-      return ekfEstimate(m.last_odom_stamp, *m.last_odom, m.ekf.current(), m.published, m.fix_confirmed,
-                         options_.first_fix_max_sigma_m, m.last_tags_used);
+      return m.smoother.estimate(m.last_odom_stamp, *m.last_odom, m.ekf.current(), m.last_tags_used);
     case FusionMode::kSeed: {
       const auto s = m.seed.estimate();
       if (!s) return std::nullopt;
@@ -512,12 +418,7 @@ LocalizerStatus Localizer::status() const {
     case FusionMode::kOdometry: s.initialized = impl_->odom_start_map.has_value(); break;
   }
   s.dropped_too_old = impl_->ekf.droppedTooOld();
-  s.suspicious_tags.clear();
-  for (const auto& [k, n] : impl_->suspicious) {
-    const auto it = impl_->seen.find(k);
-    const int seen = it == impl_->seen.end() ? n : std::max(n, it->second);
-    if (n >= kSuspiciousAfter && n >= kSuspiciousShare * seen) s.suspicious_tags.emplace_back(k, n);
-  }
+  s.suspicious_tags = impl_->suspicious.flagged();
   return s;
 }
 
