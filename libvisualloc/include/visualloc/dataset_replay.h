@@ -34,7 +34,10 @@ struct ReplayVariant {
 };
 
 struct ReplayResult {
-  std::vector<StampedPose> estimates;   // T_map_base at every odometry stamp once initialized
+  // T_map_base at every odometry stamp once initialized, each once, as
+  // published (with OnlineOptions::output_delay_s: after the delay, the
+  // samples still held at the end of the data flushed then).
+  std::vector<StampedPose> estimates;
   std::vector<Cov3> covariances;        // same length
   std::vector<int> tags_used;           // same length
   std::vector<Sighting> detected;       // every tag detected (the sightings log)
