@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <algorithm>
+#include <deque>
 #include <map>
 
 #include "localizer/camera_detector.h"
+#include "localizer/output_smoother.h"
+#include "localizer/suspicious_tags.h"
 #include "visualloc/core/error.h"
 #include "visualloc/pose/tag_pose.h"
 
@@ -37,14 +40,14 @@ bool finitePose(const Pose3& T) { return T.matrix().allFinite(); }
 // A lone mapped tag gated out while the filter is confident is suspicious
 // (moved?) only if the filter is this sure of itself (1 sigma, m).
 constexpr double kConfidentSigmaM = 0.05;
-// Flagged once rejected this often, and in at least this share of its sightings.
-constexpr int kSuspiciousAfter = 3;
-// Corrections are spread out only once the filter has been this sure (1 sigma, m).
-constexpr double kConvergedSigmaM = 0.1;
-constexpr double kSuspiciousShare = 0.3;
 
-// Position sigma [m] of a filter state: sqrt(var x + var y).
-double positionSigma(const Cov3& P) { return std::sqrt(std::max(0.0, P(0, 0) + P(1, 1))); }
+// Inserts r in stamp order (after those with the same stamp).
+template <typename Reset>
+void addOutputReset(std::deque<Reset>* resets, const Reset& r) {
+  auto it = resets->end();
+  while (it != resets->begin() && std::prev(it)->stamp_ns > r.stamp_ns) --it;
+  resets->insert(it, r);
+}
 
 }  // namespace
 
@@ -58,22 +61,29 @@ struct Localizer::Impl {
   std::optional<Pose2> last_odom;
   TimeNs last_odom_stamp = 0;
   int last_tags_used = 0;
-  // ekf: the published pose (corrections spread out, see LocalizerOptions)
-  std::optional<Pose2> published;
-  Pose2 published_odom;
-  long published_resets = -1;  // relocalizations + operator poses when last snapped
+  // ekf: the published pose (corrections spread out, the first fix withheld until sure).
+  OutputSmoother smoother;
   long operator_poses = 0;
-  long published_operator = 0;
-  TimeNs published_stamp = 0;
-  bool converged = false, converged_before = false;  // sigma_xy < kConvergedSigmaM since the last reset
-  // The filter's fix is good enough to publish (LocalizerOptions::first_fix_max_sigma_m):
-  // false from an initialization or relocalization by tags until the sigma is small.
-  bool fix_confirmed = false;
+  // Delayed output (OnlineOptions::output_delay_s > 0, ekf): the odometry
+  // samples not yet published, and the filter's resets (operator poses,
+  // initializations, relocalizations) in stamp order, applied to the output
+  // when the published stamp reaches theirs; the newest published estimate.
+  struct OutputReset {
+    TimeNs stamp_ns = 0;
+    bool operator_pose = false;   // else a fix from tags
+    bool relocalization = false;  // a fix from tags that relocalized
+    Cov3 covariance = Cov3::Zero();  // operator pose: its covariance (sure enough to publish at once?)
+  };
+  std::deque<std::pair<TimeNs, Pose2>> held;
+  std::deque<OutputReset> output_resets;
+  long out_relocalizations = 0, out_operator_poses = 0;
+  TimeNs out_stamp = 0;
+  bool have_out = false;
+  std::optional<Estimate> output;
   LocalizerStatus status;
-  std::map<std::string, int> suspicious;  // "family:id" -> times rejected against the others
-  std::map<std::string, int> seen;        // "family:id" -> times seen in a measured image
+  SuspiciousTags suspicious;
 
-  Impl(const LocalizerOptions& o) : ekf(o.ekf), seed(o.seed) {}
+  Impl(const LocalizerOptions& o) : ekf(o.ekf), seed(o.seed), smoother(o) {}
 };
 
 Localizer::Localizer(TagMap map, Rig rig, const LocalizerOptions& options)
@@ -119,56 +129,49 @@ void Localizer::addOdometry(TimeNs stamp_ns, const Pose3& T_odom_base) {
       if (m.odom_start_map && !m.odom_start_odom) m.odom_start_odom = odom;
       break;
   }
-  if (options_.mode == FusionMode::kEkf) publish(stamp_ns, odom);
+  if (options_.mode != FusionMode::kEkf) return;
+  if (delayedOutput()) {
+    m.held.emplace_back(stamp_ns, odom);
+    releaseOutput(stamp_ns - secondsToNs(options_.online.output_delay_s));
+  } else {
+    m.smoother.update(stamp_ns, odom, m.ekf.current(), m.ekf.relocalizations(), m.operator_poses);
+  }
 }
 
-void Localizer::publish(TimeNs stamp_ns, const Pose2& odom) {
+bool Localizer::delayedOutput() const {
+  return options_.mode == FusionMode::kEkf && options_.online.output_delay_s > 0.0;
+}
+
+void Localizer::releaseOutput(TimeNs up_to_ns, std::vector<Estimate>* released) {
   Impl& m = *impl_;
-  const auto s = m.ekf.current();
-  if (!s) {
-    m.published.reset();
-    m.fix_confirmed = false;
-    return;
+  while (!m.held.empty() && m.held.front().first <= up_to_ns) {
+    const auto [t, odom] = m.held.front();
+    m.held.pop_front();
+    // The resets the filter state at t includes, as the immediate output takes them.
+    while (!m.output_resets.empty() && m.output_resets.front().stamp_ns <= t) {
+      const Impl::OutputReset& r = m.output_resets.front();
+      if (r.operator_pose) {
+        ++m.out_operator_poses;
+        m.smoother.operatorPose(r.covariance);
+      } else {
+        if (r.relocalization) ++m.out_relocalizations;
+        m.smoother.startFixFromTags(std::nullopt);  // published once sure enough (OutputSmoother::update)
+      }
+      m.output_resets.pop_front();
+    }
+    const std::optional<EkfState> s = m.ekf.stateAt(t);
+    m.smoother.update(t, odom, s, m.out_relocalizations, m.out_operator_poses);
+    m.output = m.smoother.estimate(t, odom, s, m.last_tags_used);
+    m.out_stamp = t;
+    m.have_out = true;
+    if (released && m.output) released->push_back(*m.output);
   }
-  // Nothing was published before the fix was confirmed: the first published pose is the filter's.
-  const bool unpublished = !m.fix_confirmed;
-  if (options_.first_fix_max_sigma_m <= 0 || positionSigma(s->P) <= options_.first_fix_max_sigma_m)
-    m.fix_confirmed = true;
-  const long resets = m.ekf.relocalizations() + m.operator_poses;
-  const double dt = m.published ? std::max(0.0, nsToSeconds(stamp_ns - m.published_stamp)) : 0.0;
-  // A relocalization by less than max_smoothed_relocalization_m (the filter
-  // drifted further than it believed, in a long stretch without tags) is a
-  // correction like any other; a larger one (kidnapped robot) and the
-  // operator's pose are taken at once.
-  bool snap = !m.published || unpublished || options_.max_correction_speed_mps <= 0 ||
-              m.operator_poses != m.published_operator;
-  if (!snap && resets != m.published_resets) {
-    const Pose2 carried = compose(*m.published, between(m.published_odom, odom));
-    snap = std::hypot(carried.x - s->x.x, carried.y - s->x.y) > options_.max_smoothed_relocalization_m ||
-           !m.converged_before;
-  }
-  // Not yet localized (an operator's rough pose, a start): the first fix is
-  // taken at once too.
-  if (snap) m.converged = false;
-  if (std::sqrt(std::max(s->P(0, 0), s->P(1, 1))) < kConvergedSigmaM) m.converged = true;
-  if (snap || !m.converged_before) {
-    m.published = s->x;
-  } else {
-    // Where the last published pose is now by odometry, and the filter's correction of it.
-    const Pose2 carried = compose(*m.published, between(m.published_odom, odom));
-    Pose2 d = between(carried, s->x);
-    const double max_t = options_.max_correction_speed_mps * dt;
-    const double max_r = options_.max_correction_rate_rad_s * dt;
-    const double t = std::hypot(d.x, d.y);
-    if (t > max_t) d.x *= max_t / t, d.y *= max_t / t;
-    d.yaw = std::clamp(d.yaw, -max_r, max_r);
-    m.published = compose(carried, d);
-  }
-  m.converged_before = m.converged;
-  m.published_operator = m.operator_poses;
-  m.published_odom = odom;
-  m.published_stamp = stamp_ns;
-  m.published_resets = resets;
+}
+
+std::vector<Estimate> Localizer::flushOutput() {
+  std::vector<Estimate> released;
+  if (delayedOutput() && !impl_->held.empty()) releaseOutput(impl_->held.back().first, &released);
+  return released;
 }
 
 void Localizer::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& covariance) {
@@ -178,7 +181,8 @@ void Localizer::setPose(TimeNs stamp_ns, const Pose2& T_map_base, const Cov3& co
       m.ekf.setPose(stamp_ns, T_map_base, covariance);
       ++m.operator_poses;
       // A rough pose ("about here", 1 m) is a prior, not a fix: published once the tags confirm it.
-      m.fix_confirmed = options_.first_fix_max_sigma_m <= 0 || positionSigma(covariance) <= options_.first_fix_max_sigma_m;
+      if (delayedOutput()) addOutputReset(&m.output_resets, Impl::OutputReset{stamp_ns, true, false, covariance});
+      else m.smoother.operatorPose(covariance);
       break;
     case FusionMode::kSeed: m.seed.setPose(T_map_base); break;
     case FusionMode::kOdometry:
@@ -315,9 +319,9 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
     t.distance_m = u.distance_m;
     t.T_camera_tag = u.T_camera_tag;
     if (!t.accepted) ++m.status.tags_rejected;
-    if (joint.valid && u.verdict != TagVerdict::kNotInMap) ++m.seen[t.family + ":" + std::to_string(t.id)];
+    if (joint.valid && u.verdict != TagVerdict::kNotInMap) m.suspicious.seen(t.family + ":" + std::to_string(t.id));
     if ((u.verdict == TagVerdict::kOutlierCluster || u.verdict == TagVerdict::kHighResidual) && joint.valid)
-      ++m.suspicious[t.family + ":" + std::to_string(t.id)];
+      m.suspicious.disagreed(t.family + ":" + std::to_string(t.id));
   }
   if (!joint.valid) {
     report.outcome = "no_measurement";
@@ -341,15 +345,19 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   PlanarMeasurement meas{capture_ns, joint.T_map_base, joint.covariance, joint.tags_used};
   meas.unambiguous = joint.tags_used == 1 && !joint.ambiguous;
   const auto prior_state = m.ekf.current();
+  // Too late for the delayed output: the estimates at its stamp are out.
+  if (delayedOutput() && m.have_out && capture_ns <= m.out_stamp) ++m.status.images_after_output;
   const MeasurementOutcome outcome = m.ekf.addMeasurement(meas);
   report.fuse_ms = msSince(t1);
   report.outcome = measurementOutcomeName(outcome);
   report.applied = outcome == MeasurementOutcome::kApplied || outcome == MeasurementOutcome::kInitialized ||
                    outcome == MeasurementOutcome::kRelocalized;
-  if (outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized) {
-    m.fix_confirmed = options_.first_fix_max_sigma_m <= 0;  // published once sure enough
-    if (const auto s = m.ekf.current(); s && positionSigma(s->P) <= options_.first_fix_max_sigma_m)
-      m.fix_confirmed = true;
+  if (delayedOutput() &&
+      (outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized)) {
+    addOutputReset(&m.output_resets,
+                   Impl::OutputReset{capture_ns, false, outcome == MeasurementOutcome::kRelocalized, Cov3::Zero()});
+  } else if (outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized) {
+    m.smoother.startFixFromTags(m.ekf.current());  // published once sure enough
   }
   if (outcome == MeasurementOutcome::kRelocalized) {
     ++m.status.relocalizations;
@@ -367,7 +375,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
         std::sqrt(prior_state->P(0, 0) + prior_state->P(1, 1)) < kConfidentSigmaM)
       for (std::size_t i = 0; i < joint.tags.size(); ++i)
         if (joint.tags[i].verdict == TagVerdict::kUsed)
-          ++m.suspicious[report.tags[i].family + ":" + std::to_string(report.tags[i].id)];
+          m.suspicious.disagreed(report.tags[i].family + ":" + std::to_string(report.tags[i].id));
   }
   return report;
 }
@@ -380,18 +388,9 @@ std::optional<Estimate> Localizer::estimate() const {
   e.tags_used = m.last_tags_used;
   Pose2 pose;
   switch (options_.mode) {
-    case FusionMode::kEkf: {
-      const auto s = m.ekf.current();
-      if (!s) return std::nullopt;
-      // A fix from tags not yet sure enough to publish (first_fix_max_sigma_m).
-      if (options_.first_fix_max_sigma_m > 0 && !m.fix_confirmed && positionSigma(s->P) > options_.first_fix_max_sigma_m)
-        return std::nullopt;
-      pose = m.published ? *m.published : s->x;
-      // The correction not yet published is error we know of: report it.
-      const Eigen::Vector3d off(s->x.x - pose.x, s->x.y - pose.y, wrapAngle(s->x.yaw - pose.yaw));
-      e.covariance = s->P + off * off.transpose();
-      break;
-    }
+    case FusionMode::kEkf:
+      if (delayedOutput()) return m.output;
+      return m.smoother.estimate(m.last_odom_stamp, *m.last_odom, m.ekf.current(), m.last_tags_used);
     case FusionMode::kSeed: {
       const auto s = m.seed.estimate();
       if (!s) return std::nullopt;
@@ -419,12 +418,7 @@ LocalizerStatus Localizer::status() const {
     case FusionMode::kOdometry: s.initialized = impl_->odom_start_map.has_value(); break;
   }
   s.dropped_too_old = impl_->ekf.droppedTooOld();
-  s.suspicious_tags.clear();
-  for (const auto& [k, n] : impl_->suspicious) {
-    const auto it = impl_->seen.find(k);
-    const int seen = it == impl_->seen.end() ? n : std::max(n, it->second);
-    if (n >= kSuspiciousAfter && n >= kSuspiciousShare * seen) s.suspicious_tags.emplace_back(k, n);
-  }
+  s.suspicious_tags = impl_->suspicious.flagged();
   return s;
 }
 
