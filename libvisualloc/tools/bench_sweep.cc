@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "cli_args.h"
 #include "commands.h"
@@ -55,11 +56,7 @@ int runBenchSweep(int argc, char** argv) {
     throw CliError("--models must be any, pinhole or equidistant, got '" + models + "'");
   }
 
-  struct Group {
-    int worlds = 0, covered = 0, within = 0, worse_than_seed = 0;
-    double worst_rmse = 0, worst_max = 0, worst_yaw = 0, worst_first_fix = 0;
-  };
-  std::map<std::string, Group> groups;
+  std::vector<WorldSweepRow> rows;
   std::printf("%5s %-30s %4s %6s %6s | %6s %9s %9s %6s %9s | %9s %9s %9s\n", "world", "rig", "cams", "tag m", "cover",
               "fix s", "ekf mm", "max mm", "at s", "yaw deg", "seed mm", "yaw deg", "same span");
   for (long long s = first; s < first + seeds; ++s) {
@@ -73,40 +70,29 @@ int runBenchSweep(int argc, char** argv) {
                 r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0, r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0,
                 r.seed_ok ? r.seed_fusion.yaw_rmse_deg : -1.0,
                 r.seed_same_span_ok ? 1e3 * r.seed_same_span.pos_rmse_m : -1.0);
-    // Each world counts under its camera-model label and under "all".
-    for (const std::string& key : {r.models, std::string("all")}) {
-      Group& g = groups[key];
-      ++g.worlds;
-      // Over the same span: seed from the ekf's first estimate on.
-      if (r.seed_ok && (!r.ekf_ok || (r.seed_same_span_ok && r.ekf.pos_rmse_m > r.seed_same_span.pos_rmse_m)))
-        ++g.worse_than_seed;
-      if (r.coverage < 0.7) continue;
-      ++g.covered;
-      if (!r.ekf_ok) continue;
-      g.within += r.ekf.pos_rmse_m <= 0.02 && r.ekf.pos_max_m <= 0.10 && r.ekf.yaw_rmse_deg <= 0.3;
-      g.worst_rmse = std::max(g.worst_rmse, r.ekf.pos_rmse_m);
-      g.worst_max = std::max(g.worst_max, r.ekf.pos_max_m);
-      g.worst_yaw = std::max(g.worst_yaw, r.ekf.yaw_rmse_deg);
-      g.worst_first_fix = std::max(g.worst_first_fix, r.ekf_first_fix_s);
-    }
+    rows.push_back(r);
   }
+  // By rig group (one camera model, or "mixed") and "all": what README's
+  // "Any rig" table shows (world_sweep_test binds it to doc/figures.yaml).
+  const std::map<std::string, WorldSweepGroup> groups = summarizeSweep(rows);
   std::printf("\n%-30s %6s %8s %7s %14s %12s %12s %12s %12s\n", "camera models", "worlds", "covered", "within",
               "worst rmse mm", "worst max mm", "worst yaw deg", "worst fix s", "ekf > seed");
   JsonObject json;
   json.add("seeds", seeds).add("first", first).add("duration_s", o.duration_s).add("models", models)
       .add("input", std::string(o.images_dir.empty() ? "sightings" : "images"));
   for (const auto& [key, g] : groups) {
-    std::printf("%-30s %6d %8d %7d %14.1f %12.1f %12.3f %12.1f %12d\n", key.c_str(), g.worlds, g.covered, g.within,
-                1e3 * g.worst_rmse, 1e3 * g.worst_max, g.worst_yaw, g.worst_first_fix, g.worse_than_seed);
+    std::printf("%-30s %6d %8d %7d %14.1f %12.1f %12.3f %12.1f %12d\n", key.c_str(), g.worlds, g.covered,
+                g.within_bounds, 1e3 * g.worst_pos_rmse_m, 1e3 * g.worst_pos_max_m, g.worst_yaw_rmse_deg,
+                g.slowest_first_fix_s, g.ekf_worse_than_seed);
     if (key == "all")
       json.add("worlds", static_cast<long long>(g.worlds))
           .add("covered", static_cast<long long>(g.covered))
-          .add("within_bounds", static_cast<long long>(g.within))
-          .add("worst_pos_rmse_m", g.worst_rmse)
-          .add("worst_pos_max_m", g.worst_max)
-          .add("worst_yaw_rmse_deg", g.worst_yaw)
-          .add("worst_first_fix_s", g.worst_first_fix)
-          .add("ekf_worse_than_seed", static_cast<long long>(g.worse_than_seed));
+          .add("within_bounds", static_cast<long long>(g.within_bounds))
+          .add("worst_pos_rmse_m", g.worst_pos_rmse_m)
+          .add("worst_pos_max_m", g.worst_pos_max_m)
+          .add("worst_yaw_rmse_deg", g.worst_yaw_rmse_deg)
+          .add("worst_first_fix_s", g.slowest_first_fix_s)
+          .add("ekf_worse_than_seed", static_cast<long long>(g.ekf_worse_than_seed));
   }
   std::printf("%s\n", json.str().c_str());
   return 0;

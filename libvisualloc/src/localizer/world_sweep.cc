@@ -1,5 +1,6 @@
 #include "localizer/world_sweep.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -91,6 +92,38 @@ WorldSweepRow runRandomWorld(std::uint64_t seed, const WorldSweepOptions& option
     row.seed_same_span_ok = evaluate(seed_tail, &row.seed_same_span);
   }
   return row;
+}
+
+bool withinSweepBounds(const WorldSweepRow& r) {
+  return r.ekf_ok && r.ekf.pos_rmse_m <= 0.02 && r.ekf.pos_max_m <= 0.10 && r.ekf.yaw_rmse_deg <= 0.3;
+}
+
+bool ekfWorseThanSeed(const WorldSweepRow& r) {
+  return r.seed_ok && (!r.ekf_ok || (r.seed_same_span_ok && r.ekf.pos_rmse_m > r.seed_same_span.pos_rmse_m));
+}
+
+std::string rigGroup(const std::string& models_label) {
+  return models_label.find('+') == std::string::npos ? models_label : "mixed";
+}
+
+std::map<std::string, WorldSweepGroup> summarizeSweep(const std::vector<WorldSweepRow>& rows) {
+  std::map<std::string, WorldSweepGroup> groups;
+  for (const WorldSweepRow& r : rows) {
+    for (const std::string& key : {rigGroup(r.models), std::string("all")}) {
+      WorldSweepGroup& g = groups[key];
+      ++g.worlds;
+      g.ekf_worse_than_seed += ekfWorseThanSeed(r);
+      if (r.coverage < 0.7) continue;
+      ++g.covered;
+      if (!r.ekf_ok) continue;
+      g.within_bounds += withinSweepBounds(r);
+      g.worst_pos_rmse_m = std::max(g.worst_pos_rmse_m, r.ekf.pos_rmse_m);
+      g.worst_pos_max_m = std::max(g.worst_pos_max_m, r.ekf.pos_max_m);
+      g.worst_yaw_rmse_deg = std::max(g.worst_yaw_rmse_deg, r.ekf.yaw_rmse_deg);
+      g.slowest_first_fix_s = std::max(g.slowest_first_fix_s, r.ekf_first_fix_s);
+    }
+  }
+  return groups;
 }
 
 }  // namespace visualloc

@@ -6,7 +6,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/localizer.h"
@@ -58,6 +60,33 @@ struct WorldSweepRow {
   bool seed_same_span_ok = false;
   TrajectoryMetrics seed_same_span;
 };
+
+// The bounds on a covered world: ekf pos RMSE <= 2 cm, max <= 10 cm,
+// yaw RMSE <= 0.3 deg (false where the ekf never initialized).
+bool withinSweepBounds(const WorldSweepRow& row);
+
+// The ekf worse than seed on this world: seed initialized and the ekf not, or
+// the ekf's pos RMSE above seed's over the same span (from the ekf's first
+// estimate on).
+bool ekfWorseThanSeed(const WorldSweepRow& row);
+
+// A rig's group in the README's "Any rig" table: its camera model when all
+// its cameras share one ("pinhole", "plumb_bob", "equidistant"), else "mixed".
+std::string rigGroup(const std::string& models_label);
+
+// What the README's "Any rig" table shows of a set of worlds.
+struct WorldSweepGroup {
+  int worlds = 0;
+  int covered = 0;           // coverage >= 0.7
+  int within_bounds = 0;     // covered and withinSweepBounds
+  int ekf_worse_than_seed = 0;
+  // Over the covered worlds where the ekf initialized (0 where none):
+  double worst_pos_rmse_m = 0.0, worst_pos_max_m = 0.0, worst_yaw_rmse_deg = 0.0;
+  double slowest_first_fix_s = 0.0;
+};
+
+// The rows grouped by rigGroup, and all of them under "all".
+std::map<std::string, WorldSweepGroup> summarizeSweep(const std::vector<WorldSweepRow>& rows);
 
 // Throws InputError only when the world cannot be simulated (a bug: every
 // draw is valid). A localizer that never initializes gives ok = false.

@@ -6,15 +6,20 @@
 // publishes once sure, LocalizerOptions::first_fix_max_sigma_m; 5 % or 2 mm
 // of slack: both are single 60 s runs), and its first fix within 5 s on
 // every covered world. 60 s drives (CI cost: about 20 s for both tests in
-// Release).
+// Release). The README's "Any rig" table is bound here too: each group's
+// counts and worst figures (summarizeSweep) against doc/figures.yaml
+// (testing/figures.h; scripts/benchmark measures them with this test).
 #include <algorithm>
 #include <cstdio>
 #include <set>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "localizer/world_sweep.h"
+#include "testing/figures.h"
 
 namespace visualloc {
 namespace {
@@ -23,6 +28,25 @@ constexpr int kSeeds = 24;
 // Worlds where the bounds are NOT met today (README "Any rig"): none. The
 // test fails if any world misses.
 const std::set<std::uint64_t> kKnownFailures{};
+
+// The README's "Any rig" figures of one sweep: per group (prefix.GROUP.*),
+// the counts exactly, the worst errors within 1.3x, the slowest first fix
+// within 2x (testing::Band). Groups: "all" and, with by_group, each rig group.
+void checkSweepFigures(const std::string& prefix, const std::vector<WorldSweepRow>& rows, bool by_group) {
+  using testing::Band;
+  for (const auto& [group, g] : summarizeSweep(rows)) {
+    if (!by_group && group != "all") continue;
+    const std::string k = prefix + "." + group + ".";
+    testing::checkFigure(k + "worlds", g.worlds, Band::kCount);
+    testing::checkFigure(k + "covered", g.covered, Band::kCount);
+    testing::checkFigure(k + "within_bounds", g.within_bounds, Band::kCount);
+    testing::checkFigure(k + "ekf_worse_than_seed", g.ekf_worse_than_seed, Band::kCount);
+    testing::checkFigure(k + "worst_pos_rmse_m", g.worst_pos_rmse_m, Band::kError);
+    testing::checkFigure(k + "worst_pos_max_m", g.worst_pos_max_m, Band::kError);
+    testing::checkFigure(k + "worst_yaw_rmse_deg", g.worst_yaw_rmse_deg, Band::kError);
+    testing::checkFigure(k + "slowest_first_fix_s", g.slowest_first_fix_s, Band::kRecovery);
+  }
+}
 
 void print(const WorldSweepRow& r) {
   std::printf("world %2llu %-26s %d cam tag %.2f m cover %3.0f %%  fix %.1f s  ekf %6.1f mm max %6.1f mm yaw %.3f deg | seed %7.1f mm max %7.1f mm yaw %.3f deg\n",
@@ -34,9 +58,11 @@ void print(const WorldSweepRow& r) {
 
 TEST(WorldSweep, EkfMeetsTheBoundsOnEveryCoveredWorldAndIsNeverWorseThanSeed) {
   int covered = 0;
+  std::vector<WorldSweepRow> rows;
   for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     const WorldSweepRow r = runRandomWorld(seed);
     print(r);
+    rows.push_back(r);
     if (kKnownFailures.count(seed)) continue;  // printed above, reported in the README
     if (r.coverage >= 0.7) {
       ++covered;
@@ -55,6 +81,7 @@ TEST(WorldSweep, EkfMeetsTheBoundsOnEveryCoveredWorldAndIsNeverWorseThanSeed) {
     }
   }
   EXPECT_GE(covered, kSeeds / 2) << "most worlds should be covered, or the sweep tests little";
+  checkSweepFigures("sweep", rows, true);
 }
 
 }  // namespace
@@ -72,6 +99,7 @@ TEST(WorldSweep, FisheyeOnlyRigWithinOneAndAHalfTimesThePinholeOnlyRig) {
   // Known miss (README "Any rig"): world 6, yaw RMSE 0.151 deg fisheye
   // against 0.086 pinhole (bound 0.149; position 11.6 vs 7.7 mm is within).
   const std::set<std::uint64_t> known{6};
+  std::vector<WorldSweepRow> pinhole_rows, fisheye_rows;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     WorldSweepOptions pin, fish;
     pin.models = RandomRigModels::kPinholeOnly;
@@ -79,6 +107,8 @@ TEST(WorldSweep, FisheyeOnlyRigWithinOneAndAHalfTimesThePinholeOnlyRig) {
     const WorldSweepRow p = runRandomWorld(seed, pin), f = runRandomWorld(seed, fish);
     print(p);
     print(f);
+    pinhole_rows.push_back(p);
+    fisheye_rows.push_back(f);
     if (p.coverage < 0.7 || !p.ekf_ok || known.count(seed)) continue;
     ++compared;
     ASSERT_TRUE(f.ekf_ok) << "world " << seed;
@@ -86,6 +116,8 @@ TEST(WorldSweep, FisheyeOnlyRigWithinOneAndAHalfTimesThePinholeOnlyRig) {
     EXPECT_LE(f.ekf.yaw_rmse_deg, 1.5 * p.ekf.yaw_rmse_deg + 0.02) << "world " << seed;
   }
   EXPECT_GE(compared, 5);
+  checkSweepFigures("sweep_pinhole", pinhole_rows, false);
+  checkSweepFigures("sweep_fisheye", fisheye_rows, false);
 }
 
 }  // namespace

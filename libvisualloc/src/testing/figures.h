@@ -14,7 +14,7 @@
 //   band: an error or a ratio within [min / 1.3, max * 1.3] (worse than the
 //   claim is a regression, far better means the claim is stale), a time to
 //   recover within [min / 2, max * 2], a fraction (0..1) within 0.02 of
-//   [min, max]. A figure missing from doc/figures.yaml fails ("run
+//   [min, max], a count exactly within [min, max]. A figure missing from doc/figures.yaml fails ("run
 //   scripts/benchmark").
 // - With VISUALLOC_FIGURES_OUT=FILE in the environment (what scripts/benchmark
 //   sets), the value is appended to FILE as "key value" and not checked: the
@@ -41,6 +41,7 @@ enum class Band {
   kRecovery,  // a time to recover: [min / 2, max * 2]
   kRatio,     // a ratio or a consistency statistic (NEES): [min / 1.3, max * 1.3]
   kFraction,  // a share in 0..1 (detections kept): [min - 0.02, max + 0.02]
+  kCount,     // a number of worlds, tags, cameras: exactly [min, max]
 };
 
 struct Claim {
@@ -100,6 +101,7 @@ inline void checkFigure(const std::string& key, double measured, Band band) {
     case Band::kRatio: lo = c.min / 1.3; hi = c.max * 1.3; break;
     case Band::kRecovery: lo = c.min / 2.0; hi = c.max * 2.0; break;
     case Band::kFraction: lo = c.min - 0.02; hi = c.max + 0.02; break;
+    case Band::kCount: lo = c.min - 1e-9; hi = c.max + 1e-9; break;
   }
   EXPECT_LE(measured, hi) << key << ": doc/figures.yaml (the README) claims " << c.min << " to " << c.max
                           << "; the code now gives " << measured << ", above the band's " << hi
