@@ -19,9 +19,8 @@ constexpr std::uint64_t kStartStream = 77;  // deriveSeed stream of the start's 
 // T moved by dist_m in a random direction and turned by angle_rad about a
 // random axis (the base frame's), both from `rng`.
 Pose3 offStart(const Pose3& T, double dist_m, double angle_rad, sim_internal::Rng& rng) {
-  using sim_internal::gaussian;
-  const Eigen::Vector3d dir = Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)).normalized();
-  const Eigen::Vector3d axis = Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)).normalized();
+  const Eigen::Vector3d dir = sim_internal::gaussian3(rng).normalized();
+  const Eigen::Vector3d axis = sim_internal::gaussian3(rng).normalized();
   Pose3 out = T;
   out.translation() += dist_m * dir;
   out.linear() = Eigen::AngleAxisd(angle_rad, axis).toRotationMatrix() * T.linear();

@@ -17,6 +17,21 @@
 
 namespace visualloc::calib_test {
 
+// Two / three normals drawn one by one, the last coordinate first: a
+// function's arguments are evaluated in an unspecified order (gcc right to
+// left, clang left to right), and a scene must not depend on the compiler.
+inline Eigen::Vector2d normal2(std::normal_distribution<double>& n, std::mt19937& rng) {
+  const double y = n(rng);
+  const double x = n(rng);
+  return {x, y};
+}
+inline Eigen::Vector3d normal3(std::normal_distribution<double>& n, std::mt19937& rng) {
+  const double z = n(rng);
+  const double y = n(rng);
+  const double x = n(rng);
+  return {x, y, z};
+}
+
 inline CameraModel sceneCamera() {
   CameraIntrinsics k;
   k.width_px = 640;
@@ -153,7 +168,7 @@ inline std::vector<Sighting> sceneSightings(const TagMap& map, const Rig& rig, c
           s.corners_px[k] = px;
         }
         if (!ok || (s.corners_px[0] - s.corners_px[2]).norm() < 12.0 * std::sqrt(2.0)) continue;
-        for (auto& px : s.corners_px) px += o.noise_px * Eigen::Vector2d(n01(rng), n01(rng));
+        for (auto& px : s.corners_px) px += o.noise_px * normal2(n01, rng);
         out.push_back(s);
       }
     }
@@ -219,8 +234,8 @@ inline std::vector<StampedPose> sceneOdometrySim(double duration_s, const Odomet
 inline Pose3 perturbed(const Pose3& T, double dist_m, double angle_rad, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
-  const Eigen::Vector3d dir = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
-  const Eigen::Vector3d axis = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
+  const Eigen::Vector3d dir = normal3(n01, rng).normalized();
+  const Eigen::Vector3d axis = normal3(n01, rng).normalized();
   Pose3 out = T;
   out.translation() += dist_m * dir;
   out.linear() = Eigen::AngleAxisd(angle_rad, axis).toRotationMatrix() * T.linear();

@@ -119,7 +119,11 @@ TEST(TagGrid, FindsEveryTagInRangeLikeABruteForceSearch) {
   TagMap map;
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-200.0, 200.0);
-  for (int i = 0; i < 5000; ++i) map.add(facingTag(i, Eigen::Vector3d(u(rng), u(rng), 1.5), 0.2));
+  for (int i = 0; i < 5000; ++i) {
+    const double y = u(rng);  // (one by one, y first: argument order is unspecified)
+    const double x = u(rng);
+    map.add(facingTag(i, Eigen::Vector3d(x, y, 1.5), 0.2));
+  }
   const TagGrid grid(map, 5.0);
   std::vector<std::size_t> got;
   for (int q = 0; q < 50; ++q) {

@@ -83,7 +83,13 @@ std::vector<CameraTagObservation> observe(const CameraModel& cam, const TagMap& 
     o.tag_id = tag.id;
     for (int k = 0; k < 4; ++k) {
       o.corners_px[k] = Eigen::Vector2d(img[k].x, img[k].y);
-      if (noise_px > 0) o.corners_px[k] += Eigen::Vector2d(noise(rng), noise(rng));
+      if (noise_px > 0) {
+        // One by one, y first: a function's arguments are evaluated in an
+        // unspecified order (gcc right to left, clang left to right).
+        const double ny = noise(rng);
+        const double nx = noise(rng);
+        o.corners_px[k] += Eigen::Vector2d(nx, ny);
+      }
       EXPECT_TRUE(cam.inImage(o.corners_px[k])) << "test scene: tag " << tag.id << " out of view";
     }
     out.push_back(o);

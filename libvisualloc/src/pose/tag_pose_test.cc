@@ -64,13 +64,22 @@ Pose3 randomTagPose(std::mt19937* rng) {
   std::uniform_real_distribution<double> depth(0.5, 4.0), lateral(-0.35, 0.35), tilt(0.0, 60.0 * M_PI / 180),
       angle(-M_PI, M_PI);
   const double z = depth(*rng);
-  const Eigen::Vector3d t(lateral(*rng) * z, lateral(*rng) * z, z);
+  // Each draw its own statement, in gcc's order (the last argument first): a
+  // function's arguments are evaluated in an unspecified order, and the
+  // scene must not depend on the compiler.
+  const double ty = lateral(*rng) * z;
+  const double tx = lateral(*rng) * z;
+  const Eigen::Vector3d t(tx, ty, z);
   // Facing the camera: tag z towards the camera (-optical z), tag y up (-optical y).
   Eigen::Matrix3d R_facing;
   R_facing << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  const Eigen::Vector3d tilt_axis(std::cos(angle(*rng)), std::sin(angle(*rng)), 0.0);
-  const Eigen::Matrix3d R = R_facing * Eigen::AngleAxisd(tilt(*rng), tilt_axis.normalized()).toRotationMatrix() *
-                            Eigen::AngleAxisd(angle(*rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double axis_sin = std::sin(angle(*rng));
+  const double axis_cos = std::cos(angle(*rng));
+  const Eigen::Vector3d tilt_axis(axis_cos, axis_sin, 0.0);
+  const double roll = angle(*rng);
+  const double tilt_rad = tilt(*rng);
+  const Eigen::Matrix3d R = R_facing * Eigen::AngleAxisd(tilt_rad, tilt_axis.normalized()).toRotationMatrix() *
+                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Pose3 T = Pose3::Identity();
   T.linear() = R;
   T.translation() = t;
@@ -131,7 +140,11 @@ void checkNoisy(const CameraModel& cam) {
     bool visible = true;
     for (const auto& c : corners) visible = visible && cam.inImage(c, 2.0);
     if (!visible || (corners[0] - corners[2]).norm() < 80.0) continue;
-    for (auto& c : corners) c += Eigen::Vector2d(noise(rng), noise(rng));
+    for (auto& c : corners) {
+      const double ny = noise(rng);  // (one by one, y first: see randomTagPose)
+      const double nx = noise(rng);
+      c += Eigen::Vector2d(nx, ny);
+    }
     ++solved;
     const auto cands = solveTagPoseCandidates(cam, corners, size);
     ASSERT_FALSE(cands.empty());

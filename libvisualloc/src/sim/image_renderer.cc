@@ -187,9 +187,12 @@ CameraImageRenderer::CameraImageRenderer(const CameraModel& camera, std::uint64_
       const int wbar = static_cast<int>(uniform(rng, 5, 14));
       cv::rectangle(bg, cv::Rect(x, 0, wbar, horizon), cv::Scalar(uniform(rng, 60, 95)), cv::FILLED);
     }
-    for (int y = static_cast<int>(uniform(rng, 10, 40)); y < horizon; y += static_cast<int>(uniform(rng, 45, 90)))
-      cv::rectangle(bg, cv::Rect(0, y, m.W, static_cast<int>(uniform(rng, 3, 7))), cv::Scalar(uniform(rng, 140, 170)),
-                    cv::FILLED);
+    for (int y = static_cast<int>(uniform(rng, 10, 40)); y < horizon; y += static_cast<int>(uniform(rng, 45, 90))) {
+      // (the grey first, then the height: the order of sim/random.h's gaussian2)
+      const double grey = uniform(rng, 140, 170);
+      const int height = static_cast<int>(uniform(rng, 3, 7));
+      cv::rectangle(bg, cv::Rect(0, y, m.W, height), cv::Scalar(grey), cv::FILLED);
+    }
     cv::Mat blobs(12, 16, CV_32F), fine(m.H, m.W, CV_32F);
     for (int y = 0; y < blobs.rows; ++y)
       for (int x = 0; x < blobs.cols; ++x) blobs.at<float>(y, x) = static_cast<float>(uniform(rng, -18, 18));
@@ -323,7 +326,9 @@ cv::Mat CameraImageRenderer::render(const Pose3& T_map_camera, const TagMap& tag
       }
       return c;
     };
-    m.drawTag(img, roi, bm, cellsAt, uniform(rng, 18, 35), uniform(rng, 195, 225), ss, Eigen::Vector2d::Zero());
+    const double white = uniform(rng, 195, 225);  // (white first: the order of sim/random.h's gaussian2)
+    const double black = uniform(rng, 18, 35);
+    m.drawTag(img, roi, bm, cellsAt, black, white, ss, Eigen::Vector2d::Zero());
   }
   // Lighting and sensor noise over the whole image.
   const float lv = static_cast<float>(o.lighting_variation);

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <random>
 
+#include <Eigen/Core>
+
 namespace visualloc {
 namespace sim_internal {
 
@@ -21,6 +23,23 @@ inline double gaussian(Rng& g) {
   const double u1 = 1.0 - uniform01(g);  // (0, 1]
   const double u2 = uniform01(g);
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+// Two / three standard normals as a vector, drawn in a fixed order: the last
+// component first. Never write Eigen::Vector2d(gaussian(g), gaussian(g)): a
+// function's arguments are evaluated in an unspecified order (gcc right to
+// left, clang left to right), so one seed gave two datasets, one per
+// compiler. The order here is gcc's, the one every figure was measured in.
+inline Eigen::Vector2d gaussian2(Rng& g) {
+  const double y = gaussian(g);
+  const double x = gaussian(g);
+  return {x, y};
+}
+inline Eigen::Vector3d gaussian3(Rng& g) {
+  const double z = gaussian(g);
+  const double y = gaussian(g);
+  const double x = gaussian(g);
+  return {x, y, z};
 }
 
 // A seed for stream `stream` of a run seeded with `seed` (splitmix64).

@@ -143,8 +143,10 @@ void drawRig(Rng& mounts, Rng& lens, RandomRigModels models, Scenario* s) {
     const int size = uniformInt(mounts, 0, 7);
     c.width_px = kSizes[size][0];
     c.height_px = kSizes[size][1];
-    c.principal_offset_px = Eigen::Vector2d(uniform(mounts, -0.02, 0.02) * c.width_px,
-                                            uniform(mounts, -0.02, 0.02) * c.height_px);
+    // (y drawn first: see gaussian2 in sim/random.h)
+    const double offset_y_px = uniform(mounts, -0.02, 0.02) * c.height_px;
+    const double offset_x_px = uniform(mounts, -0.02, 0.02) * c.width_px;
+    c.principal_offset_px = Eigen::Vector2d(offset_x_px, offset_y_px);
     // Where it looks: forward, left, right or backward, turned a little.
     const int dir = uniformInt(mounts, 0, 3);
     static const char* kNames[] = {"front", "left", "right", "back"};

@@ -15,7 +15,6 @@ namespace visualloc {
 namespace {
 
 using sim_internal::deriveSeed;
-using sim_internal::gaussian;
 using sim_internal::Rng;
 using sim_internal::uniform;
 
@@ -60,13 +59,17 @@ Sighting spuriousDecode(const CameraModel& cam, const FalsePositiveSpec& fp, con
   s.tag_id = ids[static_cast<std::size_t>(uniform(rng, 0.0, static_cast<double>(ids.size()))) % ids.size()];
   const double size = uniform(rng, fp.size_px_min, fp.size_px_max);
   const double half = 0.5 * size, reach = 0.85 * size;
-  const Eigen::Vector2d c(uniform(rng, reach + 4, cam.width() - 1 - reach - 4),
-                          uniform(rng, reach + 4, cam.height() - 1 - reach - 4));
+  // (y drawn first: see gaussian2 in sim/random.h)
+  const double cy = uniform(rng, reach + 4, cam.height() - 1 - reach - 4);
+  const double cx = uniform(rng, reach + 4, cam.width() - 1 - reach - 4);
+  const Eigen::Vector2d c(cx, cy);
   const double th = uniform(rng, -M_PI, M_PI);
   const Eigen::Matrix2d R = Eigen::Rotation2Dd(th).toRotationMatrix();
   const double X[4] = {-1, 1, 1, -1}, Y[4] = {-1, -1, 1, 1};  // tag frame, y up
   for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector2d jitter(uniform(rng, -0.08, 0.08) * size, uniform(rng, -0.08, 0.08) * size);
+    const double jy = uniform(rng, -0.08, 0.08) * size;
+    const double jx = uniform(rng, -0.08, 0.08) * size;
+    const Eigen::Vector2d jitter(jx, jy);
     s.corners_px[k] = c + R * Eigen::Vector2d(half * X[k], -half * Y[k]) + jitter;  // image y down
   }
   return s;
@@ -235,9 +238,9 @@ SimulatedRun simulate(const Scenario& s, const SimulationOptions& opt) {
       sg.family = tag.family;
       sg.tag_id = tag.id;
       Eigen::Vector2d shift = Eigen::Vector2d::Zero();
-      if (tag_sigma > 0.0) shift = tag_sigma * Eigen::Vector2d(gaussian(tag_rng), gaussian(tag_rng));
+      if (tag_sigma > 0.0) shift = tag_sigma * sim_internal::gaussian2(tag_rng);
       for (int k = 0; k < 4; ++k)
-        sg.corners_px[k] = v.corners_px[k] + shift + sigma * Eigen::Vector2d(gaussian(rng), gaussian(rng));
+        sg.corners_px[k] = v.corners_px[k] + shift + sigma * sim_internal::gaussian2(rng);
       run.sightings.push_back(sg);
     }
     if (!fp_ids.empty() && sim_internal::uniform01(rng) < s.events.false_positives->rate_per_frame) {
@@ -245,7 +248,7 @@ SimulatedRun simulate(const Scenario& s, const SimulationOptions& opt) {
                                          run.map.default_family, rng);
       f.spurious.push_back(fp);
       Sighting noisy = fp;
-      for (int k = 0; k < 4; ++k) noisy.corners_px[k] += sigma * Eigen::Vector2d(gaussian(rng), gaussian(rng));
+      for (int k = 0; k < 4; ++k) noisy.corners_px[k] += sigma * sim_internal::gaussian2(rng);
       run.sightings.push_back(noisy);
     }
   }

@@ -75,7 +75,14 @@ inline std::optional<TagCornersPx> projectTag(const Rig& rig, int cam, const Pos
     if (!rig.cameras[cam].model.project(T_cam_map * tag.T_map_tag * tagCornerInTag(k, tag.size_m), &px))
       return std::nullopt;
     if (!rig.cameras[cam].model.inImage(px, 1.0)) return std::nullopt;
-    if (noise_px > 0 && rng) px += noise_px * Eigen::Vector2d(n(*rng), n(*rng));
+    if (noise_px > 0 && rng) {
+      // Drawn one by one, y first: a function's arguments are evaluated in an
+      // unspecified order (gcc right to left, clang left to right), and the
+      // noise must not depend on the compiler.
+      const double ny = n(*rng);
+      const double nx = n(*rng);
+      px += noise_px * Eigen::Vector2d(nx, ny);
+    }
     out[k] = px;
   }
   return out;
