@@ -87,11 +87,17 @@ TEST(Localizer, PublishesAFixFromALoneFarTagOnlyOnceSure) {
   // rough "about here" (EkfOptions::init_sigma_m, 1 m). Nothing is published
   // until the filter's position sigma is <= first_fix_max_sigma_m, and what
   // is then published is better than one measurement (< 0.3 m). NOT asserted,
-  // because it does not hold: within 3 of its sigmas. Averaged lone far tags
-  // are biased (non-linear, heavy-tailed) and the filter is then
-  // over-confident: built by clang 14 it stays 22-23 cm off at a 4.5-5 cm
-  // sigma; built by gcc 12 it is within 3 sigma. An open problem of
-  // ekf.lone_tags_while_unsure. With the gate off, the rough pose is
+  // because it does not hold: within 3 of its sigmas. With this noise draw
+  // (seed 7) it is; over seeds 1-30, 13 runs leave 3 sigma at some point
+  // and 3 end 0.43-0.74 m off at a 4.2-4.6 cm sigma. A lone far tag seen
+  // face-on is the degenerate case of the joint pose: its tilt is not
+  // observable to first order, each measurement is linearized at one of
+  // the two flips, and the filter, which keeps the flip nearest its state,
+  // walks towards it (the measurements' error lies on an arc around the
+  // tag, which no Gaussian in x, y, yaw averages away). An open problem of
+  // ekf.lone_tags_while_unsure. (Built by clang the noise was drawn in
+  // another order, which made the two builds differ; fixed in
+  // testing/synthetic_scene.h.) With the gate off, the rough pose is
   // published at once.
   TagMap map;
   map.add(testing::wallTag(0, 3.8, 0.3, 0.6, 0.16));
