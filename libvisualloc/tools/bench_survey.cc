@@ -37,13 +37,14 @@
 namespace visualloc::cli {
 
 int runBenchSurvey(int argc, char** argv) {
-  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize] [--random-world N]",
+  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize] [--random-world N] [--verbose]",
             {{"scenario", true, false, "a built-in scenario or a scenario file (default warehouse_loop)", "NAME"},
              {"laps", true, false, "laps of its route (default 6: ~10,400 sightings on warehouse_loop)", "N"},
              {"seed", true, false, "simulation seed (default 1)", "S"},
              {"threads", true, false, "Ceres threads (default 2)", "N"},
              {"no-anchors", false, false, "survey without anchors (compared after a rigid alignment)", ""},
              {"random-world", true, false, "instead of --scenario: the randomized world N (sim/random_world.h)", "N"},
+             {"verbose", false, false, "print the survey's progress (stages, Ceres times) to stderr", ""},
              {"localize", false, false, "also localize the drive on the true and on the surveyed map (ekf)", ""}},
             argc, argv);
   if (args.help()) {
@@ -91,6 +92,10 @@ int runBenchSurvey(int argc, char** argv) {
   o.default_tag_size_m = run.map.default_size_m;
   for (const MapTag& t : run.world_tags.tags()) o.tag_sizes_m[t.family + ":" + std::to_string(t.id)] = t.size_m;
   o.solver.num_threads = static_cast<int>(threads);
+  if (args.has("verbose"))
+    o.solver.progress = [](const CalibrationProgress& p) {
+      std::fprintf(stderr, "[%7.2f s] %s: %s\n", p.elapsed_s, p.stage.c_str(), p.message.c_str());
+    };
   const std::clock_t cpu0 = std::clock();
   const auto wall0 = std::chrono::steady_clock::now();
   const SurveyResult r = surveyTags(run.rig, run.sightings, run.odometry, anchors, o);
