@@ -1,12 +1,14 @@
 #include "survey/survey_problem.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "calibration/calibration_covariance.h"
 #include "calibration/calibration_problem.h"
 #include "calibration/cost_functions.h"
 #include "core/ceres_compat.h"
 #include "survey/survey_costs.h"
+#include "survey/survey_covariance.h"
 #include "visualloc/core/error.h"
 
 namespace visualloc::survey {
@@ -21,13 +23,18 @@ std::unique_ptr<SurveyProblem> solveSurveyStage(const Rig& rig, const TagMap& ma
   ceres::Problem& p = *out->problem_;
   std::vector<bool> frame_in(state->frames.size(), false), tag_in(state->tags.size(), false);
   ceres::LossFunction* loss = calib::makeSightingLoss(o.loss, stage.loss_scale_px, stage.pixel_sigma_px);  // owned by p
+  const bool keyed = stage.key_of && !stage.key_of->empty();
   for (int oi : active) {
     const calib::Observation& ob = observations[oi];
-    double* frame = state->frames[ob.frame].pose.x;
+    const int key = keyed ? (*stage.key_of)[ob.frame] : ob.frame;
+    double* frame = state->frames[key].pose.x;
     calib::QuatPose& tag = state->tags[ob.tag];
-    frame_in[ob.frame] = tag_in[ob.tag] = true;
-    p.AddResidualBlock(SurveyTagCost::Create(&rig.cameras[ob.camera].model, rig.cameras[ob.camera].T_base_camera,
-                                             map.tags()[ob.tag].size_m, ob.corners_px),
+    frame_in[key] = tag_in[ob.tag] = true;
+    // The camera seen from the key's base: offset * T_base_camera (held).
+    const Pose3 T_key_camera =
+        keyed ? Pose3((*stage.key_offset)[ob.frame] * rig.cameras[ob.camera].T_base_camera) : rig.cameras[ob.camera].T_base_camera;
+    p.AddResidualBlock(SurveyTagCost::Create(&rig.cameras[ob.camera].model, T_key_camera, map.tags()[ob.tag].size_m,
+                                             ob.corners_px),
                        loss, frame, tag.q, tag.t);
   }
   bool has_odometry = false;
@@ -104,11 +111,22 @@ std::unique_ptr<SurveyProblem> solveSurveyStage(const Rig& rig, const TagMap& ma
     pr.iteration = report->iterations;
     pr.cost = summary.final_cost;
     pr.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage.start).count();
-    pr.message = std::string(report->converged ? "converged" : "stopped") + ": " + summary.message;
+    char times[160];
+    std::snprintf(times, sizeof times, " (%d residual blocks; %.2f s: residuals and Jacobians %.2f s, linear solver %.2f s)",
+                  summary.num_residual_blocks, summary.total_time_in_seconds,
+                  summary.residual_evaluation_time_in_seconds + summary.jacobian_evaluation_time_in_seconds,
+                  summary.linear_solver_time_in_seconds);
+    pr.message = std::string(report->converged ? "converged" : "stopped") + ": " + summary.message + times;
     o.progress(pr);
   }
   if (!summary.IsSolutionUsable())
     throw InputError("", 0, "", "the solver failed (" + stage.stage + "): " + summary.message);
+  if (keyed)  // the other frames follow their keys
+    for (std::size_t f = 0; f < state->frames.size(); ++f) {
+      const int key = (*stage.key_of)[f];
+      if (key != static_cast<int>(f) && frame_in[key])
+        state->frames[f].pose = calib::toFramePose(calib::fromFramePose(state->frames[key].pose) * (*stage.key_offset)[f]);
+    }
   return out;
 }
 
@@ -116,7 +134,8 @@ bool tagCovariances(SurveyProblem* problem, calib::State* state, const std::vect
                     std::vector<Cov6>* out) {
   std::vector<calib::PoseBlocks> poses;
   for (int j : tags) poses.push_back({state->tags[j].q, state->tags[j].t});
-  return calib::poseCovariances(&problem->problem(), poses, num_threads, out);
+  (void)num_threads;  // the Schur complement is single-threaded
+  return schurPoseCovariances(&problem->problem(), poses, out);
 }
 
 }  // namespace visualloc::survey

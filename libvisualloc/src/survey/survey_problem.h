@@ -38,6 +38,12 @@ struct StageConfig {
   // Frames stamped before this are held at their values (a window's solve:
   // the solved past stays, the recent frames and every tag in view move).
   TimeNs hold_before_ns = std::numeric_limits<TimeNs>::min();
+  // Keyframes: frame f's pose is its key's, carried by a held offset,
+  // T_map_base(f) = T_map_base(key_of[f]) * key_offset[f] (the raw
+  // odometry's motion between the two stamps): only key frames are
+  // parameters (empty: every frame is its own key).
+  const std::vector<int>* key_of = nullptr;
+  const std::vector<Pose3>* key_offset = nullptr;
   int max_iterations = 100;
   std::string stage;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();  // progress: elapsed since

@@ -86,6 +86,7 @@ void Surveyor::computeCovariances(SurveyProblem* problem) {
     result_.warnings.push_back("the covariance of the tag poses could not be computed (rank-deficient problem)");
     return;
   }
+  say("covariance of " + std::to_string(tags.size()) + " tags");
   for (std::size_t k = 0; k < tags.size(); ++k) {
     tag_cov_[tags[k]] = cov[k];
     tag_has_cov_[tags[k]] = true;

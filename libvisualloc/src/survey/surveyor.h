@@ -24,6 +24,7 @@ constexpr double kWindowLossPx = 10.0;     // robust loss scale of those solves
 constexpr double kOutlierRoundMinShare = 0.001;  // outlier rounds stop when they change fewer sightings
 constexpr int kWindowMaxIterations = 50;   // a window's solve is a start: at most this many iterations
 constexpr double kWindowHeldS = 60.0;      // a window's solve holds the frames older than this before its end
+constexpr double kKeyframeS = 0.05;        // with odometry: frames this close after a key share its pose (Surveyor::buildKeyframes)
 
 inline std::string tagKey(const std::string& family, int id) { return family + ":" + std::to_string(id); }
 
@@ -39,6 +40,7 @@ class Surveyor {
   void say(const std::string& message) const;
   void reject(std::size_t sighting, const std::string& reason, double rms_px = 0.0);
   void buildWorkMap();
+  void buildKeyframes();
   void resolveSightings();
   std::vector<int> active() const;
   std::vector<calib::OdometryLink> linksFor(const std::vector<int>& active) const;
@@ -80,6 +82,9 @@ class Surveyor {
     int sightings_changed = 0;
     bool tags_changed = false;
   } last_outliers_;                   // what the last updateOutliers changed
+  std::vector<int> key_of_;           // per frame: its key frame (itself for a key; empty: no odometry)
+  std::vector<Pose3> key_offset_;     // per frame: T_key_base (the raw odometry from the key's stamp to its own)
+  bool keyed_ = false;                // the solves use the keyframes (the start: the windows, the relative solves)
   calib::State state_;
   bool planar_ = false;
   int gauge_frame_ = -1;

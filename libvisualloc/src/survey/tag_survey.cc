@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unordered_set>
@@ -125,6 +126,38 @@ void Surveyor::resolveSightings() {
   }
 }
 
+// With odometry, one robot pose per keyframe instead of one per camera
+// frame: a frame within kKeyframeS after its key (the other cameras of an
+// unsynchronized rig, 30 ms later) is the key's pose carried by the raw
+// odometry between the two stamps, held. What that ignores: the odometry's
+// error over those few cm (its scale error: 0.05 m/s of 1 m/s at 1 % = 0.5
+// mm; its random walk: ~2 mm at 0.01 m/sqrt(m)), zero-mean per frame and
+// averaged over the many sightings of each tag, but not nothing: used for
+// the start (the windows, the relative solves and outlier rounds: about a
+// third fewer frames, links and planar priors on the 6-lap drive), not
+// for the final solves, which carry every frame.
+void Surveyor::buildKeyframes() {
+  key_of_.clear();
+  key_offset_.clear();
+  if (odometry_.empty()) return;
+  const TimeNs gap = secondsToNs(options_.solver.max_odometry_gap_s), span = secondsToNs(kKeyframeS);
+  key_of_.resize(state_.frames.size());
+  key_offset_.assign(state_.frames.size(), Pose3::Identity());
+  int key = -1;
+  std::optional<Pose3> odo_key;
+  for (std::size_t f = 0; f < state_.frames.size(); ++f) {
+    const auto odo = calib::interpolateOdometry(odometry_, state_.frames[f].stamp_ns, gap);
+    if (key >= 0 && odo && odo_key && state_.frames[f].stamp_ns - state_.frames[key].stamp_ns <= span) {
+      key_of_[f] = key;
+      key_offset_[f] = odo_key->inverse() * *odo;
+      continue;
+    }
+    key = static_cast<int>(f);
+    key_of_[f] = key;
+    odo_key = odo;
+  }
+}
+
 std::vector<int> Surveyor::active() const {
   std::vector<int> a;
   for (std::size_t oi = 0; oi < obs_.size(); ++oi)
@@ -138,7 +171,7 @@ std::vector<int> Surveyor::active() const {
 std::vector<calib::OdometryLink> Surveyor::linksFor(const std::vector<int>& active) const {
   if (odometry_.empty()) return {};
   std::vector<bool> used(state_.frames.size(), false);
-  for (int oi : active) used[obs_[oi].frame] = true;
+  for (int oi : active) used[keyed_ ? key_of_[obs_[oi].frame] : obs_[oi].frame] = true;
   std::vector<int> index;
   std::vector<calib::Frame> live;
   for (std::size_t f = 0; f < used.size(); ++f) {
@@ -163,6 +196,11 @@ std::unique_ptr<SurveyProblem> Surveyor::solve(const std::string& stage, double 
   config.anchors = anchors;
   config.gauge_frame = obs_[a.front()].frame;  // the first frame in the problem (stamp order)
   for (int oi : a) config.gauge_frame = std::min(config.gauge_frame, obs_[oi].frame);
+  if (keyed_) {
+    config.gauge_frame = key_of_[config.gauge_frame];
+    config.key_of = &key_of_;
+    config.key_offset = &key_offset_;
+  }
   gauge_frame_ = config.gauge_frame;
   config.links = linksFor(a);
   std::vector<int> in_problem = a;
@@ -389,7 +427,7 @@ double Surveyor::estimatePixelSigma(const std::vector<int>& a) const {
   for (int oi : a) {
     sum += 4.0 * std::pow(calib::observationRms(rig_, work_, state_, obs_[oi]), 2);
     tags.insert(obs_[oi].tag);
-    frames.insert(obs_[oi].frame);
+    frames.insert(keyed_ ? key_of_[obs_[oi].frame] : obs_[oi].frame);
   }
   const double per_frame = odometry_.empty() ? 6.0 : 3.0;
   const double dof = std::max(8.0 * a.size() - 6.0 * tags.size() - per_frame * frames.size(), 1.0 * a.size());
@@ -448,6 +486,8 @@ SurveyResult Surveyor::run() {
   say("start: " + std::to_string(std::count(init.frame_posed.begin(), init.frame_posed.end(), true)) +
       " frames posed, " + std::to_string(std::count(init.tag_placed.begin(), init.tag_placed.end(), true)) +
       " tags placed (" + std::to_string(init.replaced) + " re-placed from a better candidate)");
+  buildKeyframes();
+  keyed_ = !key_of_.empty();
   outlier_.assign(obs_.size(), false);
   rms_.assign(obs_.size(), 0.0);
   tag_dropped_.assign(work_.size(), false);
@@ -515,6 +555,10 @@ SurveyResult Surveyor::run() {
     }
   }
 
+  // The final solves carry every frame's own pose (keyframes would keep the
+  // odometry's error between a key and its frames: 16.3 instead of 16.0 mm
+  // on the 6-lap drive of `visualloc bench survey`).
+  keyed_ = false;
   // 2. Onto the anchors (a rigid fit of their corners, then their priors),
   // else, in an update, onto the existing map; else the map stays relative.
   const std::vector<AnchorPrior> given = givenAnchorPriors();
