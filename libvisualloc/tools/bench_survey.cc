@@ -102,6 +102,17 @@ int runBenchSurvey(int argc, char** argv) {
   const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
+  if (args.has("verbose")) {  // the sightings set aside, by reason and by 20 s of the drive
+    std::map<std::string, std::map<long long, int>> by_reason;
+    const TimeNs t0 = run.sightings.empty() ? 0 : run.sightings.front().stamp_ns;
+    for (const auto& x : r.rejected)  // the reason up to its first ':' (outliers name their RMS after it)
+      ++by_reason[x.reason.substr(0, x.reason.find(':'))][(x.stamp_ns - t0) / 20000000000LL * 20];
+    for (const auto& [reason, bins] : by_reason) {
+      std::fprintf(stderr, "set aside: %s:", reason.c_str());
+      for (const auto& [t, n] : bins) std::fprintf(stderr, " %llds:%d", t, n);
+      std::fprintf(stderr, "\n");
+    }
+  }
   // Against the truth: directly with anchors, else after a rigid fit of the
   // compared tags' corners onto their true corners.
   std::vector<std::pair<const MapTag*, const SurveyedTag*>> pairs;
@@ -131,6 +142,14 @@ int runBenchSurvey(int argc, char** argv) {
     max_rad = std::max(max_rad, dr);
     sum2 += dp * dp;
     beyond += !s->has_covariance || dp > 3.0 * s->sigma_m || dr > 3.0 * s->sigma_rad;
+    if (args.has("verbose")) {
+      const Eigen::Vector3d e = T.translation() - truth->T_map_tag.translation();
+      std::fprintf(stderr, "tag %s:%d at (%.1f, %.1f, %.1f): error %.1f mm (%.1f %.1f %.1f), %.3f deg; sigma %.1f mm, %.3f deg; %zu frames\n",
+                   truth->family.c_str(), truth->id, truth->T_map_tag.translation().x(), truth->T_map_tag.translation().y(),
+                   truth->T_map_tag.translation().z(), 1e3 * dp, 1e3 * e.x(), 1e3 * e.y(), 1e3 * e.z(),
+                   dr * 180.0 / M_PI, 1e3 * s->sigma_m, s->sigma_rad * 180.0 / M_PI,
+                   frames_of[{truth->family, truth->id}].size());
+    }
   }
   const double rms_m = pairs.empty() ? 0.0 : std::sqrt(sum2 / pairs.size());
   const int missing = static_cast<int>(std::count_if(frames_of.begin(), frames_of.end(), [&](const auto& f) {
