@@ -1,4 +1,5 @@
-// `visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors]`:
+// `visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize]
+//                         [--random-world N] [--verbose]`:
 // the time a survey takes (issue 16: 10,000 sightings in < 10 s), and how
 // close it lands. Simulates the scenario (default warehouse_loop, 6 laps of
 // its route: ~10,400 sightings), surveys it from its sightings + odometry
@@ -11,8 +12,10 @@
 // error [mm], max orientation error [deg], how many lie beyond 3 reported
 // sigma. --localize: the same drive then localized from its sightings (ekf)
 // on the true map and on the surveyed map, position RMSE / max of each
-// against the ground truth and their ratio (issue 16: within 1.3x). Last
-// line: one JSON object.
+// against the ground truth and their ratio (issue 16: within 1.3x).
+// --verbose (stderr): the survey's stages with Ceres's time split, each
+// compared tag's error and sigma, the sightings set aside by reason and
+// time. Last line: one JSON object.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -7,9 +7,9 @@
 // within 3 reported sigma, and the localizer on the surveyed map close to
 // what it reaches on the true map.
 //
-// Issue 16 asks for 1 cm / 0.5 deg and 1.3x. This drive reaches 16.0 mm /
-// 0.505 deg max (RMS 7.6 mm) and 1.53x (ekf RMSE 5.7 mm on the true map,
-// 8.8 mm on the surveyed one): the survey is limited by the information in
+// Issue 16 asks for 1 cm / 0.5 deg and 1.3x. This drive reaches 16.1 mm /
+// 0.505 deg max (RMS 7.7 mm) and 1.55x (ekf RMSE 5.6 mm on the true map,
+// 8.7 mm on the surveyed one): the survey is limited by the information in
 // the drive (the reported sigmas agree with the errors: none beyond 3
 // sigma; errors fall as 1 / sqrt(laps): 1 lap 67 mm, 3 laps 34 mm, 6 laps
 // 16 mm), so the bounds below are what it reaches, with a margin.
