@@ -1,5 +1,5 @@
 // `visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize]
-//                         [--random-world N] [--verbose]`:
+//                         [--random-world N] [--survey-drive] [--verbose]`:
 // the time a survey takes (issue 16: 10,000 sightings in < 10 s), and how
 // close it lands. Simulates the scenario (default warehouse_loop, 6 laps of
 // its route: ~10,400 sightings), surveys it from its sightings + odometry
@@ -10,7 +10,11 @@
 // Ceres threads: on a shared machine the wall time is not the figure), and
 // the tags seen in >= 5 frames against their true poses: max / RMS position
 // error [mm], max orientation error [deg], how many lie beyond 3 reported
-// sigma. --localize: the same drive then localized from its sightings (ekf)
+// sigma. --random-world N: the randomized world N (its own drive: its route
+// one way at its own 0.6-1.5 m/s); with --survey-drive the same world
+// (hall, tags, rig, rates, noise as drawn) driven as a survey
+// (survey/survey_drive.h: 0.5 m/s, each lap round the racks both ways;
+// --laps then counts those two-way laps, default 2). --localize: the same drive then localized from its sightings (ekf)
 // on the true map and on the surveyed map, position RMSE / max of each
 // against the ground truth and their ratio (issue 16: within 1.3x).
 // --verbose (stderr): the survey's stages with Ceres's time split, each
@@ -35,18 +39,20 @@
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 #include "visualloc/survey/map_comparison.h"
+#include "visualloc/survey/survey_drive.h"
 #include "visualloc/survey/tag_survey.h"
 
 namespace visualloc::cli {
 
 int runBenchSurvey(int argc, char** argv) {
-  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize] [--random-world N] [--verbose]",
+  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize] [--random-world N] [--survey-drive] [--verbose]",
             {{"scenario", true, false, "a built-in scenario or a scenario file (default warehouse_loop)", "NAME"},
              {"laps", true, false, "laps of its route (default 6: ~10,400 sightings on warehouse_loop)", "N"},
              {"seed", true, false, "simulation seed (default 1)", "S"},
              {"threads", true, false, "Ceres threads (default 2)", "N"},
              {"no-anchors", false, false, "survey without anchors (compared after a rigid alignment)", ""},
              {"random-world", true, false, "instead of --scenario: the randomized world N (sim/random_world.h)", "N"},
+             {"survey-drive", false, false, "with --random-world: drive it as a survey (0.5 m/s, each lap both ways)", ""},
              {"verbose", false, false, "print the survey's progress (stages, Ceres times) to stderr", ""},
              {"localize", false, false, "also localize the drive on the true and on the surveyed map (ekf)", ""}},
             argc, argv);
@@ -56,13 +62,21 @@ int runBenchSurvey(int argc, char** argv) {
   }
   if (!args.positional().empty()) throw CliError("unexpected argument '" + args.positional().front() + "'");
   const std::string name = args.has("scenario") ? args.required("scenario") : "warehouse_loop";
-  const long long laps = args.getInt("laps", 6), seed = args.getInt("seed", 1), threads = args.getInt("threads", 2);
+  const bool survey_drive = args.has("survey-drive");
+  if (survey_drive && !args.has("random-world")) throw CliError("--survey-drive needs --random-world");
+  const long long laps = args.getInt("laps", survey_drive ? 2 : 6), seed = args.getInt("seed", 1), threads = args.getInt("threads", 2);
   if (laps < 1 || laps > 100) throw CliError("--laps must be in 1..100");
   if (threads < 1 || threads > 64) throw CliError("--threads must be in 1..64");
   Scenario scenario = args.has("random-world")
                           ? randomWorldScenario(static_cast<std::uint64_t>(args.getInt("random-world", 1)))
                           : loadScenario(resolveScenarioPath(name));
-  scenario.route.laps = static_cast<int>(laps);
+  if (survey_drive) {
+    SurveyDriveOptions sd;
+    sd.laps = static_cast<int>(laps);
+    scenario = surveyDriveOf(scenario, sd);
+  } else {
+    scenario.route.laps = static_cast<int>(laps);
+  }
   SimulationOptions so;
   so.seed = static_cast<std::uint64_t>(seed);
   const SimulatedRun run = simulate(scenario, so);
@@ -158,7 +172,9 @@ int runBenchSurvey(int argc, char** argv) {
   const int missing = static_cast<int>(std::count_if(frames_of.begin(), frames_of.end(), [&](const auto& f) {
                         return f.second.size() >= 5 && run.world_tags.find(f.first.first, f.first.second);
                       })) - static_cast<int>(pairs.size());
-  const std::string label = args.has("random-world") ? "random world " + std::to_string(args.getInt("random-world", 1)) : name;
+  const std::string label = args.has("random-world") ? "random world " + std::to_string(args.getInt("random-world", 1)) +
+                                                           (survey_drive ? " (survey drive)" : "")
+                                                     : name;
   std::printf("%s, %lld laps, seed %lld: %d sightings in %d frames, %zu anchors, %lld Ceres threads\n", label.c_str(),
               laps, seed, r.sightings_total, r.frames_total, anchors.size(), threads);
   std::printf("survey: %.2f s CPU, %.2f s wall, %d Ceres iterations\n", cpu_s, wall_s, r.iterations);

@@ -177,7 +177,7 @@ int runBench(int argc, char** argv) {
       "usage: visualloc bench detect IMAGE... [--repeat N] [--family F]...\n"
       "       visualloc bench localize DIR [--from-sightings] [--map-size N]\n"
       "       visualloc bench sweep [--seeds N] [--first S] [--duration S] [--models any|pinhole|equidistant] [--images DIR]\n"
-      "       visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors]\n"
+      "       visualloc bench survey [--scenario NAME | --random-world N [--survey-drive]] [--laps N] [--seed S] [--threads N] [--no-anchors]\n"
       "       visualloc bench calibration [--seeds N] [--first S] [--tag-noise PX] [--bootstrap N]\n";
   if (argc < 2) throw CliError(std::string("expects a benchmark: detect, localize, sweep, survey or calibration\n") + usage);
   const std::string what = argv[1];
