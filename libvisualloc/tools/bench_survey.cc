@@ -1,4 +1,5 @@
-// `visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors]`:
+// `visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize]
+//                         [--random-world N] [--survey-drive] [--verbose]`:
 // the time a survey takes (issue 16: 10,000 sightings in < 10 s), and how
 // close it lands. Simulates the scenario (default warehouse_loop, 6 laps of
 // its route: ~10,400 sightings), surveys it from its sightings + odometry
@@ -9,10 +10,16 @@
 // Ceres threads: on a shared machine the wall time is not the figure), and
 // the tags seen in >= 5 frames against their true poses: max / RMS position
 // error [mm], max orientation error [deg], how many lie beyond 3 reported
-// sigma. --localize: the same drive then localized from its sightings (ekf)
+// sigma. --random-world N: the randomized world N (its own drive: its route
+// one way at its own 0.6-1.5 m/s); with --survey-drive the same world
+// (hall, tags, rig, rates, noise as drawn) driven as a survey
+// (survey/survey_drive.h: 0.5 m/s, each lap round the racks both ways;
+// --laps then counts those two-way laps, default 2). --localize: the same drive then localized from its sightings (ekf)
 // on the true map and on the surveyed map, position RMSE / max of each
-// against the ground truth and their ratio (issue 16: within 1.3x). Last
-// line: one JSON object.
+// against the ground truth and their ratio (issue 16: within 1.3x).
+// --verbose (stderr): the survey's stages with Ceres's time split, each
+// compared tag's error and sigma, the sightings set aside by reason and
+// time. Last line: one JSON object.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -32,18 +39,21 @@
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 #include "visualloc/survey/map_comparison.h"
+#include "visualloc/survey/survey_drive.h"
 #include "visualloc/survey/tag_survey.h"
 
 namespace visualloc::cli {
 
 int runBenchSurvey(int argc, char** argv) {
-  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize] [--random-world N]",
+  Args args("visualloc bench survey [--scenario NAME] [--laps N] [--seed S] [--threads N] [--no-anchors] [--localize] [--random-world N] [--survey-drive] [--verbose]",
             {{"scenario", true, false, "a built-in scenario or a scenario file (default warehouse_loop)", "NAME"},
              {"laps", true, false, "laps of its route (default 6: ~10,400 sightings on warehouse_loop)", "N"},
              {"seed", true, false, "simulation seed (default 1)", "S"},
              {"threads", true, false, "Ceres threads (default 2)", "N"},
              {"no-anchors", false, false, "survey without anchors (compared after a rigid alignment)", ""},
              {"random-world", true, false, "instead of --scenario: the randomized world N (sim/random_world.h)", "N"},
+             {"survey-drive", false, false, "with --random-world: drive it as a survey (0.5 m/s, each lap both ways)", ""},
+             {"verbose", false, false, "print the survey's progress (stages, Ceres times) to stderr", ""},
              {"localize", false, false, "also localize the drive on the true and on the surveyed map (ekf)", ""}},
             argc, argv);
   if (args.help()) {
@@ -52,13 +62,21 @@ int runBenchSurvey(int argc, char** argv) {
   }
   if (!args.positional().empty()) throw CliError("unexpected argument '" + args.positional().front() + "'");
   const std::string name = args.has("scenario") ? args.required("scenario") : "warehouse_loop";
-  const long long laps = args.getInt("laps", 6), seed = args.getInt("seed", 1), threads = args.getInt("threads", 2);
+  const bool survey_drive = args.has("survey-drive");
+  if (survey_drive && !args.has("random-world")) throw CliError("--survey-drive needs --random-world");
+  const long long laps = args.getInt("laps", survey_drive ? 2 : 6), seed = args.getInt("seed", 1), threads = args.getInt("threads", 2);
   if (laps < 1 || laps > 100) throw CliError("--laps must be in 1..100");
   if (threads < 1 || threads > 64) throw CliError("--threads must be in 1..64");
   Scenario scenario = args.has("random-world")
                           ? randomWorldScenario(static_cast<std::uint64_t>(args.getInt("random-world", 1)))
                           : loadScenario(resolveScenarioPath(name));
-  scenario.route.laps = static_cast<int>(laps);
+  if (survey_drive) {
+    SurveyDriveOptions sd;
+    sd.laps = static_cast<int>(laps);
+    scenario = surveyDriveOf(scenario, sd);
+  } else {
+    scenario.route.laps = static_cast<int>(laps);
+  }
   SimulationOptions so;
   so.seed = static_cast<std::uint64_t>(seed);
   const SimulatedRun run = simulate(scenario, so);
@@ -91,12 +109,27 @@ int runBenchSurvey(int argc, char** argv) {
   o.default_tag_size_m = run.map.default_size_m;
   for (const MapTag& t : run.world_tags.tags()) o.tag_sizes_m[t.family + ":" + std::to_string(t.id)] = t.size_m;
   o.solver.num_threads = static_cast<int>(threads);
+  if (args.has("verbose"))
+    o.solver.progress = [](const CalibrationProgress& p) {
+      std::fprintf(stderr, "[%7.2f s] %s: %s\n", p.elapsed_s, p.stage.c_str(), p.message.c_str());
+    };
   const std::clock_t cpu0 = std::clock();
   const auto wall0 = std::chrono::steady_clock::now();
   const SurveyResult r = surveyTags(run.rig, run.sightings, run.odometry, anchors, o);
   const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
+  if (args.has("verbose")) {  // the sightings set aside, by reason and by 20 s of the drive
+    std::map<std::string, std::map<long long, int>> by_reason;
+    const TimeNs t0 = run.sightings.empty() ? 0 : run.sightings.front().stamp_ns;
+    for (const auto& x : r.rejected)  // the reason up to its first ':' (outliers name their RMS after it)
+      ++by_reason[x.reason.substr(0, x.reason.find(':'))][(x.stamp_ns - t0) / 20000000000LL * 20];
+    for (const auto& [reason, bins] : by_reason) {
+      std::fprintf(stderr, "set aside: %s:", reason.c_str());
+      for (const auto& [t, n] : bins) std::fprintf(stderr, " %llds:%d", t, n);
+      std::fprintf(stderr, "\n");
+    }
+  }
   // Against the truth: directly with anchors, else after a rigid fit of the
   // compared tags' corners onto their true corners.
   std::vector<std::pair<const MapTag*, const SurveyedTag*>> pairs;
@@ -126,12 +159,22 @@ int runBenchSurvey(int argc, char** argv) {
     max_rad = std::max(max_rad, dr);
     sum2 += dp * dp;
     beyond += !s->has_covariance || dp > 3.0 * s->sigma_m || dr > 3.0 * s->sigma_rad;
+    if (args.has("verbose")) {
+      const Eigen::Vector3d e = T.translation() - truth->T_map_tag.translation();
+      std::fprintf(stderr, "tag %s:%d at (%.1f, %.1f, %.1f): error %.1f mm (%.1f %.1f %.1f), %.3f deg; sigma %.1f mm, %.3f deg; %zu frames\n",
+                   truth->family.c_str(), truth->id, truth->T_map_tag.translation().x(), truth->T_map_tag.translation().y(),
+                   truth->T_map_tag.translation().z(), 1e3 * dp, 1e3 * e.x(), 1e3 * e.y(), 1e3 * e.z(),
+                   dr * 180.0 / M_PI, 1e3 * s->sigma_m, s->sigma_rad * 180.0 / M_PI,
+                   frames_of[{truth->family, truth->id}].size());
+    }
   }
   const double rms_m = pairs.empty() ? 0.0 : std::sqrt(sum2 / pairs.size());
   const int missing = static_cast<int>(std::count_if(frames_of.begin(), frames_of.end(), [&](const auto& f) {
                         return f.second.size() >= 5 && run.world_tags.find(f.first.first, f.first.second);
                       })) - static_cast<int>(pairs.size());
-  const std::string label = args.has("random-world") ? "random world " + std::to_string(args.getInt("random-world", 1)) : name;
+  const std::string label = args.has("random-world") ? "random world " + std::to_string(args.getInt("random-world", 1)) +
+                                                           (survey_drive ? " (survey drive)" : "")
+                                                     : name;
   std::printf("%s, %lld laps, seed %lld: %d sightings in %d frames, %zu anchors, %lld Ceres threads\n", label.c_str(),
               laps, seed, r.sightings_total, r.frames_total, anchors.size(), threads);
   std::printf("survey: %.2f s CPU, %.2f s wall, %d Ceres iterations\n", cpu_s, wall_s, r.iterations);
