@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -67,13 +68,39 @@ class CameraModel {
   double maxThetaRad() const { return max_theta_rad_; }
 
   // Templated projection for Ceres autodiff: p_cam[3] -> px[2]. The caller
-  // guarantees canProjectT(p_cam). Equidistant is evaluated from the angle
-  // theta = atan2(|(x, y)|, z), never through x/z, y/z, so that it holds
-  // up to and beyond 90 deg off the axis.
+  // guarantees canProjectT(p_cam). The model's own intrinsics, through
+  // projectWithIntrinsics (one implementation).
   template <typename T>
   void projectT(const T* p_cam, T* px) const {
+    double intrinsics[kMaxIntrinsics];
+    packIntrinsics(k_, intrinsics);
+    projectWithIntrinsics(k_.model, intrinsics, p_cam, px);
+  }
+
+  // Intrinsics as one array, the order of rig.yaml's intrinsics_sigma:
+  // [fx, fy, cx, cy (px), distortion coefficients...]; 4 + the model's
+  // coefficient count values, at most kMaxIntrinsics.
+  static constexpr int kMaxIntrinsics = 9;
+  static void packIntrinsics(const CameraIntrinsics& k, double* out) {
+    out[0] = k.fx;
+    out[1] = k.fy;
+    out[2] = k.cx;
+    out[3] = k.cy;
+    for (std::size_t i = 0; i < k.coefficients.size(); ++i) out[4 + i] = k.coefficients[i];
+  }
+
+  // The projection with the intrinsics given as an array (packIntrinsics
+  // order), constants (C = double) or Ceres parameters (C = T: the
+  // calibration's --refine-intrinsics). p_cam[3] in the optical frame [m]
+  // -> px[2]; the caller guarantees the model's domain (canProjectT).
+  // Equidistant is evaluated from the angle theta = atan2(|(x, y)|, z),
+  // never through x/z, y/z, so that it holds up to and beyond 90 deg off
+  // the axis.
+  template <typename T, typename C>
+  static void projectWithIntrinsics(DistortionModel model, const C* intrinsics, const T* p_cam, T* px) {
     T xd, yd;
-    if (k_.model == DistortionModel::kEquidistant) {
+    const C* c = intrinsics + 4;
+    if (model == DistortionModel::kEquidistant) {
       using std::atan2;
       using std::sqrt;
       const T r2 = p_cam[0] * p_cam[0] + p_cam[1] * p_cam[1];
@@ -81,7 +108,6 @@ class CameraModel {
         xd = p_cam[0] / p_cam[2];
         yd = p_cam[1] / p_cam[2];
       } else {
-        const double* c = k_.coefficients.data();
         const T r = sqrt(r2);
         const T th = atan2(r, p_cam[2]);
         const T th2 = th * th;
@@ -92,10 +118,10 @@ class CameraModel {
     } else {
       const T x = p_cam[0] / p_cam[2];
       const T y = p_cam[1] / p_cam[2];
-      distortNormalized(k_.model, k_.coefficients.data(), x, y, &xd, &yd);
+      distortNormalized(model, c, x, y, &xd, &yd);
     }
-    px[0] = T(k_.fx) * xd + T(k_.cx);
-    px[1] = T(k_.fy) * yd + T(k_.cy);
+    px[0] = T(intrinsics[0]) * xd + T(intrinsics[2]);
+    px[1] = T(intrinsics[1]) * yd + T(intrinsics[3]);
   }
 
   // Removes the distortion of a pixel: returns undistorted normalized

@@ -29,20 +29,22 @@ inline int distortionCoefficientCount(DistortionModel m) {
   return 0;
 }
 
-// coeffs points to distortionCoefficientCount(model) values.
-template <typename T>
-void distortNormalized(DistortionModel model, const double* coeffs, const T& x, const T& y, T* xd,
+// coeffs points to distortionCoefficientCount(model) values: constants
+// (C = double) or, when the calibration estimates them, Ceres parameters
+// (C = T).
+template <typename T, typename C>
+void distortNormalized(DistortionModel model, const C* coeffs, const T& x, const T& y, T* xd,
                        T* yd) {
   using std::atan;
   using std::sqrt;
   if (model == DistortionModel::kPlumbBob) {
-    const double k1 = coeffs[0], k2 = coeffs[1], p1 = coeffs[2], p2 = coeffs[3], k3 = coeffs[4];
+    const C k1 = coeffs[0], k2 = coeffs[1], p1 = coeffs[2], p2 = coeffs[3], k3 = coeffs[4];
     const T r2 = x * x + y * y;
     const T radial = T(1.0) + r2 * (T(k1) + r2 * (T(k2) + r2 * T(k3)));
-    *xd = x * radial + T(2.0 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x);
-    *yd = y * radial + T(p1) * (r2 + T(2.0) * y * y) + T(2.0 * p2) * x * y;
+    *xd = x * radial + T(2.0) * T(p1) * x * y + T(p2) * (r2 + T(2.0) * x * x);
+    *yd = y * radial + T(p1) * (r2 + T(2.0) * y * y) + T(2.0) * T(p2) * x * y;
   } else if (model == DistortionModel::kEquidistant) {
-    const double k1 = coeffs[0], k2 = coeffs[1], k3 = coeffs[2], k4 = coeffs[3];
+    const C k1 = coeffs[0], k2 = coeffs[1], k3 = coeffs[2], k4 = coeffs[3];
     const T r2 = x * x + y * y;
     if (r2 < T(1e-16)) {  // on the axis the model is the identity (limit r -> 0)
       *xd = x;
