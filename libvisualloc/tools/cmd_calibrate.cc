@@ -1,9 +1,11 @@
 // visualloc calibrate DIR --out rig_refined.yaml [--fix CAMERA]... [--refine-map]
-//   [--loss huber|cauchy] [--report report.md] [--force] [options]
-// Refines the camera extrinsics T_base_camera from the dataset's sightings,
-// map and odometry (calibration/extrinsic_calibration.h). Progress goes to
+//   [--refine-intrinsics CAMERA[,CAMERA]]... [--loss huber|cauchy] [--report report.md] [--force] [options]
+// Refines the camera extrinsics T_base_camera (and, with --refine-intrinsics,
+// those cameras' intrinsics) from the dataset's sightings, map and odometry
+// (calibration/extrinsic_calibration.h). Progress goes to
 // stderr; the results to stdout, whose last line is one JSON object. The
 // refined rig is written atomically; the dataset's own files never are.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -105,6 +107,47 @@ void printResult(const CalibrationResult& r) {
               r.converged ? "converged" : "NOT converged");
 }
 
+void printIntrinsics(const CalibrationResult& r) {
+  for (const IntrinsicsCalibration& ic : r.intrinsics) {
+    std::printf("\nintrinsics %s: %s; %d sightings, corners in %.0f %% of the image cells, out to %.0f %% of the "
+                "half-diagonal\n",
+                ic.camera.c_str(), ic.refined ? "refined" : "REFUSED (held at rig.yaml's)", ic.sightings,
+                ic.cell_fraction * 100.0, ic.radius_fraction * 100.0);
+    if (!ic.refined) continue;
+    std::printf("  %-4s %14s %14s %12s %12s\n", "", "rig.yaml", "refined", "change", "std");
+    for (std::size_t i = 0; i < ic.names.size(); ++i) {
+      char sd[32] = "n/a";
+      if (ic.held[i]) std::snprintf(sd, sizeof(sd), "held");
+      else if (ic.has_stddev) std::snprintf(sd, sizeof(sd), "%.4g", ic.stddev[i]);
+      std::printf("  %-4s %14.6g %14.6g %12.4g %12s\n", ic.names[i].c_str(), ic.initial[i], ic.value[i],
+                  ic.value[i] - ic.initial[i], sd);
+    }
+    if (ic.has_stddev)
+      std::printf("  correlation of fx / fy with the position along the optical axis: %.3f / %.3f\n",
+                  ic.fx_depth_correlation, ic.fy_depth_correlation);
+  }
+}
+
+std::string intrinsicsJson(const CalibrationResult& r) {
+  JsonObject j;
+  for (const IntrinsicsCalibration& ic : r.intrinsics) {
+    JsonObject cj;
+    cj.add("refined", ic.refined)
+        .add("sightings", ic.sightings)
+        .add("cell_fraction", ic.cell_fraction)
+        .add("radius_fraction", ic.radius_fraction);
+    for (std::size_t i = 0; i < ic.names.size(); ++i) {
+      cj.add(ic.names[i], ic.value[i]).add(ic.names[i] + "_initial", ic.initial[i]);
+      if (ic.held[i]) cj.add(ic.names[i] + "_held", true);
+      else if (ic.has_stddev) cj.add("std_" + ic.names[i], ic.stddev[i]).add("formal_std_" + ic.names[i], ic.formal_stddev[i]);
+    }
+    if (ic.has_stddev)
+      cj.add("fx_depth_correlation", ic.fx_depth_correlation).add("fy_depth_correlation", ic.fy_depth_correlation);
+    j.raw(ic.camera, cj.str());
+  }
+  return j.str();
+}
+
 void printSplitHalf(const SplitHalfCheck& h) {
   if (!h.available) {
     std::printf("split-half check: not available (%s)\n", h.message.c_str());
@@ -199,6 +242,7 @@ std::string resultJson(const CalibrationResult& r, const std::string& out_path, 
   }
   json.add("bootstrap_replicates", r.bootstrap_replicates_used)
       .add("intrinsics_propagated", r.intrinsics_perturbed);
+  if (!r.intrinsics.empty()) json.raw("intrinsics", intrinsicsJson(r));
   if (split != nullptr) json.raw("split_half", splitHalfJson(*split));
   if (offsets != nullptr) json.raw("time_offsets", offsetsJson(r.rig, *offsets));
   json.add("errors", static_cast<int>(r.errors.size()))
@@ -214,12 +258,15 @@ std::string resultJson(const CalibrationResult& r, const std::string& out_path, 
 
 int runCalibrate(int argc, char** argv) {
   const Args args(
-      "visualloc calibrate DIR --out rig_refined.yaml [--fix CAMERA]... [--refine-map] [--loss huber|cauchy] "
-      "[--report report.md] [--force] [options]",
+      "visualloc calibrate DIR --out rig_refined.yaml [--fix CAMERA]... [--refine-map] "
+      "[--refine-intrinsics CAMERA[,CAMERA]]... [--loss huber|cauchy] [--report report.md] [--force] [options]",
       withSolverOptions({
           {"out", true, false, "the refined rig.yaml to write (never DIR/rig.yaml)", "FILE"},
           {"fix", true, true, "hold this camera at its rig.yaml extrinsics", "CAMERA"},
           {"refine-map", false, false, "also refine the tag poses (priors: the surveyed map)"},
+          {"refine-intrinsics", true, true,
+           "also estimate this camera's intrinsics (fx, fy, cx, cy, distortion; repeatable or a comma list)",
+           "CAMERA"},
           {"map-out", true, false, "with --refine-map: the refined map.yaml to write", "FILE"},
           {"odom-sigma-per-sqrt-m", true, false,
            "odometry noise a1: distance, m per sqrt(m travelled) (default 0.01)", "X"},
@@ -276,7 +323,22 @@ int runCalibrate(int argc, char** argv) {
         "frames drawn with replacement, each re-solved), plus the intrinsics' uncertainty propagated when\n"
         "rig.yaml gives intrinsics_sigma (doc/formats.md); formal_std_* keep the solver's alone. The\n"
         "split-half check calibrates each half of the drive alone and says whether the two agree within\n"
-        "3 combined sigma (--no-split-half skips it).\n");
+        "3 combined sigma (--no-split-half skips it).\n"
+        "\n"
+        "Intrinsics (--refine-intrinsics CAMERA): that camera's fx, fy, cx, cy and distortion coefficients are\n"
+        "estimated with the extrinsics, through the same pixel costs, so that a poor factory calibration shows\n"
+        "instead of leaking into the extrinsics. Before solving, what the drive shows of the image is measured\n"
+        "(corners in the cells of an 8x6 grid, how far out from the centre, on which sides of it, the tags'\n"
+        "depths and angles). The camera's intrinsics are REFUSED (held, a warning says what to record) with\n"
+        "under 30 sightings, corners in under 20 %% of the cells, or under 3 %% of the corners left, right,\n"
+        "above or below (cx, cy) (the centre then trades off against the distortion); under 50 %% of the cells\n"
+        "warns. Distortion terms the radius reached cannot determine are held at rig.yaml's values (k1 below\n"
+        "40 %% of the half-diagonal, k2 60 %%, k3 (fisheye k3, k4) 85 %%; p1 p2 under 50 %% of the cells), and\n"
+        "the report says so. After solving: each intrinsic's change and honest std (max of the solver's\n"
+        "covariance and the bootstrap), the correlation of the focal length with the camera's position along\n"
+        "its optical axis, and warnings for values the data do not determine. The refined intrinsics and their\n"
+        "std (intrinsics_sigma) go into --out; a focal length changed by more than 20 %% (or a centre moved by\n"
+        "20 %% of the width) is an error. Default: intrinsics constant, as rig.yaml gives them.\n");
     return 0;
   }
   if (args.positional().size() != 1) throw CliError("expects one dataset folder (see --help)");
@@ -301,6 +363,16 @@ int runCalibrate(int argc, char** argv) {
 
   CalibrationOptions opt;
   opt.fixed_cameras = args.all("fix");
+  for (const std::string& list : args.all("refine-intrinsics")) {
+    std::size_t begin = 0;
+    while (begin <= list.size()) {
+      const std::size_t end = std::min(list.find(',', begin), list.size());
+      const std::string name = list.substr(begin, end - begin);
+      if (name.empty()) throw CliError("--refine-intrinsics: empty camera name in '" + list + "'");
+      opt.refine_intrinsics.push_back(name);
+      begin = end + 1;
+    }
+  }
   opt.refine_map = args.has("refine-map");
   applySolverOptions(args, &opt);
   opt.odom_sigma_per_sqrt_m = args.getDouble("odom-sigma-per-sqrt-m", opt.odom_sigma_per_sqrt_m);
@@ -319,6 +391,12 @@ int runCalibrate(int argc, char** argv) {
 
   const TagMap map = loadTagMap(map_path);
   const Rig rig = loadRig(rig_path);
+  for (const std::string& name : opt.refine_intrinsics) {
+    if (rig.indexOf(name) >= 0) continue;
+    std::string names;
+    for (const auto& cam : rig.cameras) names += (names.empty() ? "" : ", ") + cam.name;
+    throw CliError("--refine-intrinsics: camera '" + name + "' is not in " + rig_path + " (cameras: " + names + ")");
+  }
   const std::vector<Sighting> sightings = readSightingsCsv(sightings_path);
   std::vector<StampedPose> odometry;
   if (!args.has("no-odometry") && fileExists(odometry_path)) {
@@ -346,6 +424,7 @@ int runCalibrate(int argc, char** argv) {
   }
   const CalibrationResult r = calibrateExtrinsics(map, start, sightings, odometry, opt);
   printResult(r);
+  printIntrinsics(r);
   SplitHalfCheck split;
   const bool with_split = !args.has("no-split-half") && r.errors.empty();
   if (with_split) {

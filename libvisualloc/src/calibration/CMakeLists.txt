@@ -15,7 +15,8 @@ target_sources(visualloc_core PRIVATE
   calibration_split_half.cc
   calibration_sweep.cc
   calibration_time_offset.cc
-  calibration_report.cc)
+  calibration_report.cc
+  calibration_intrinsics.cc)
 visualloc_add_test(extrinsic_calibration_test extrinsic_calibration_test.cc)
 # The CLI end to end (runs the built `visualloc`: simulate, calibrate).
 visualloc_add_test(calibrate_cli_test calibrate_cli_test.cc)
@@ -32,3 +33,10 @@ visualloc_add_test(calibration_uncertainty_test calibration_uncertainty_test.cc)
 visualloc_add_test(calibration_sweep_test calibration_sweep_test.cc)
 # Camera time offsets recovered in simulation.
 visualloc_add_test(calibration_time_offset_test time_offset_test.cc)
+# --refine-intrinsics: intrinsics recovered in simulation, the observability refusal, EuRoC against its factory values.
+visualloc_add_test(intrinsics_calibration_test intrinsics_calibration_test.cc)
+# --refine-intrinsics through the CLI (runs the built `visualloc`).
+visualloc_add_test(intrinsics_cli_test intrinsics_cli_test.cc)
+if(TARGET intrinsics_cli_test)
+  add_dependencies(intrinsics_cli_test visualloc)
+endif()

@@ -49,6 +49,23 @@ void Calibrator::checkSolution() {
     result_.errors.push_back(msg.str());
     msg.str("");
   }
+  // --refine-intrinsics: a focal length or centre that moved this far is a
+  // diverged solve (or a rig.yaml of another camera), not a refinement.
+  for (const IntrinsicsCalibration& ic : result_.intrinsics) {
+    if (!ic.refined) continue;
+    const double width = rig_.cameras[rig_.indexOf(ic.camera)].model.width();
+    const double lim = options_.max_intrinsics_change;
+    for (int i = 0; i < 4; ++i) {
+      const double change = std::abs(ic.value[i] - ic.initial[i]);
+      const bool focal = i < 2;
+      if (focal ? change <= lim * std::abs(ic.initial[i]) : change <= lim * width) continue;
+      msg << "camera " << ic.camera << ": " << ic.names[i] << " changed from " << ic.initial[i] << " to "
+          << ic.value[i] << " px (bound " << lim * 100.0 << " % of " << (focal ? "the focal length" : "the width")
+          << "): check rig.yaml's intrinsics (image size, model) against the camera's; " << check_inputs;
+      result_.errors.push_back(msg.str());
+      msg.str("");
+    }
+  }
 }
 
 }  // namespace visualloc::calib

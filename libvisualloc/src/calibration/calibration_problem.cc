@@ -68,26 +68,71 @@ CalibrationProblem::CalibrationProblem(const ProblemConfig& config, const std::v
     return weighted_loss[n];
   };
 
+  intrinsics_free_.assign(state_->cameras.size(), 0);
+  auto intrinsicsOf = [&](int c) -> double* {  // the camera's intrinsics block, or null (the rig's model)
+    if (static_cast<std::size_t>(c) >= state_->intrinsics.size() || state_->intrinsics[c].empty()) return nullptr;
+    return state_->intrinsics[c].data();
+  };
   for (int oi : active) {
     const Observation& o = observations[oi];
     QuatPose& cam = state_->cameras[o.camera];
     double* frame = state_->frames[o.frame].pose.x;
+    double* intrinsics = intrinsicsOf(o.camera);
+    const CameraModel* model = &rig.cameras[o.camera].model;
     frame_in_problem_[o.frame] = true;
     camera_in_problem_[o.camera] = true;
     const double size_m = map.tags()[o.tag].size_m;
     if (config_.refine_map) {
       QuatPose& tag = state_->tags[o.tag];
       tag_in_problem_[o.tag] = true;
-      problem_->AddResidualBlock(RefinedTagCost::Create(&rig.cameras[o.camera].model, size_m, o.corners_px), lossFor(oi),
-                                 cam.q, cam.t, frame, tag.q, tag.t);
+      if (intrinsics != nullptr)
+        problem_->AddResidualBlock(RefinedTagCost::CreateWithIntrinsics(model, size_m, o.corners_px), lossFor(oi),
+                                   cam.q, cam.t, frame, tag.q, tag.t, intrinsics);
+      else
+        problem_->AddResidualBlock(RefinedTagCost::Create(model, size_m, o.corners_px), lossFor(oi), cam.q, cam.t,
+                                   frame, tag.q, tag.t);
     } else {
       const Pose3 T_map_tag = fromQuatPose(state_->tags[o.tag]);
       std::array<Eigen::Vector3d, 4> corners_map;
       const auto corners_tag = tagCornersInTag(size_m);
       for (int k = 0; k < 4; ++k) corners_map[k] = T_map_tag * corners_tag[k];
-      problem_->AddResidualBlock(FixedTagCost::Create(&rig.cameras[o.camera].model, corners_map, o.corners_px),
-                                 lossFor(oi), cam.q, cam.t, frame);
+      if (intrinsics != nullptr)
+        problem_->AddResidualBlock(FixedTagCost::CreateWithIntrinsics(model, corners_map, o.corners_px), lossFor(oi),
+                                   cam.q, cam.t, frame, intrinsics);
+      else
+        problem_->AddResidualBlock(FixedTagCost::Create(model, corners_map, o.corners_px), lossFor(oi), cam.q, cam.t,
+                                   frame);
     }
+  }
+  // The intrinsics blocks: held whole, or the held values (padding, the
+  // terms the drive cannot determine) on a subset manifold, with a weak
+  // prior around the rig's values.
+  for (std::size_t c = 0; c < state_->cameras.size(); ++c) {
+    double* intrinsics = intrinsicsOf(static_cast<int>(c));
+    if (intrinsics == nullptr || !camera_in_problem_[c]) continue;
+    const bool variable = c < config_.intrinsics_variable.size() && config_.intrinsics_variable[c];
+    const CameraIntrinsics& k0 = rig.cameras[c].model.intrinsics();
+    const int used = 4 + static_cast<int>(k0.coefficients.size());
+    std::vector<int> held;
+    for (int i = used; i < kIntrinsicsBlock; ++i) held.push_back(i);
+    if (c < config_.intrinsics_held.size())
+      for (int i : config_.intrinsics_held[c])
+        if (i < used) held.push_back(i);
+    std::sort(held.begin(), held.end());
+    held.erase(std::unique(held.begin(), held.end()), held.end());
+    if (!variable || static_cast<int>(held.size()) >= kIntrinsicsBlock) {
+      problem_->SetParameterBlockConstant(intrinsics);
+      continue;
+    }
+    if (!held.empty()) ceres_compat::setSubsetConstant(problem_.get(), intrinsics, kIntrinsicsBlock, held);
+    intrinsics_free_[c] = kIntrinsicsBlock - static_cast<int>(held.size());
+    std::vector<double> x0(kIntrinsicsBlock, 0.0), sigma(kIntrinsicsBlock, 0.0);
+    CameraModel::packIntrinsics(k0, x0.data());
+    const double f = 0.5 * (k0.fx + k0.fy);
+    for (int i = 0; i < used; ++i)
+      sigma[i] = i < 4 ? config_.intrinsics_prior_focal_fraction * f : config_.intrinsics_prior_distortion;
+    for (int i : held) sigma[i] = 0.0;
+    problem_->AddResidualBlock(IntrinsicsPriorCost::Create(x0, sigma), nullptr, intrinsics);
   }
   for (int f : config_.extra_frames) {
     if (frame_in_problem_[f]) continue;
@@ -156,12 +201,15 @@ bool CalibrationProblem::cameraEstimated(int c) const {
   return camera_in_problem_[c] && config_.camera_variable[c];
 }
 
+bool CalibrationProblem::intrinsicsEstimated(int c) const { return intrinsics_free_[c] > 0; }
+
 int CalibrationProblem::tangentParameterCount() const {
   int n = 0;
   for (std::size_t f = 0; f < frame_in_problem_.size(); ++f) n += frame_in_problem_[f] ? 6 : 0;
   for (std::size_t c = 0; c < camera_in_problem_.size(); ++c) n += cameraEstimated(static_cast<int>(c)) ? 6 : 0;
   for (std::size_t t = 0; t < tag_in_problem_.size(); ++t)
     n += (tag_in_problem_[t] && static_cast<int>(t) != config_.anchor_tag) ? 6 : 0;
+  for (int k : intrinsics_free_) n += k;
   return n + (bias_estimated_ ? 3 : 0);
 }
 
@@ -184,6 +232,7 @@ SolveReport CalibrationProblem::solve() {
   for (std::size_t c = 0; c < camera_in_problem_.size(); ++c) reduced_size += cameraEstimated(static_cast<int>(c)) ? 6 : 0;
   for (std::size_t t = 0; t < tag_in_problem_.size(); ++t)
     reduced_size += (tag_in_problem_[t] && static_cast<int>(t) != config_.anchor_tag) ? 6 : 0;
+  for (int k : intrinsics_free_) reduced_size += k;
   if (!has_odometry_ && reduced_size > 0) {
     auto* ordering = new ceres::ParameterBlockOrdering;
     for (std::size_t f = 0; f < frame_in_problem_.size(); ++f)
@@ -198,6 +247,9 @@ SolveReport CalibrationProblem::solve() {
       ordering->AddElementToGroup(state_->tags[t].q, 1);
       ordering->AddElementToGroup(state_->tags[t].t, 1);
     }
+    for (std::size_t c = 0; c < camera_in_problem_.size(); ++c)
+      if (camera_in_problem_[c] && c < state_->intrinsics.size() && !state_->intrinsics[c].empty())
+        ordering->AddElementToGroup(state_->intrinsics[c].data(), 1);
     options.linear_solver_ordering.reset(ordering);  // a shared_ptr in Ceres 1.14 and 2.x
     options.linear_solver_type = reduced_size <= 600 ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
   } else {

@@ -25,6 +25,15 @@ struct ProblemConfig {
   const Rig* rig = nullptr;
   const TagMap* map = nullptr;
   std::vector<bool> camera_variable;  // per rig camera: estimated (else held)
+  // --refine-intrinsics: per rig camera, its intrinsics block (State::
+  // intrinsics, when not empty) estimated; else held. intrinsics_held: per
+  // camera, indices of the block held at their value (the distortion terms
+  // the drive cannot determine; the padding is always held).
+  std::vector<bool> intrinsics_variable;
+  std::vector<std::vector<int>> intrinsics_held;
+  // Weak prior of the estimated intrinsics around the rig's: sigma of f and
+  // c as a fraction of the focal length, of the distortion coefficients.
+  double intrinsics_prior_focal_fraction = 0.5, intrinsics_prior_distortion = 1.0;
   // Weak prior of the estimated extrinsics around the rig's (0: none). Its
   // residual is in units of sigma while the sightings' are in px.
   double extrinsic_prior_sigma_m = 1.0, extrinsic_prior_sigma_rad = 1.0;
@@ -84,6 +93,8 @@ class CalibrationProblem {
   ceres::Problem& problem() { return *problem_; }
   // Whether camera c's blocks are parameters of the problem and not constant.
   bool cameraEstimated(int c) const;
+  // Whether camera c's intrinsics block is a parameter of the problem and not constant.
+  bool intrinsicsEstimated(int c) const;
   // Number of estimated (tangent) parameters and of residuals.
   int tangentParameterCount() const;
   int residualCount() const { return problem_->NumResiduals(); }
@@ -94,6 +105,7 @@ class CalibrationProblem {
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<bool> frame_in_problem_;
   std::vector<bool> camera_in_problem_;
+  std::vector<int> intrinsics_free_;  // per camera: estimated values of its intrinsics block (0: held or absent)
   std::vector<bool> tag_in_problem_;
   bool has_odometry_ = false;
   bool bias_estimated_ = false;

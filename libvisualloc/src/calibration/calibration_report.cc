@@ -29,6 +29,42 @@ std::string poseCell(const Pose3& T) {
   return s.str();
 }
 
+// --refine-intrinsics: coverage, then per value initial, refined, change and std.
+std::string intrinsicsMarkdown(const CalibrationResult& r) {
+  std::ostringstream md;
+  md << "\n## Intrinsics (--refine-intrinsics)\n\n";
+  for (const IntrinsicsCalibration& ic : r.intrinsics) {
+    md << "### " << ic.camera << (ic.refined ? "" : ": REFUSED") << "\n\n";
+    md << "Coverage (before solving): " << ic.sightings << " sightings; corners in "
+       << fmt("%.0f", ic.cell_fraction * 100.0) << " % of the 8x6 image cells, out to "
+       << fmt("%.0f", ic.radius_fraction * 100.0) << " % of the half-diagonal; tags " << fmt("%.2f", ic.depth_min_m)
+       << " .. " << fmt("%.2f", ic.depth_max_m) << " m deep, up to " << fmt("%.1f", ic.max_view_angle_deg)
+       << " deg off their normal.\n\n";
+    if (!ic.refined) {
+      md << ic.refused_reason << "\n\n";
+      continue;
+    }
+    md << "| value | rig.yaml | refined | change | std (honest) | std (formal) | std (bootstrap) |\n"
+          "|---|---|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < ic.names.size(); ++i) {
+      const char* f = i < 4 ? "%.3f" : "%.6f";
+      md << "| " << ic.names[i] << " | " << fmt(f, ic.initial[i]) << " | " << fmt(f, ic.value[i]) << " | "
+         << fmt(f, ic.value[i] - ic.initial[i]) << " | ";
+      if (ic.held[i]) {
+        md << "held (not determined by the coverage) | | |\n";
+        continue;
+      }
+      md << (ic.has_stddev ? fmt(f, ic.stddev[i]) : std::string("n/a")) << " | "
+         << (ic.has_stddev ? fmt(f, ic.formal_stddev[i]) : std::string("")) << " | "
+         << (ic.has_bootstrap ? fmt(f, ic.bootstrap_stddev[i]) : std::string("")) << " |\n";
+    }
+    md << "\nfx, fy, cx, cy in px; distortion unitless. Correlation of the focal length with the camera's position "
+          "along its optical axis: fx "
+       << fmt("%.3f", ic.fx_depth_correlation) << ", fy " << fmt("%.3f", ic.fy_depth_correlation) << ".\n\n";
+  }
+  return md.str();
+}
+
 }  // namespace
 
 std::string calibrationReportMarkdown(const CalibrationResult& r, const std::string& title) {
@@ -77,6 +113,8 @@ std::string calibrationReportMarkdown(const CalibrationResult& r, const std::str
   md << "| camera | initial | refined |\n|---|---|---|\n";
   for (const CameraCalibration& c : r.cameras)
     md << "| " << c.name << " | " << poseCell(c.T_base_camera_initial) << " | " << poseCell(c.T_base_camera) << " |\n";
+
+  if (!r.intrinsics.empty()) md << intrinsicsMarkdown(r);
 
   md << "\n## Data\n\n";
   md << "- frames: " << r.frames_total << " in the log, " << r.frames_used << " used, " << r.frames_dropped

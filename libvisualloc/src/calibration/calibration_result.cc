@@ -15,6 +15,7 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
   // (and map) through the refined frame poses, i.e. how far the initial
   // extrinsics are from explaining the calibrated trajectory.
   State before = state_;
+  before.intrinsics.clear();  // the rig's intrinsics, as given
   for (std::size_t c = 0; c < rig_.cameras.size(); ++c) before.cameras[c] = toQuatPose(rig_.cameras[c].T_base_camera);
   for (std::size_t t = 0; t < map_.size(); ++t) before.tags[t] = toQuatPose(map_.tags()[t].T_map_tag);
   std::vector<double> sq_before(n_cameras, 0.0), sq_after(n_cameras, 0.0);
@@ -30,6 +31,7 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
   result_.pixel_sigma_px = pixel_sigma_px_;
 
   ExtrinsicCovariance cov;
+  IntrinsicsCovariance intrinsics_cov;
   if (options_.compute_covariance) {
     if (options_.progress) {
       CalibrationProgress p;
@@ -42,11 +44,14 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
     if (cov.rank_deficient) result_.warnings.push_back(cov.message);
     // The honest part (calibration_uncertainty.cc): what the per-corner
     // independent noise of the formal covariance cannot show.
+    if (!result_.intrinsics.empty())
+      intrinsics_cov = computeIntrinsicsCovariance(problem, &state_, std::max(1, options_.num_threads));
     if (cov.computed) {
       has_bootstrap_ = bootstrapCovariance(sel, &bootstrap_cov_);
       has_intrinsics_ = intrinsicsCovariance(sel, &intrinsics_cov_);
     }
   }
+  if (!result_.intrinsics.empty()) fillIntrinsics(intrinsics_cov, has_bootstrap_, bootstrap_intrinsics_cov_);
 
   std::vector<int> rejected(n_cameras, 0);
   for (const RejectedSighting& r : result_.rejected) {

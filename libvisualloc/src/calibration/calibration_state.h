@@ -7,6 +7,10 @@
 //   frame pose T_map_base: one block of 6, [angle-axis (3, rad), t (3, m)],
 //     one block so that the Schur solvers can eliminate it as a whole, and no
 //     manifold needed (angle-axis is regular for |angle| < 2 pi).
+//   camera intrinsics (--refine-intrinsics): one block of kIntrinsicsBlock
+//     values [fx, fy, cx, cy (px), distortion coefficients (unitless)]
+//     (CameraModel::packIntrinsics order), padded with zeros held constant
+//     for models with fewer coefficients.
 #pragma once
 
 #include <array>
@@ -100,8 +104,14 @@ struct OdometryLink {
   double sigma_tilt_rad = 1.0;  // roll, pitch
 };
 
+constexpr int kIntrinsicsBlock = CameraModel::kMaxIntrinsics;
+
 struct State {
   std::vector<QuatPose> cameras;  // T_base_camera, rig order
+  // Per camera: its intrinsics as a parameter block of kIntrinsicsBlock
+  // values when they are estimated (--refine-intrinsics), else empty (the
+  // rig's model is used as it is).
+  std::vector<std::vector<double>> intrinsics;
   std::vector<QuatPose> tags;     // T_map_tag, map order
   std::vector<Frame> frames;
   // Systematic odometry errors [translation scale, yaw drift rad/m, yaw
@@ -110,7 +120,7 @@ struct State {
 };
 
 // Corner residuals (projected - observed, px) of one observation with the
-// robot at T_map_base and the state's extrinsics and map. Returns false when
+// robot at T_map_base and the state's extrinsics, intrinsics and map. Returns false when
 // a corner lies outside the camera model's domain (CameraModel::project:
 // behind a pinhole camera, beyond an equidistant lens's largest angle).
 inline bool observationResiduals(const Rig& rig, const TagMap& map, const State& state,
@@ -119,10 +129,19 @@ inline bool observationResiduals(const Rig& rig, const TagMap& map, const State&
   const Pose3 T_camera_map = (T_map_base * fromQuatPose(state.cameras[o.camera])).inverse();
   const Pose3 T_map_tag = fromQuatPose(state.tags[o.tag]);
   const auto corners = tagCornersInTag(map.tags()[o.tag].size_m);
+  const CameraModel& model = rig.cameras[o.camera].model;
+  const bool estimated = static_cast<std::size_t>(o.camera) < state.intrinsics.size() &&
+                         !state.intrinsics[o.camera].empty();
   for (int k = 0; k < 4; ++k) {
     const Eigen::Vector3d p = T_camera_map * (T_map_tag * corners[k]);
     Eigen::Vector2d px;
-    if (!rig.cameras[o.camera].model.project(p, &px)) return false;
+    if (estimated) {  // the state's intrinsics, the rig model's domain (as the costs)
+      if (!model.canProject(p)) return false;
+      CameraModel::projectWithIntrinsics(model.intrinsics().model, state.intrinsics[o.camera].data(), p.data(),
+                                         px.data());
+    } else if (!model.project(p, &px)) {
+      return false;
+    }
     (*res)[k] = px - o.corners_px[k];
   }
   return true;

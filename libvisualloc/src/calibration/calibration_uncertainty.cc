@@ -38,7 +38,8 @@ Eigen::Matrix<double, 6, 1> offsetOf(const Pose3& T, const Pose3& T0) {
 }  // namespace
 
 bool Calibrator::resolveOffsets(const ProblemConfig& config, const std::vector<int>& active,
-                                std::vector<Eigen::Matrix<double, 6, 1>>* offsets) {
+                                std::vector<Eigen::Matrix<double, 6, 1>>* offsets,
+                                std::vector<Eigen::VectorXd>* intrinsics_offsets) {
   const State saved = state_;
   bool ok = false;
   {
@@ -50,6 +51,16 @@ bool Calibrator::resolveOffsets(const ProblemConfig& config, const std::vector<i
       if (!problem.cameraEstimated(static_cast<int>(c))) continue;
       (*offsets)[c] = offsetOf(fromQuatPose(state_.cameras[c]), fromQuatPose(saved.cameras[c]));
       ok = ok && (*offsets)[c].allFinite();
+    }
+    if (intrinsics_offsets != nullptr) {
+      intrinsics_offsets->assign(rig_.cameras.size(), Eigen::VectorXd());
+      for (std::size_t c = 0; c < rig_.cameras.size(); ++c) {
+        if (!problem.intrinsicsEstimated(static_cast<int>(c))) continue;
+        const Eigen::Map<const Eigen::VectorXd> now(state_.intrinsics[c].data(), kIntrinsicsBlock);
+        const Eigen::Map<const Eigen::VectorXd> was(saved.intrinsics[c].data(), kIntrinsicsBlock);
+        (*intrinsics_offsets)[c] = now - was;
+        ok = ok && (*intrinsics_offsets)[c].allFinite();
+      }
     }
   }
   state_ = saved;
@@ -71,6 +82,7 @@ bool Calibrator::bootstrapCovariance(const FrameSelection& sel, std::vector<Cov6
   config.max_iterations = std::min(config.max_iterations, kReplicateMaxIterations);
   const std::size_t n_cameras = rig_.cameras.size();
   std::vector<std::vector<Eigen::Matrix<double, 6, 1>>> samples;
+  std::vector<std::vector<Eigen::VectorXd>> intrinsics_samples;  // --refine-intrinsics
   for (int b = 0; b < n_rep; ++b) {
     std::mt19937_64 rng(options_.bootstrap_seed + static_cast<unsigned long long>(b));
     // rng() % n, not std::uniform_int_distribution: the same draws with any
@@ -88,8 +100,10 @@ bool Calibrator::bootstrapCovariance(const FrameSelection& sel, std::vector<Cov6
     for (int f : frames)
       if (count[f] == 0 && linked[f]) config.extra_frames.push_back(f);
     std::vector<Eigen::Matrix<double, 6, 1>> offsets;
-    if (resolveOffsets(config, active, &offsets)) {
+    std::vector<Eigen::VectorXd> intrinsics_offsets;
+    if (resolveOffsets(config, active, &offsets, &intrinsics_offsets)) {
       samples.push_back(offsets);
+      intrinsics_samples.push_back(intrinsics_offsets);
     } else {
       ++result_.bootstrap_replicates_failed;
     }
@@ -114,16 +128,31 @@ bool Calibrator::bootstrapCovariance(const FrameSelection& sel, std::vector<Cov6
     for (const auto& s : samples) C += (s[c] - mean) * (s[c] - mean).transpose();
     C /= static_cast<double>(samples.size() - 1);
   }
+  // The same spread for the refined intrinsics blocks.
+  bootstrap_intrinsics_cov_.assign(n_cameras, Eigen::MatrixXd());
+  for (std::size_t c = 0; c < n_cameras; ++c) {
+    if (intrinsics_samples.front()[c].size() == 0) continue;
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(kIntrinsicsBlock);
+    for (const auto& s : intrinsics_samples) mean += s[c];
+    mean /= static_cast<double>(intrinsics_samples.size());
+    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(kIntrinsicsBlock, kIntrinsicsBlock);
+    for (const auto& s : intrinsics_samples) C += (s[c] - mean) * (s[c] - mean).transpose();
+    bootstrap_intrinsics_cov_[c] = C / static_cast<double>(intrinsics_samples.size() - 1);
+  }
   return true;
 }
 
 bool Calibrator::intrinsicsCovariance(const FrameSelection& sel, std::vector<Cov6>* out) {
   bool any = false;
-  for (const RigCamera& c : rig_.cameras)
-    for (double s : c.intrinsics_sigma) any = any || s > 0.0;
+  for (std::size_t c = 0; c < rig_.cameras.size(); ++c)
+    for (double s : rig_.cameras[c].intrinsics_sigma)
+      any = any || (s > 0.0 && !(c < refine_intrinsics_.size() && refine_intrinsics_[c]));
   if (!any) return false;
   out->assign(rig_.cameras.size(), Cov6::Zero());
   for (std::size_t c = 0; c < rig_.cameras.size(); ++c) {
+    // Intrinsics estimated (--refine-intrinsics): their uncertainty is in the
+    // solve's covariance and the bootstrap; moving the rig's start does nothing.
+    if (c < refine_intrinsics_.size() && refine_intrinsics_[c]) continue;
     const std::vector<double>& sigma = rig_.cameras[c].intrinsics_sigma;
     for (std::size_t k = 0; k < sigma.size(); ++k) {
       if (!(sigma[k] > 0.0)) continue;

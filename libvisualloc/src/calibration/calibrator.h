@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/calibration_intrinsics.h"
 #include "calibration/calibration_problem.h"
 #include "calibration/calibration_state.h"
 #include "calibration/frame_selection.h"
@@ -60,6 +61,13 @@ class Calibrator {
   // calibration_result.cc: the guards against a diverged solution (errors).
   void checkSolution();
   FrameSelection select(bool throw_if_too_few);
+  // calibration_intrinsics.cc (--refine-intrinsics): before solving, the
+  // coverage of each such camera's image, refusal or the distortion terms
+  // held, the intrinsics blocks in the state; after, the values, stds and
+  // warnings into result_ (and the refined models into result_.rig).
+  void prepareIntrinsics(const FrameSelection& sel);
+  void fillIntrinsics(const IntrinsicsCovariance& cov, bool has_bootstrap,
+                      const std::vector<Eigen::MatrixXd>& bootstrap_cov);
   // calibration_uncertainty.cc: the bootstrap and intrinsics covariances of
   // every camera (zero for cameras not estimated) at the current solution,
   // which they leave as they found it. False when not computed.
@@ -68,8 +76,11 @@ class Calibrator {
   // The extrinsics of the estimated cameras after a re-solve from the
   // solution with `config` over `active`, as offsets (t - t0, Log(R R0^T))
   // from the solution; the state is restored. False when Ceres failed.
+  // intrinsics_offsets, if given, receives per camera the refined
+  // intrinsics block's change (empty for cameras whose intrinsics are held).
   bool resolveOffsets(const ProblemConfig& config, const std::vector<int>& active,
-                      std::vector<Eigen::Matrix<double, 6, 1>>* offsets);
+                      std::vector<Eigen::Matrix<double, 6, 1>>* offsets,
+                      std::vector<Eigen::VectorXd>* intrinsics_offsets = nullptr);
   ProblemConfig problemConfig(const std::string& stage, bool estimate, const std::vector<OdometryLink>& links,
                               bool planar, double function_tolerance, double loss_scale_px) const;
   std::unique_ptr<CalibrationProblem> solveStage(const std::string& stage, bool estimate, const std::vector<int>& active,
@@ -99,6 +110,11 @@ class Calibrator {
   std::vector<int> frame_pool_camera_;  // the one camera that placed each frame, or -1
   double pixel_sigma_px_ = 1.0;         // corner noise the sightings are weighted with
   std::vector<Cov6> bootstrap_cov_, intrinsics_cov_;  // per camera (calibration_uncertainty.cc)
+  // --refine-intrinsics: per camera estimated (false also when refused), the
+  // block indices held, and the bootstrap covariance of the blocks.
+  std::vector<bool> refine_intrinsics_;
+  std::vector<std::vector<int>> intrinsics_held_;
+  std::vector<Eigen::MatrixXd> bootstrap_intrinsics_cov_;
   bool has_bootstrap_ = false, has_intrinsics_ = false;
 };
 

@@ -50,6 +50,15 @@ struct MapToCamera {
     camera.projectT(p_cam.data(), px);
     return true;
   }
+  // The same through intrinsics that are parameters (calibration_state.h
+  // layout; --refine-intrinsics): the model's projection
+  // (CameraModel::projectWithIntrinsics) and its domain at its rig values.
+  bool project(const CameraModel& camera, const T* intrinsics, const Eigen::Matrix<T, 3, 1>& p_map, T* px) const {
+    const Eigen::Matrix<T, 3, 1> p_cam = R_cm * p_map + t_cm;
+    if (!camera.canProjectT(p_cam.data())) return false;
+    CameraModel::projectWithIntrinsics(camera.intrinsics().model, intrinsics, p_cam.data(), px);
+    return true;
+  }
 };
 
 // The four corners of one tag sighting whose map position is known (map
@@ -74,9 +83,28 @@ class FixedTagCost {
     return true;
   }
 
+  // With the camera's intrinsics a parameter block (kIntrinsicsBlock values).
+  template <typename T>
+  bool operator()(const T* q_bc, const T* t_bc, const T* frame_pose, const T* intrinsics, T* r) const {
+    const MapToCamera<T> T_cm(q_bc, t_bc, frame_pose);
+    for (int k = 0; k < 4; ++k) {
+      T px[2];
+      if (!T_cm.project(*camera_, intrinsics, corners_map_[k].cast<T>(), px)) return false;
+      r[2 * k] = px[0] - T(observed_[k][0]);
+      r[2 * k + 1] = px[1] - T(observed_[k][1]);
+    }
+    return true;
+  }
+
   static ceres::CostFunction* Create(const CameraModel* camera, const std::array<Eigen::Vector3d, 4>& corners_map,
                                      const TagCornersPx& observed_px) {
     return new ceres::AutoDiffCostFunction<FixedTagCost, 8, 4, 3, 6>(
+        new FixedTagCost(camera, corners_map, observed_px));
+  }
+  static ceres::CostFunction* CreateWithIntrinsics(const CameraModel* camera,
+                                                   const std::array<Eigen::Vector3d, 4>& corners_map,
+                                                   const TagCornersPx& observed_px) {
+    return new ceres::AutoDiffCostFunction<FixedTagCost, 8, 4, 3, 6, kIntrinsicsBlock>(
         new FixedTagCost(camera, corners_map, observed_px));
   }
 
@@ -110,8 +138,31 @@ class RefinedTagCost {
     return true;
   }
 
+  // With the camera's intrinsics a parameter block (kIntrinsicsBlock values).
+  template <typename T>
+  bool operator()(const T* q_bc, const T* t_bc, const T* frame_pose, const T* q_mt, const T* t_mt,
+                  const T* intrinsics, T* r) const {
+    const MapToCamera<T> T_cm(q_bc, t_bc, frame_pose);
+    const Eigen::Map<const Eigen::Quaternion<T>> q(q_mt);
+    const Eigen::Matrix<T, 3, 3> R_mt = q.toRotationMatrix();
+    const Eigen::Matrix<T, 3, 1> t(t_mt[0], t_mt[1], t_mt[2]);
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Matrix<T, 3, 1> p = R_mt * corners_tag_[k].cast<T>() + t;
+      T px[2];
+      if (!T_cm.project(*camera_, intrinsics, p, px)) return false;
+      r[2 * k] = px[0] - T(observed_[k][0]);
+      r[2 * k + 1] = px[1] - T(observed_[k][1]);
+    }
+    return true;
+  }
+
   static ceres::CostFunction* Create(const CameraModel* camera, double tag_size_m, const TagCornersPx& observed_px) {
     return new ceres::AutoDiffCostFunction<RefinedTagCost, 8, 4, 3, 6, 4, 3>(
+        new RefinedTagCost(camera, tag_size_m, observed_px));
+  }
+  static ceres::CostFunction* CreateWithIntrinsics(const CameraModel* camera, double tag_size_m,
+                                                   const TagCornersPx& observed_px) {
+    return new ceres::AutoDiffCostFunction<RefinedTagCost, 8, 4, 3, 6, 4, 3, kIntrinsicsBlock>(
         new RefinedTagCost(camera, tag_size_m, observed_px));
   }
 
@@ -321,6 +372,36 @@ class PosePriorCost {
   const Eigen::Vector3d t0_;
   const double inv_sigma_m_;
   const double inv_sigma_rad_;
+};
+
+// A weak prior holding the estimated intrinsics near their rig values
+// (residual (x - x0) / sigma per value; sigma 0 = no residual, for the
+// padding): like the extrinsics' weak prior, negligible against the
+// sightings in any direction they determine, and what keeps the covariance
+// computable where they determine nothing.
+class IntrinsicsPriorCost {
+ public:
+  IntrinsicsPriorCost(const std::vector<double>& x0, const std::vector<double>& sigma) {
+    for (int i = 0; i < kIntrinsicsBlock; ++i) {
+      x0_[i] = x0[i];
+      inv_sigma_[i] = sigma[i] > 0.0 ? 1.0 / sigma[i] : 0.0;
+    }
+  }
+
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    for (int i = 0; i < kIntrinsicsBlock; ++i) r[i] = (x[i] - T(x0_[i])) * T(inv_sigma_[i]);
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const std::vector<double>& x0, const std::vector<double>& sigma) {
+    return new ceres::AutoDiffCostFunction<IntrinsicsPriorCost, kIntrinsicsBlock, kIntrinsicsBlock>(
+        new IntrinsicsPriorCost(x0, sigma));
+  }
+
+ private:
+  double x0_[kIntrinsicsBlock];
+  double inv_sigma_[kIntrinsicsBlock];
 };
 
 }  // namespace visualloc::calib

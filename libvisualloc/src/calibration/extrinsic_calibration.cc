@@ -267,6 +267,11 @@ ProblemConfig Calibrator::problemConfig(const std::string& stage, bool estimate,
   config.camera_variable.assign(rig_.cameras.size(), false);
   if (estimate)
     for (std::size_t c = 0; c < rig_.cameras.size(); ++c) config.camera_variable[c] = !fixed_[c] && observable_[c];
+  config.intrinsics_variable.assign(rig_.cameras.size(), false);
+  if (estimate)
+    for (std::size_t c = 0; c < rig_.cameras.size(); ++c)
+      config.intrinsics_variable[c] = c < refine_intrinsics_.size() && refine_intrinsics_[c];
+  config.intrinsics_held = intrinsics_held_;
   config.refine_map = estimate && options_.refine_map;
   config.anchor_tag = anchor_tag_;
   config.map_prior_sigma_m = options_.map_prior_sigma_m;
@@ -319,6 +324,16 @@ CalibrationResult Calibrator::run() {
       throw InputError("", 0, "fix", "camera '" + name + "' is not in the rig (cameras: " + names + ")");
     }
     fixed_[c] = true;
+  }
+  refine_intrinsics_.assign(rig_.cameras.size(), false);
+  for (const std::string& name : options_.refine_intrinsics) {
+    const int c = rig_.indexOf(name);
+    if (c < 0) {
+      std::string names;
+      for (const auto& cam : rig_.cameras) names += (names.empty() ? "" : ", ") + cam.name;
+      throw InputError("", 0, "refine-intrinsics", "camera '" + name + "' is not in the rig (cameras: " + names + ")");
+    }
+    refine_intrinsics_[c] = true;
   }
   planar_ = options_.planar_prior == PlanarPrior::kOn ||
             (options_.planar_prior == PlanarPrior::kAuto && !odometry_.empty());
@@ -394,6 +409,10 @@ CalibrationResult Calibrator::run() {
     const MapTag& a = map_.tags()[anchor_tag_];
     result_.map_anchor = tagName(a.family, a.id);
   }
+
+  // --refine-intrinsics: from here on those cameras' intrinsics are
+  // parameters (what the drive shows of the image decides which).
+  if (!options_.refine_intrinsics.empty()) prepareIntrinsics(sel);
 
   // The full problem, then the outlier rounds. With outliers still in, the
   // robust loss makes the last digits slow to come: the solves before a

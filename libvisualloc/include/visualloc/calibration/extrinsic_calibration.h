@@ -221,6 +221,42 @@ struct CalibrationOptions {
   // propagated into every estimated extrinsic: one re-solve per intrinsic
   // with it moved by its sigma (independent errors, linearised), always on.
 
+  // --refine-intrinsics: these cameras' intrinsics (fx, fy, cx, cy and the
+  // distortion coefficients of their model) are estimated with the
+  // extrinsics and the frame poses, through the same raw-pixel costs (names
+  // must exist in the rig). Empty: intrinsics constant, as rig.yaml gives
+  // them. Observability, before solving, from the sightings of the camera
+  // (calibration_intrinsics.cc): the fraction of the cells of an 8 x 6 grid
+  // over the image holding a corner, and the largest distance of a corner
+  // from the principal point as a fraction of the half-diagonal. Fewer
+  // cells than intrinsics_min_cells (or fewer sightings than
+  // intrinsics_min_sightings), or a half of the image about the principal
+  // point (left, right, above, below) holding under intrinsics_min_half of
+  // the corners (they do not surround the centre), refuses that camera's intrinsics (held, a warning
+  // says what to record); fewer cells than intrinsics_warn_cells warns.
+  // Distortion terms the radius reached cannot determine are held at their
+  // rig values: k1 needs intrinsics_radius_k1, k2 (equidistant k2) ..._k2,
+  // plumb_bob's k3 / equidistant's k3, k4 ..._k3 of the half-diagonal; the
+  // tangential p1, p2 need intrinsics_warn_cells.
+  std::vector<std::string> refine_intrinsics;
+  double intrinsics_min_cells = 0.2;
+  double intrinsics_warn_cells = 0.5;
+  int intrinsics_min_sightings = 30;
+  double intrinsics_min_half = 0.03;
+  double intrinsics_radius_k1 = 0.4;
+  double intrinsics_radius_k2 = 0.6;
+  double intrinsics_radius_k3 = 0.85;
+  // After solving: an estimated intrinsic whose standard deviation moves a
+  // pixel at the largest radius seen by more than this is reported as not
+  // determined (a warning); |correlation| of a focal length with the
+  // camera's position along its optical axis above intrinsics_warn_correlation
+  // is reported (focal length and distance trade off).
+  double intrinsics_undetermined_px = 1.0;
+  double intrinsics_warn_correlation = 0.9;
+  // Guard: a focal length changed by more than this fraction, or a centre
+  // moved by more than this fraction of the image width, is an error.
+  double max_intrinsics_change = 0.2;
+
   int max_iterations = 100;
   int num_threads = 2;
   bool compute_covariance = true;
@@ -271,8 +307,37 @@ struct CameraCalibration {
   double rms_after_px = 0.0;
 };
 
+// One camera's --refine-intrinsics: the coverage that decided it, and the
+// estimate. Values in the order fx, fy, cx, cy [px], then the distortion
+// coefficients of the model (unitless), as rig.yaml's intrinsics_sigma.
+struct IntrinsicsCalibration {
+  std::string camera;
+  bool refined = false;          // false: refused (refused_reason says why and what to record)
+  std::string refused_reason;
+  // Coverage of the image by the sightings' corners (before solving).
+  int sightings = 0;
+  double cell_fraction = 0.0;    // of the 8 x 6 cells of the image holding a corner
+  double radius_fraction = 0.0;  // largest corner distance from (cx, cy) / half-diagonal
+  double depth_min_m = 0.0, depth_max_m = 0.0;  // tag centre along the optical axis, at the start
+  double max_view_angle_deg = 0.0;              // largest angle between a tag's normal and the line of sight
+  double min_half_fraction = 0.0;  // of the corners in the emptiest half of the image about (cx, cy)
+  std::vector<std::string> names;  // "fx", "fy", "cx", "cy", "k1", ...
+  std::vector<double> initial;     // rig.yaml's
+  std::vector<double> value;       // the estimate (= initial when held or refused)
+  std::vector<bool> held;          // held at rig.yaml's value (the data cannot determine it)
+  // Standard deviations: stddev the honest one (max of formal and bootstrap
+  // variance), formal the solver's covariance; 0 for held values.
+  bool has_stddev = false;
+  std::vector<double> stddev, formal_stddev, bootstrap_stddev;
+  bool has_bootstrap = false;
+  // Correlation of fx (and fy) with the camera's position along its optical
+  // axis (base frame): near +-1, focal length and distance trade off.
+  double fx_depth_correlation = 0.0, fy_depth_correlation = 0.0;
+};
+
 struct CalibrationResult {
-  Rig rig;                // the refined rig (intrinsics unchanged)
+  Rig rig;                // the refined rig (intrinsics refined only with refine_intrinsics)
+  std::vector<IntrinsicsCalibration> intrinsics;  // one per refine_intrinsics camera, rig order
   TagMap map;             // the refined map when refine_map, else the input map
   std::vector<CameraCalibration> cameras;  // in rig order
   std::vector<RejectedSighting> rejected;
