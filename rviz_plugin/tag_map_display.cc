@@ -12,6 +12,7 @@
 #include <rviz/properties/string_property.h>
 
 #include "visualloc/core/error.h"
+#include "visualloc/core/tag_id.h"
 #include "visualloc/io/yaml_files.h"
 #include "visualloc/survey/map_comparison.h"
 
@@ -183,7 +184,7 @@ void TagMapDisplay::setMap(const visualloc::TagMap& map, const std::string& sour
   for (const visualloc::MapTag& tag : map.tags()) {
     // A tag of a family other than the map's default is labelled with its family.
     const std::string label =
-        tag.family == map.default_family ? std::to_string(tag.id) : tag.family + ":" + std::to_string(tag.id);
+        tag.family == map.default_family ? std::to_string(tag.id) : visualloc::TagId{tag.family, tag.id}.toString();
     visuals.emplace_back(new TagVisual(scene_manager_, map_node_, tag, label));  // throws on a bad size
   }
   clearVisuals();

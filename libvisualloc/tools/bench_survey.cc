@@ -33,6 +33,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "json_writer.h"
+#include "visualloc/core/tag_id.h"
 #include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/sim/random_world.h"
@@ -107,7 +108,7 @@ int runBenchSurvey(int argc, char** argv) {
   }
   SurveyOptions o;
   o.default_tag_size_m = run.map.default_size_m;
-  for (const MapTag& t : run.world_tags.tags()) o.tag_sizes_m[t.family + ":" + std::to_string(t.id)] = t.size_m;
+  for (const MapTag& t : run.world_tags.tags()) o.tag_sizes_m[TagId{t.family, t.id}.toString()] = t.size_m;
   o.solver.num_threads = static_cast<int>(threads);
   if (args.has("verbose"))
     o.solver.progress = [](const CalibrationProgress& p) {

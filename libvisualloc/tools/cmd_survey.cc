@@ -15,6 +15,8 @@
 #include "json_writer.h"
 #include "output_guard.h"
 #include "solver_args.h"
+#include "visualloc/core/error.h"
+#include "visualloc/core/tag_id.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/dataset.h"
@@ -32,15 +34,18 @@ std::pair<std::string, double> parseTagSize(const std::string& text) {
   if (eq == std::string::npos) throw CliError("--tag-size-of expects FAMILY:ID=M or ID=M, got '" + text + "'");
   std::string tag = text.substr(0, eq);
   if (tag.find(':') == std::string::npos) tag = "tag36h11:" + tag;
-  const std::string id = tag.substr(tag.find(':') + 1);
+  TagId id;
+  try {
+    id = TagId::parse(tag);
+  } catch (const InputError& e) {
+    throw CliError("--tag-size-of: bad tag in '" + text + "': " + e.what());
+  }
   char* end = nullptr;
-  const long v = std::strtol(id.c_str(), &end, 10);
-  if (id.empty() || *end != '\0' || v < 0) throw CliError("--tag-size-of: bad tag id in '" + text + "'");
   const std::string size = text.substr(eq + 1);
   const double s = std::strtod(size.c_str(), &end);
   if (size.empty() || *end != '\0' || !(s > 0.0) || !std::isfinite(s))
     throw CliError("--tag-size-of: the size in '" + text + "' must be a number > 0 (metres)");
-  return {tag.substr(0, tag.find(':')) + ":" + std::to_string(v), s};
+  return {id.toString(), s};
 }
 
 void printResult(const SurveyResult& r) {
@@ -51,7 +56,7 @@ void printResult(const SurveyResult& r) {
     const Eigen::Vector3d p = t.T_map_tag.translation();
     char pos[64];
     std::snprintf(pos, sizeof(pos), "%.4f %.4f %.4f", p.x(), p.y(), p.z());
-    std::printf("%-14s %-9s %28s %10.2f %10.3f %7d %7.3f\n", (t.family + ":" + std::to_string(t.id)).c_str(), status,
+    std::printf("%-14s %-9s %28s %10.2f %10.3f %7d %7.3f\n", TagId{t.family, t.id}.toString().c_str(), status,
                 pos, t.sigma_m * 1e3, t.sigma_rad * kDeg, t.frames, t.rms_px);
   }
   for (const UnplacedTag& u : r.unplaced)

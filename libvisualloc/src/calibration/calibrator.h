@@ -15,6 +15,7 @@
 #include "calibration/calibration_state.h"
 #include "calibration/frame_selection.h"
 #include "visualloc/core/covariance.h"
+#include "visualloc/core/tag_id.h"
 #include "visualloc/calibration/extrinsic_calibration.h"
 
 namespace visualloc::calib {
@@ -25,7 +26,8 @@ constexpr double kFineTolerance = 1e-8;    // and of the final one
 constexpr double kSmoothingWindowS = 2.0;  // frame starts: vision medians over +-2 s of odometry
 constexpr double kMinPixelSigmaPx = 0.02;  // floor of the estimated corner noise
 
-inline std::string tagName(const std::string& family, int id) { return family + ":" + std::to_string(id); }
+// "family:id" (core/tag_id.h).
+inline std::string tagName(const std::string& family, int id) { return TagId{family, id}.toString(); }
 
 class Calibrator {
  public:

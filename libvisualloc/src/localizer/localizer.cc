@@ -9,6 +9,7 @@
 #include "localizer/output_smoother.h"
 #include "localizer/suspicious_tags.h"
 #include "visualloc/core/error.h"
+#include "visualloc/core/tag_id.h"
 #include "visualloc/pose/tag_pose.h"
 
 namespace visualloc {
@@ -319,9 +320,9 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
     t.distance_m = u.distance_m;
     t.T_camera_tag = u.T_camera_tag;
     if (!t.accepted) ++m.status.tags_rejected;
-    if (joint.valid && u.verdict != TagVerdict::kNotInMap) m.suspicious.seen(t.family + ":" + std::to_string(t.id));
+    if (joint.valid && u.verdict != TagVerdict::kNotInMap) m.suspicious.seen(TagId{t.family, t.id}.toString());
     if ((u.verdict == TagVerdict::kOutlierCluster || u.verdict == TagVerdict::kHighResidual) && joint.valid)
-      m.suspicious.disagreed(t.family + ":" + std::to_string(t.id));
+      m.suspicious.disagreed(TagId{t.family, t.id}.toString());
   }
   if (!joint.valid) {
     report.outcome = "no_measurement";
@@ -375,7 +376,7 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
         std::sqrt(prior_state->P(0, 0) + prior_state->P(1, 1)) < kConfidentSigmaM)
       for (std::size_t i = 0; i < joint.tags.size(); ++i)
         if (joint.tags[i].verdict == TagVerdict::kUsed)
-          m.suspicious.disagreed(report.tags[i].family + ":" + std::to_string(report.tags[i].id));
+          m.suspicious.disagreed(TagId{report.tags[i].family, report.tags[i].id}.toString());
   }
   return report;
 }

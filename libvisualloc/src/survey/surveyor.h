@@ -12,6 +12,7 @@
 #include "calibration/calibration_state.h"
 #include "survey/survey_problem.h"
 #include "visualloc/survey/tag_survey.h"
+#include "visualloc/core/tag_id.h"
 
 namespace visualloc::survey {
 
@@ -26,7 +27,8 @@ constexpr int kWindowMaxIterations = 50;   // a window's solve is a start: at mo
 constexpr double kWindowHeldS = 60.0;      // a window's solve holds the frames older than this before its end
 constexpr double kKeyframeS = 0.05;        // with odometry: frames this close after a key share its pose (Surveyor::buildKeyframes)
 
-inline std::string tagKey(const std::string& family, int id) { return family + ":" + std::to_string(id); }
+// "family:id" (core/tag_id.h).
+inline std::string tagKey(const std::string& family, int id) { return TagId{family, id}.toString(); }
 
 class Surveyor {
  public:

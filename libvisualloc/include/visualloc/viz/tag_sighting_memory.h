@@ -9,6 +9,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "visualloc/core/tag_id.h"
 #include "visualloc/core/time.h"
 
 namespace visualloc {
@@ -48,7 +49,7 @@ class TagSightingMemory {
     TimeNs used = 0, rejected = 0;
   };
   bool fresh(TimeNs stamp, TimeNs now) const { return decay_ns_ <= 0 || now - stamp <= decay_ns_; }
-  static std::string keyOf(const std::string& family, int id) { return family + "/" + std::to_string(id); }
+  static std::string keyOf(const std::string& family, int id) { return TagId{family, id}.toString(); }
 
   TimeNs decay_ns_;
   std::unordered_map<std::string, Last> last_;
