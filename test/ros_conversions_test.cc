@@ -265,6 +265,36 @@ TEST(SightingsLog, WritesSortedRowsTheCoreCanRead) {
   EXPECT_EQ(visualloc::readSightingsCsv(path).size(), 4u);
 }
 
+TEST(SightingsLog, OdometryLogStartsWithTheLastHoldBeforeStart) {
+  // Images in flight when logging starts are logged with stamps before the
+  // start: the odometry log must reach back over them (hold_ns), and only so
+  // far; a time jump back forgets the samples from before it.
+  const std::string dir = std::string(VISUALLOC_ROS_TEST_TMP) + "/odometry_prelude";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  SightingsLog log(/*hold_ns=*/1000);
+  const visualloc::Pose3 I = visualloc::Pose3::Identity();
+  log.addOdometry(9000, I);   // before a time jump back: forgotten
+  for (visualloc::TimeNs t = 100; t <= 3000; t += 100) log.addOdometry(t, I);  // not logging yet
+  ASSERT_EQ(log.start(dir + "/sightings.csv"), dir + "/sightings.csv");
+  log.addOdometry(3100, I);
+  log.add({[] {
+    visualloc::Sighting s;
+    s.stamp_ns = 2500;  // an image in flight at the start
+    s.camera = "left";
+    return s;
+  }()});
+  log.stop();
+  const std::vector<visualloc::StampedPose> odometry = visualloc::readPosesCsv(dir + "/odometry.csv");
+  ASSERT_FALSE(odometry.empty());
+  EXPECT_EQ(odometry.front().stamp_ns, 2000) << "the samples of the last hold_ns before start, no older";
+  EXPECT_EQ(odometry.back().stamp_ns, 3100);
+  EXPECT_EQ(odometry.size(), 12u);  // 2000..3000 and 3100
+  const std::vector<visualloc::Sighting> rows = visualloc::readSightingsCsv(dir + "/sightings.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_LE(odometry.front().stamp_ns, rows.front().stamp_ns) << "the odometry covers the in-flight image";
+}
+
 TEST(LatestWorker, KeepsOnlyTheNewestWaitingItem) {
   std::mutex m;
   std::condition_variable cv;

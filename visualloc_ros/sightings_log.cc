@@ -59,6 +59,7 @@ std::string SightingsLog::start(const std::string& path) {
   }
   std::fputs("stamp_ns,x,y,z,qx,qy,qz,qw\n", o);
   odometry_file_ = o;
+  for (const auto& [stamp_ns, T] : recent_odometry_) writeOdometryLocked(stamp_ns, T);
   odometry_path_ = odometry;
   file_ = f;
   path_ = chosen;
@@ -113,7 +114,13 @@ void SightingsLog::flush() {
 
 void SightingsLog::addOdometry(visualloc::TimeNs stamp_ns, const visualloc::Pose3& T) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!odometry_file_) return;
+  if (!recent_odometry_.empty() && stamp_ns <= recent_odometry_.back().first) recent_odometry_.clear();  // time went back
+  recent_odometry_.emplace_back(stamp_ns, T);
+  while (!recent_odometry_.empty() && recent_odometry_.front().first < stamp_ns - hold_ns_) recent_odometry_.pop_front();
+  if (odometry_file_) writeOdometryLocked(stamp_ns, T);
+}
+
+void SightingsLog::writeOdometryLocked(visualloc::TimeNs stamp_ns, const visualloc::Pose3& T) {
   const Eigen::Quaterniond q(T.rotation());
   const Eigen::Vector3d& t = T.translation();
   std::fprintf(odometry_file_, "%lld,%.9g,%.9g,%.9g,%.12g,%.12g,%.12g,%.12g\n", static_cast<long long>(stamp_ns),

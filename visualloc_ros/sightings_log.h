@@ -8,11 +8,17 @@
 // any order; rows are therefore held for `hold_ns` (longer than any image's
 // processing lag) and written sorted. A row that arrives after newer rows were
 // written (an image that lagged by more than hold_ns) is dropped and counted.
+// The odometry log beside it starts with the samples of the last hold_ns
+// before start() (kept while not logging), so that it covers the images in
+// flight when logging began: `visualloc survey` / `calibrate` interpolate
+// the robot pose of every sighting between odometry samples.
 // Thread-safe.
 #pragma once
 
 #include <cstdio>
+#include <deque>
 #include <mutex>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -36,7 +42,8 @@ class SightingsLog {
   std::string path() const;
 
   void add(const std::vector<visualloc::Sighting>& rows);
-  // One odometry sample (newer than the previous one: the core accepted it).
+  // One odometry sample (newer than the previous one: the core accepted it);
+  // also while not logging (kept for hold_ns, for the next start()).
   void addOdometry(visualloc::TimeNs stamp_ns, const visualloc::Pose3& T_odom_base);
   std::string odometryPath() const;
   // Writes the rows older than the newest stamp minus hold_ns and flushes the file.
@@ -47,6 +54,7 @@ class SightingsLog {
 
  private:
   void writeLocked(bool all);
+  void writeOdometryLocked(visualloc::TimeNs stamp_ns, const visualloc::Pose3& T_odom_base);
 
   const visualloc::TimeNs hold_ns_;
   mutable std::mutex mutex_;
@@ -54,6 +62,7 @@ class SightingsLog {
   std::FILE* odometry_file_ = nullptr;
   std::string path_, odometry_path_;
   std::vector<visualloc::Sighting> held_;
+  std::deque<std::pair<visualloc::TimeNs, visualloc::Pose3>> recent_odometry_;  // the last hold_ns
   visualloc::TimeNs newest_ns_ = 0;
   visualloc::TimeNs last_written_ns_ = 0;
   long written_ = 0;
