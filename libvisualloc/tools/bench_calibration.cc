@@ -1,7 +1,7 @@
 // `visualloc bench calibration [--seeds N] [--first S] [--tag-noise PX] [--bootstrap N]`:
 // the randomized worlds (sim/random_world.h) with corner noise correlated
 // within a tag, calibrated from 5 cm / 5 deg off with no camera fixed
-// (calibration/calibration_sweep.h), against the simulator's truth. One row
+// (eval/calibration_sweep.h), against the simulator's truth. One row
 // per world: its rig, per camera the largest |error| / sigma over the six
 // DOF with the honest and with the formal standard deviation; then how many
 // worlds have every observable camera within 3 sigma. Last line: one JSON
@@ -13,7 +13,7 @@
 #include "cli_args.h"
 #include "commands.h"
 #include "json_writer.h"
-#include "visualloc/calibration/calibration_sweep.h"
+#include "visualloc/eval/calibration_sweep.h"
 
 namespace visualloc::cli {
 

@@ -13,7 +13,6 @@ target_sources(visualloc_core PRIVATE
   calibration_covariance.cc
   calibration_uncertainty.cc
   calibration_split_half.cc
-  calibration_sweep.cc
   calibration_time_offset.cc
   calibration_report.cc
   calibration_intrinsics.cc)
@@ -29,8 +28,6 @@ visualloc_add_test(calibration_odometry_links_test odometry_links_test.cc)
 visualloc_add_test(random_world_calibration_test random_world_calibration_test.cc)
 # Honest standard deviations and the split-half check on the real data.
 visualloc_add_test(calibration_uncertainty_test calibration_uncertainty_test.cc)
-# The honest sigmas on randomized worlds with correlated corner noise (a few seeds of `bench calibration`).
-visualloc_add_test(calibration_sweep_test calibration_sweep_test.cc)
 # Camera time offsets recovered in simulation.
 visualloc_add_test(calibration_time_offset_test time_offset_test.cc)
 # --refine-intrinsics: intrinsics recovered in simulation, the observability refusal, EuRoC against its factory values.

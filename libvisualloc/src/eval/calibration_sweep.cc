@@ -1,5 +1,5 @@
-// The calibration on randomized worlds (visualloc/calibration/calibration_sweep.h).
-#include "visualloc/calibration/calibration_sweep.h"
+// The calibration on randomized worlds (visualloc/eval/calibration_sweep.h).
+#include "visualloc/eval/calibration_sweep.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,8 +1,8 @@
 // The honest standard deviations on randomized worlds with corner noise
-// correlated within a tag (calibration/calibration_sweep.h): a few seeds of
+// correlated within a tag (eval/calibration_sweep.h): a few seeds of
 // the 40 that `visualloc bench calibration` sweeps. Against the simulator's
 // truth: every observable camera within 3 honest sigma, on every DOF.
-#include "visualloc/calibration/calibration_sweep.h"
+#include "visualloc/eval/calibration_sweep.h"
 
 #include <gtest/gtest.h>
 
