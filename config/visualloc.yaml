@@ -70,6 +70,15 @@ time_jump_reset_s: 1.0
 odom_queue_size: 50
 
 # --- outputs -------------------------------------------------------------------
+# output_delay_s: ~odometry, ~pose and map -> odom carry the estimate of the
+#   odometry sample this long [s] before the newest (stamped with its stamp),
+#   with every image stamped up to it that arrived by then: the same estimates
+#   whatever the images' latency up to this (detection included), and the
+#   same as `visualloc localize --config` gives on a recording of the drive
+#   (test/node_vs_cli). A later image is still fused, counted in the status
+#   (images_after_output). 0 = the newest sample's estimate at once (it then
+#   lacks the images still in flight). Must be < ekf/history_s.
+output_delay_s: 0.1
 # tf_rate_hz: map -> odom is republished at this rate [Hz] ...
 tf_rate_hz: 30.0
 # transform_tolerance_s: ... stamped this far in the future [s] (as amcl's

@@ -6,15 +6,17 @@
 // they must detect the same tags (ids) at the same corners (within 0.1 px:
 // the guided search's regions follow the prior, which depends on what was
 // fused when the image arrived), and the node's ~odometry must follow the
-// CLI's estimates within 25 mm RMS. Not 1 mm (issue 14's goal): the EKF's
-// output depends on when an image is fused relative to the odometry samples
-// at this level, the node's own timing included (measured with the CLI
-// alone on a 20 s warehouse_loop: --image-latency-ms 0 vs 20 moves the
-// estimates by 15.6 mm RMS, 38 mm worst; here node vs CLI: 16 mm RMS, 38 mm
-// worst, corners within 0.054 px). A tighter bound needs the online loop to
-// apply events in stamp order (odometry held while earlier images are
-// detected). Waits are on robot time (the ground truth's span); the wall
-// timeout is a safety net.
+// CLI's estimates within 1 mm RMS, 5 mm worst. That holds because the
+// published estimate of an odometry sample is the filter's state at its
+// stamp once output_delay_s (0.1 s in config/visualloc.yaml) has passed, with
+// every image stamped up to it that arrived by then, whatever the images'
+// latency and order (LocalizerOptions::output_delay_s; with the CLI alone on
+// a 20 s warehouse_loop, --image-latency-ms 0, 20, 60 and a 40 ms camera
+// skew agree within 0.06 mm RMS, 0.42 mm worst). The worst-case bound
+// leaves room for the guided search's regions, which differ slightly
+// between the two (corners within 0.1 px, each moving a measurement by well
+// under a millimetre at these ranges). Waits are on robot time (the ground
+// truth's span); the wall timeout is a safety net.
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -146,8 +148,8 @@ TEST(NodeVsCli, SameDetectionsAndPosesAsTheCli) {
               matched, unmatched, 1e3 * rms_m, 1e3 * worst_m);
   EXPECT_GT(matched, 500);
   EXPECT_LE(unmatched, 0.02 * (matched + unmatched)) << "the node estimated where the CLI did not";
-  EXPECT_LT(rms_m, 0.025);
-  EXPECT_LT(worst_m, 0.08);
+  EXPECT_LT(rms_m, 0.001);
+  EXPECT_LT(worst_m, 0.005);
 }
 
 }  // namespace

@@ -110,6 +110,7 @@ NodeOptions loadNodeOptions(const ros::NodeHandle& pnh) {
   p.nonNegative("odom_wait_s", o.odom_wait_s);
   p.get("max_image_ahead_s", &online.max_image_ahead_s);
   p.get("time_jump_reset_s", &online.time_jump_reset_s);
+  p.get("output_delay_s", &online.output_delay_s);
   p.get("stale_odom_speed_mps", &online.stale_odom_speed_mps);
   p.get("stale_odom_yaw_rate_rad_s", &online.stale_odom_yaw_rate_rad_s);
 
