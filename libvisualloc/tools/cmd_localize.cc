@@ -50,7 +50,7 @@ int runLocalize(int argc, char** argv) {
               "each further camera's images arrive this much later again (default 15: out of order)", "MS"},
              {"output-delay-ms", true, false,
               "publish each estimate this long after its odometry stamp, with every image stamped up to it that "
-              "arrived by then (output_delay_s; default: --config's, else 0: at once)", "MS"},
+              "arrived by then (output_delay_s; default: --config's, else 100; 0: at once)", "MS"},
              {"no-initial-pose", false, false, "ignore initial_pose.csv: start lost, as the node without an operator"},
              {"force", false, false, "replace existing output files (never the dataset's own files)"}},
             argc, argv);

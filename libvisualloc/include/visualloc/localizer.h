@@ -64,8 +64,9 @@ struct OnlineOptions {
   // then (an image arriving after the next sample is missing from that
   // sample's estimate: the estimates then depend on the images' latency,
   // 1.6 mm RMS between 0 and 20 ms, 2.8 mm between 0 and 60 ms on a 20 s
-  // warehouse_loop). [s], < ekf.history_s
-  double output_delay_s = 0.0;
+  // warehouse_loop). 0.1 s covers a robot's 40-100 ms image latency.
+  // [s], < ekf.history_s
+  double output_delay_s = 0.1;
 };
 
 struct LocalizerOptions {

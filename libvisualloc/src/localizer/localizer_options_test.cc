@@ -65,6 +65,7 @@ TEST(LocalizerOptions, TheShippedConfigHoldsTheDefaults) {
   EXPECT_EQ(o.online.stale_odom_speed_mps, d.online.stale_odom_speed_mps);
   EXPECT_EQ(o.online.max_image_rate_hz, d.online.max_image_rate_hz);
   EXPECT_EQ(o.online.nominal_sigma_m, d.online.nominal_sigma_m);
+  EXPECT_EQ(o.online.output_delay_s, d.online.output_delay_s);
   EXPECT_FALSE(o.online.wait_for_intrinsics);
 }
 

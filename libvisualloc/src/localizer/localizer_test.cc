@@ -13,13 +13,22 @@ namespace {
 
 constexpr TimeNs kMs = 1000000;
 
+// Published at once (output_delay_s 0): these tests look at the estimate
+// right after each input; the delay has its own tests
+// (online_localizer_test OutputDelay..., localizer_arrival_model_test).
+LocalizerOptions atOnce() {
+  LocalizerOptions o;
+  o.online.output_delay_s = 0.0;
+  return o;
+}
+
 TagMap sceneMap() { return testing::wallOfSixTags(); }
 const auto& detect = testing::detectionsAt;
 
 TEST(Localizer, StartsLostThenInitializesAndTracks) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  Localizer loc(map, rig, LocalizerOptions{});
+  Localizer loc(map, rig, atOnce());
   std::mt19937 rng(5);
   Pose2 truth{0.5, 0.0, 0.0};
   const Pose2 odom0{10.0, -3.0, 1.0};  // odometry has its own origin
@@ -52,7 +61,7 @@ TEST(Localizer, NoPlanarFlipWithALoneFarFaceOnTag) {
   map.add(testing::wallTag(0, 8.0, 0.0, 0.5));
   Rig rig;
   rig.cameras.push_back(RigCamera{"front", testing::testCamera(), testing::forwardCamera(0.3, 0.0, 0.5, 0.0)});
-  LocalizerOptions options;
+  LocalizerOptions options = atOnce();
   options.measurement.pixel_sigma_px = 0.2;
   Localizer loc(map, rig, options);
   const Pose2 truth{0.7, 0.0, 0.0};
@@ -99,7 +108,7 @@ TEST(Localizer, PublishesAFixFromALoneFarTagOnlyOnceSure) {
   rig.cameras.push_back(RigCamera{"front", testing::testCamera(), testing::forwardCamera(0.3, 0.0, 0.5, 0.0)});
   const Pose2 truth{0.2, -0.1, 0.05};
   for (const double gate_m : {0.05, 0.0}) {
-    LocalizerOptions options;
+    LocalizerOptions options = atOnce();
     options.first_fix_max_sigma_m = gate_m;
     options.measurement.pixel_sigma_px = 0.5;
     options.ekf.lone_tags_while_unsure = true;
@@ -140,7 +149,7 @@ TEST(Localizer, PublishesAFixFromALoneFarTagOnlyOnceSure) {
 }
 
 TEST(Localizer, ReportsAWrongSizedImageInsteadOfFailing) {
-  Localizer loc(sceneMap(), testing::testRig(), LocalizerOptions{});
+  Localizer loc(sceneMap(), testing::testRig(), atOnce());
   std::vector<std::uint8_t> pixels(320 * 240, 128);
   const ImageReport r = loc.addImage(0, 0, ImageView{320, 240, 1, 320, pixels.data()});
   EXPECT_FALSE(r.measured);
@@ -148,7 +157,7 @@ TEST(Localizer, ReportsAWrongSizedImageInsteadOfFailing) {
 }
 
 TEST(Localizer, NonFiniteOdometryIsRejectedAndCounted) {
-  Localizer loc(sceneMap(), testing::testRig(), LocalizerOptions{});
+  Localizer loc(sceneMap(), testing::testRig(), atOnce());
   Pose3 bad = Pose3::Identity();
   bad.translation().x() = std::nan("");
   loc.addOdometry(0, bad);

@@ -20,6 +20,15 @@ namespace {
 
 constexpr TimeNs kMs = 1000000;
 
+// Published at once (output_delay_s 0): these tests look at the estimate
+// right after each input; the delay has its own tests
+// (online_localizer_test OutputDelay..., localizer_arrival_model_test).
+LocalizerOptions atOnce() {
+  LocalizerOptions o;
+  o.online.output_delay_s = 0.0;
+  return o;
+}
+
 TagMap sceneMap() { return testing::wallOfSixTags(); }
 const auto& detect = testing::detectionsAt;
 
@@ -36,8 +45,8 @@ double errorM(const OnlineEstimate& e, const Pose2& truth) {
 TEST(OnlineLocalizer, TracksTheTruthLikeTheLocalizerWhenNothingGoesWrong) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  OnlineLocalizer online(map, rig, LocalizerOptions{});
-  Localizer plain(map, rig, LocalizerOptions{});
+  OnlineLocalizer online(map, rig, atOnce());
+  Localizer plain(map, rig, atOnce());
   std::mt19937 rng_a(5), rng_b(5);
   for (int k = 0; k <= 150; ++k) {
     EXPECT_EQ(online.addOdometry(k * 20 * kMs + 1, odomAt(k), k * 20 * kMs + 1), OdometryOutcome::kAccepted);
@@ -63,7 +72,7 @@ TEST(OnlineLocalizer, TracksTheTruthLikeTheLocalizerWhenNothingGoesWrong) {
 TEST(OnlineLocalizer, ImagesInAnOdometryGapAreNotFused) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  OnlineLocalizer loc(map, rig, LocalizerOptions{});
+  OnlineLocalizer loc(map, rig, atOnce());
   std::mt19937 rng(7);
   int withheld = 0;
   for (int k = 0; k <= 200; ++k) {
@@ -99,7 +108,7 @@ TEST(OnlineLocalizer, ImagesInAnOdometryGapAreNotFused) {
 TEST(OnlineLocalizer, AnImageFarAheadOfTheOdometryIsNotFused) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  OnlineLocalizer loc(map, rig, LocalizerOptions{});
+  OnlineLocalizer loc(map, rig, atOnce());
   std::mt19937 rng(3);
   const ImageReport none = loc.addDetections(10 * kMs, 0, detect(map, rig, 0, truthAt(0), &rng));
   EXPECT_TRUE(none.withheld);
@@ -125,7 +134,7 @@ TEST(OnlineLocalizer, OutputDelayPublishesEachSampleWithTheImagesStampedBeforeIt
   const Rig rig = testing::testRig();
   LocalizerOptions delayed_options;
   delayed_options.online.output_delay_s = 0.1;
-  OnlineLocalizer delayed(map, rig, delayed_options), in_time(map, rig, LocalizerOptions{});
+  OnlineLocalizer delayed(map, rig, delayed_options), in_time(map, rig, atOnce());
   std::mt19937 rng(5);
   std::map<TimeNs, OnlineEstimate> want, got;
   const auto stampOf = [](int k) { return k * 20 * kMs + 1; };
@@ -171,7 +180,7 @@ TEST(OnlineLocalizer, OutputDelayPublishesEachSampleWithTheImagesStampedBeforeIt
 TEST(OnlineLocalizer, StaleOdometryGrowsTheCovarianceAtTheAssumedTopSpeeds) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  LocalizerOptions o;
+  LocalizerOptions o = atOnce();
   o.online.stale_odom_speed_mps = 1.5;
   o.online.stale_odom_yaw_rate_rad_s = 1.0;
   o.online.odom_timeout_s = 0.5;
@@ -203,7 +212,7 @@ TEST(OnlineLocalizer, StaleOdometryGrowsTheCovarianceAtTheAssumedTopSpeeds) {
 TEST(OnlineLocalizer, TimeJumpsBackResetAndTheTagsReinitialize) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  OnlineLocalizer loc(map, rig, LocalizerOptions{});
+  OnlineLocalizer loc(map, rig, atOnce());
   std::mt19937 rng(9);
   for (int k = 0; k <= 60; ++k) {
     loc.addOdometry(10000 * kMs + k * 20 * kMs, odomAt(k), 10000 * kMs + k * 20 * kMs);
@@ -237,7 +246,7 @@ TEST(OnlineLocalizer, TimeJumpsBackResetAndTheTagsReinitialize) {
 TEST(OnlineLocalizer, AnImageDetectedBeforeAResetIsNotFused) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  OnlineLocalizer loc(map, rig, LocalizerOptions{});
+  OnlineLocalizer loc(map, rig, atOnce());
   std::vector<std::uint8_t> pixels(640 * 480, 128);
   loc.addOdometry(20 * kMs, odomAt(1), 20 * kMs);
   // A blank image (no tags), after a reset happened meanwhile: here the reset
@@ -253,7 +262,7 @@ TEST(OnlineLocalizer, AnImageDetectedBeforeAResetIsNotFused) {
 TEST(OnlineLocalizer, TheOperatorsPoseWithoutACovarianceTakesTheInitialOne) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  LocalizerOptions o;
+  LocalizerOptions o = atOnce();
   o.ekf.init_sigma_m = 0.4;
   o.ekf.init_sigma_rad = 0.2;
   o.first_fix_max_sigma_m = 0.0;  // published at once, to read its covariance (the gate: localizer_test)
@@ -276,7 +285,7 @@ TEST(OnlineLocalizer, TheOperatorsPoseWithoutACovarianceTakesTheInitialOne) {
 TEST(OnlineLocalizer, AFaultyFilterCovarianceIsReportedAndTheEstimateWithheld) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  LocalizerOptions o;
+  LocalizerOptions o = atOnce();
   o.ekf.a_tt = 1e200;  // finite, but var = a^2 |d| overflows to infinity with the first motion
   o.ekf.floor_trans_m_per_sqrt_s = 0.0;
   o.first_fix_max_sigma_m = 0.0;  // the operator's 0.14 m pose published at once (the gate: localizer_test)
@@ -295,7 +304,7 @@ TEST(OnlineLocalizer, SeedAndOdometryModesCarryTheNominalCovariance) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
   for (FusionMode mode : {FusionMode::kSeed, FusionMode::kOdometry}) {
-    LocalizerOptions o;
+    LocalizerOptions o = atOnce();
     o.mode = mode;
     o.online.nominal_sigma_m = 0.2;
     o.online.nominal_sigma_rad = 0.1;
@@ -312,7 +321,7 @@ TEST(OnlineLocalizer, SeedAndOdometryModesCarryTheNominalCovariance) {
 }
 
 TEST(OnlineLocalizer, ImagesTooSoonAreDroppedLateOnesUsed) {
-  LocalizerOptions o;
+  LocalizerOptions o = atOnce();
   o.online.max_image_rate_hz = 20.0;  // 50 ms apart at least
   OnlineLocalizer loc(sceneMap(), testing::testRig(), o);
   const auto admit = [&](int cam, TimeNs stamp) {
@@ -337,7 +346,7 @@ TEST(OnlineLocalizer, ImagesTooSoonAreDroppedLateOnesUsed) {
 TEST(OnlineLocalizer, NothingIsFusedBeforeEveryCamerasIntrinsics) {
   const TagMap map = sceneMap();
   const Rig rig = testing::testRig();
-  LocalizerOptions o;
+  LocalizerOptions o = atOnce();
   o.online.wait_for_intrinsics = true;
   OnlineLocalizer loc(map, rig, o);
   std::mt19937 rng(1);
@@ -361,7 +370,7 @@ TEST(OnlineLocalizer, CamerasFusedFromTwoThreadsGiveTheSerializedResult) {
   for (int k = 0; k <= 150; ++k)
     for (int cam = 0; cam < 2; ++cam) det[cam].push_back(detect(map, rig, cam, truthAt(k), &rng));
   const auto run = [&](bool threads) {
-    OnlineLocalizer loc(map, rig, LocalizerOptions{});
+    OnlineLocalizer loc(map, rig, atOnce());
     for (int k = 0; k <= 150; ++k) {
       loc.addOdometry(k * 20 * kMs + 1, odomAt(k), k * 20 * kMs + 1);
       if (k % 2 || k == 0) continue;
