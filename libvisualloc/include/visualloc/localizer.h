@@ -9,6 +9,7 @@
 // and in the counters of status(). Single-threaded: OnlineLocalizer
 // (localizer/online_localizer.h) serialises the calls and adds the online
 // rules (gaps, staleness, time jumps); the node and `visualloc localize` use that.
+// Each fusion mode (FusionMode) is one class behind it (src/localizer/fusion_modes.h).
 #pragma once
 
 #include <memory>
@@ -189,10 +190,6 @@ class Localizer {
   const LocalizerOptions& options() const { return options_; }
 
  private:
-  // output_delay_s > 0: publishes the held samples stamped <= up_to_ns, in
-  // order; their estimates are appended to `released` if given.
-  void releaseOutput(TimeNs up_to_ns, std::vector<Estimate>* released = nullptr);
-  bool delayedOutput() const;
   // stamp_ns + the camera's time offset (camera_index valid).
   TimeNs captureStamp(int camera_index, TimeNs stamp_ns) const;
   struct Impl;

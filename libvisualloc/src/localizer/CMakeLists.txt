@@ -1,6 +1,6 @@
 # localizer: detect -> measure -> fuse for live data, and the replay of a dataset folder.
 target_sources(visualloc_core PRIVATE localizer.cc camera_detector.cc online_localizer.cc localizer_options.cc dataset_replay.cc world_sweep.cc
-               output_smoother.cc suspicious_tags.cc)
+               output_smoother.cc suspicious_tags.cc fusion_modes.cc ekf_mode.cc)
 visualloc_add_test(localizer_test localizer_test.cc)
 visualloc_add_test(localizer_world_sweep_test world_sweep_test.cc)
 visualloc_add_test(long_relocalization_images_test relocalization_images_test.cc)
