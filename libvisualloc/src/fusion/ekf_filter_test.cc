@@ -88,15 +88,18 @@ TEST(EkfFilter, MeasurementAheadOfOdometryEqualsDelayed) {
   // An image stamped between two odometry samples that arrives before the
   // second (what the node sees when images come at their stamps) is applied
   // where the robot was at its stamp once the second sample brackets it:
-  // the same state as when it arrives after both. The robot drives at 1 m/s,
-  // so applying it at the older sample's odometry would be 10 mm off.
-  auto run = [](bool early) {
+  // the same state as when it arrives after both. The robot drives at 1 m/s
+  // and brakes to 0.25 m/s at 500 ms: applied at the older sample's
+  // odometry it would be 2.5 mm off, at the odometry extrapolated at 1 m/s
+  // 7.5 mm off (what it is applied at until the next sample comes).
+  auto odomAt = [](int k) { return k <= 25 ? 0.02 * k : 0.5 + 0.005 * (k - 25); };
+  auto run = [&](bool early) {
     EkfFilter f;
     f.setPose(0, Pose2{0, 0, 0}, diag(0.2, 0.2, 0.1));
-    const PlanarMeasurement m{510 * kMs, Pose2{0.515, 0.01, 0.0}, diag(0.01, 0.01, 0.01), 3};
+    const PlanarMeasurement m{510 * kMs, Pose2{0.503, 0.01, 0.0}, diag(0.01, 0.01, 0.01), 3};
     for (int k = 1; k <= 50; ++k) {
       const TimeNs t = k * 20 * kMs;
-      f.addOdometry(t, toPose3(Pose2{0.02 * k, 0, 0}));
+      f.addOdometry(t, toPose3(Pose2{odomAt(k), 0, 0}));
       if (early && t == 500 * kMs) EXPECT_EQ(f.addMeasurement(m), MeasurementOutcome::kApplied);
     }
     if (!early) EXPECT_EQ(f.addMeasurement(m), MeasurementOutcome::kApplied);
