@@ -4,95 +4,95 @@
 # check the code against it (libvisualloc/src/testing/figures.h).
 seeds: 1, 2, 3
 figures:
-  bad_start.ekf.recovery_s: {min: 0.0556667, max: 0.0556667}
+  bad_start.ekf.recovery_s: {min: 0.0156667, max: 0.0156667}
   bench.images90.d2_kept: {min: 0.0254372, max: 0.0342827}
-  bench.images90.d2_pos_rmse_m: {min: 0.00520817, max: 0.00633775}
-  bench.images90.d2_ratio: {min: 0.241612, max: 0.243071}
+  bench.images90.d2_pos_rmse_m: {min: 0.0046706, max: 0.00572899}
+  bench.images90.d2_ratio: {min: 0.241486, max: 0.244351}
   bench.images90.d2_same_id: {min: 0.895634, max: 0.90514}
-  bench.images90.full_pos_rmse_m: {min: 0.00494, max: 0.00626257}
+  bench.images90.full_pos_rmse_m: {min: 0.00434008, max: 0.00564895}
   bench.images90.guided_kept: {min: 0.988871, max: 0.989883}
   bench.images90.guided_padded_kept: {min: 0.988871, max: 0.989883}
-  bench.images90.guided_padded_ratio: {min: 0.148299, max: 0.157171}
+  bench.images90.guided_padded_ratio: {min: 0.152834, max: 0.156524}
   bench.images90.guided_padded_same_id: {min: 0.99947, max: 1}
-  bench.images90.guided_pos_rmse_m: {min: 0.00494068, max: 0.00626167}
-  bench.images90.guided_ratio: {min: 0.149619, max: 0.158679}
+  bench.images90.guided_pos_rmse_m: {min: 0.00434072, max: 0.00564807}
+  bench.images90.guided_ratio: {min: 0.153696, max: 0.1574}
   bench.images90.guided_same_id: {min: 0.99947, max: 1}
-  false_positives.ekf.pos_max_m: {min: 0.0382759, max: 0.0436254}
-  kidnapped.ekf.recovery_s: {min: 0.189, max: 0.189}
-  loop90_images.ekf.nees: {min: 1.55261, max: 1.83768}
-  loop90_images.ekf.pos_max_m: {min: 0.0225975, max: 0.0419541}
-  loop90_images.ekf.pos_rmse_m: {min: 0.00494068, max: 0.00626167}
-  loop90_images.ekf.yaw_rmse_deg: {min: 0.0370714, max: 0.0492951}
+  false_positives.ekf.pos_max_m: {min: 0.0382759, max: 0.0431308}
+  kidnapped.ekf.recovery_s: {min: 0.149, max: 0.149}
+  loop90_images.ekf.nees: {min: 1.34909, max: 1.60655}
+  loop90_images.ekf.pos_max_m: {min: 0.0213706, max: 0.0419541}
+  loop90_images.ekf.pos_rmse_m: {min: 0.00434072, max: 0.00564807}
+  loop90_images.ekf.yaw_rmse_deg: {min: 0.0307479, max: 0.0434649}
   loop90_images.seed.pos_max_m: {min: 0.667436, max: 0.796906}
   loop90_images.seed.pos_rmse_m: {min: 0.084883, max: 0.0968398}
   loop90_images.seed.yaw_rmse_deg: {min: 0.858224, max: 0.916414}
-  loop_sightings.ekf.nees: {min: 1.89995, max: 2.16011}
-  loop_sightings.ekf.pos_max_m: {min: 0.0350545, max: 0.0426577}
-  loop_sightings.ekf.pos_rmse_m: {min: 0.0055426, max: 0.00616663}
-  loop_sightings.ekf.yaw_rmse_deg: {min: 0.036717, max: 0.0445501}
+  loop_sightings.ekf.nees: {min: 1.8549, max: 2.09417}
+  loop_sightings.ekf.pos_max_m: {min: 0.0350545, max: 0.0421998}
+  loop_sightings.ekf.pos_rmse_m: {min: 0.0049837, max: 0.00564061}
+  loop_sightings.ekf.yaw_rmse_deg: {min: 0.0306305, max: 0.038702}
   loop_sightings.odometry.pos_max_m: {min: 7.43628, max: 7.7198}
   loop_sightings.odometry.pos_rmse_m: {min: 3.09253, max: 3.55146}
   loop_sightings.odometry.yaw_rmse_deg: {min: 12.6804, max: 14.9824}
   loop_sightings.seed.pos_max_m: {min: 1.68386, max: 3.41933}
   loop_sightings.seed.pos_rmse_m: {min: 0.199131, max: 0.25062}
   loop_sightings.seed.yaw_rmse_deg: {min: 1.82973, max: 2.12316}
-  sparse.ekf.largest_step_correction_m: {min: 0.0127769, max: 0.0132584}
-  sparse.ekf.pos_max_m: {min: 0.30914, max: 0.373693}
-  sparse.ekf.pos_rmse_m: {min: 0.0865068, max: 0.102715}
+  sparse.ekf.largest_step_correction_m: {min: 0.0119399, max: 0.0133172}
+  sparse.ekf.pos_max_m: {min: 0.308262, max: 0.372599}
+  sparse.ekf.pos_rmse_m: {min: 0.0862189, max: 0.102388}
   sparse.odometry.pos_max_m: {min: 7.43628, max: 7.7198}
   sweep.all.covered: {min: 17, max: 17}
   sweep.all.ekf_worse_than_seed: {min: 0, max: 0}
-  sweep.all.slowest_first_fix_s: {min: 3.88612, max: 3.88612}
+  sweep.all.slowest_first_fix_s: {min: 3.83396, max: 3.83396}
   sweep.all.within_bounds: {min: 17, max: 17}
   sweep.all.worlds: {min: 24, max: 24}
   sweep.all.worst_pos_max_m: {min: 0.0673839, max: 0.0673839}
-  sweep.all.worst_pos_rmse_m: {min: 0.012901, max: 0.012901}
-  sweep.all.worst_yaw_rmse_deg: {min: 0.158481, max: 0.158481}
+  sweep.all.worst_pos_rmse_m: {min: 0.0121845, max: 0.0121845}
+  sweep.all.worst_yaw_rmse_deg: {min: 0.152837, max: 0.152837}
   sweep.equidistant.covered: {min: 3, max: 3}
   sweep.equidistant.ekf_worse_than_seed: {min: 0, max: 0}
-  sweep.equidistant.slowest_first_fix_s: {min: 3.70072, max: 3.70072}
+  sweep.equidistant.slowest_first_fix_s: {min: 3.6325, max: 3.6325}
   sweep.equidistant.within_bounds: {min: 3, max: 3}
   sweep.equidistant.worlds: {min: 3, max: 3}
-  sweep.equidistant.worst_pos_max_m: {min: 0.0430497, max: 0.0430497}
-  sweep.equidistant.worst_pos_rmse_m: {min: 0.0116458, max: 0.0116458}
-  sweep.equidistant.worst_yaw_rmse_deg: {min: 0.150727, max: 0.150727}
+  sweep.equidistant.worst_pos_max_m: {min: 0.0419733, max: 0.0419733}
+  sweep.equidistant.worst_pos_rmse_m: {min: 0.0112318, max: 0.0112318}
+  sweep.equidistant.worst_yaw_rmse_deg: {min: 0.146278, max: 0.146278}
   sweep.mixed.covered: {min: 7, max: 7}
   sweep.mixed.ekf_worse_than_seed: {min: 0, max: 0}
-  sweep.mixed.slowest_first_fix_s: {min: 3.88612, max: 3.88612}
+  sweep.mixed.slowest_first_fix_s: {min: 3.83396, max: 3.83396}
   sweep.mixed.within_bounds: {min: 7, max: 7}
   sweep.mixed.worlds: {min: 8, max: 8}
   sweep.mixed.worst_pos_max_m: {min: 0.0518479, max: 0.0518479}
-  sweep.mixed.worst_pos_rmse_m: {min: 0.012901, max: 0.012901}
-  sweep.mixed.worst_yaw_rmse_deg: {min: 0.158481, max: 0.158481}
+  sweep.mixed.worst_pos_rmse_m: {min: 0.0121845, max: 0.0121845}
+  sweep.mixed.worst_yaw_rmse_deg: {min: 0.152837, max: 0.152837}
   sweep.pinhole.covered: {min: 2, max: 2}
   sweep.pinhole.ekf_worse_than_seed: {min: 0, max: 0}
-  sweep.pinhole.slowest_first_fix_s: {min: 0.139347, max: 0.139347}
+  sweep.pinhole.slowest_first_fix_s: {min: 0.10451, max: 0.10451}
   sweep.pinhole.within_bounds: {min: 2, max: 2}
   sweep.pinhole.worlds: {min: 4, max: 4}
   sweep.pinhole.worst_pos_max_m: {min: 0.0387232, max: 0.0387232}
-  sweep.pinhole.worst_pos_rmse_m: {min: 0.00531687, max: 0.00531687}
-  sweep.pinhole.worst_yaw_rmse_deg: {min: 0.0631369, max: 0.0631369}
+  sweep.pinhole.worst_pos_rmse_m: {min: 0.00491848, max: 0.00491848}
+  sweep.pinhole.worst_yaw_rmse_deg: {min: 0.0519969, max: 0.0519969}
   sweep.plumb_bob.covered: {min: 5, max: 5}
   sweep.plumb_bob.ekf_worse_than_seed: {min: 0, max: 0}
-  sweep.plumb_bob.slowest_first_fix_s: {min: 0.239649, max: 0.239649}
+  sweep.plumb_bob.slowest_first_fix_s: {min: 0.20278, max: 0.20278}
   sweep.plumb_bob.within_bounds: {min: 5, max: 5}
   sweep.plumb_bob.worlds: {min: 9, max: 9}
   sweep.plumb_bob.worst_pos_max_m: {min: 0.0673839, max: 0.0673839}
-  sweep.plumb_bob.worst_pos_rmse_m: {min: 0.0103565, max: 0.0103565}
-  sweep.plumb_bob.worst_yaw_rmse_deg: {min: 0.132249, max: 0.132249}
+  sweep.plumb_bob.worst_pos_rmse_m: {min: 0.00984347, max: 0.00984347}
+  sweep.plumb_bob.worst_yaw_rmse_deg: {min: 0.12176, max: 0.12176}
   sweep_fisheye.all.covered: {min: 12, max: 12}
   sweep_fisheye.all.ekf_worse_than_seed: {min: 0, max: 0}
-  sweep_fisheye.all.slowest_first_fix_s: {min: 20.8912, max: 20.8912}
+  sweep_fisheye.all.slowest_first_fix_s: {min: 20.8651, max: 20.8651}
   sweep_fisheye.all.within_bounds: {min: 12, max: 12}
   sweep_fisheye.all.worlds: {min: 12, max: 12}
   sweep_fisheye.all.worst_pos_max_m: {min: 0.0586894, max: 0.0586894}
-  sweep_fisheye.all.worst_pos_rmse_m: {min: 0.0189487, max: 0.0189487}
-  sweep_fisheye.all.worst_yaw_rmse_deg: {min: 0.208044, max: 0.208044}
+  sweep_fisheye.all.worst_pos_rmse_m: {min: 0.0186634, max: 0.0186634}
+  sweep_fisheye.all.worst_yaw_rmse_deg: {min: 0.206893, max: 0.206893}
   sweep_pinhole.all.covered: {min: 9, max: 9}
   sweep_pinhole.all.ekf_worse_than_seed: {min: 0, max: 0}
-  sweep_pinhole.all.slowest_first_fix_s: {min: 4.06869, max: 4.06869}
+  sweep_pinhole.all.slowest_first_fix_s: {min: 4.04261, max: 4.04261}
   sweep_pinhole.all.within_bounds: {min: 9, max: 9}
   sweep_pinhole.all.worlds: {min: 12, max: 12}
   sweep_pinhole.all.worst_pos_max_m: {min: 0.0662529, max: 0.0662529}
-  sweep_pinhole.all.worst_pos_rmse_m: {min: 0.0124633, max: 0.0124633}
-  sweep_pinhole.all.worst_yaw_rmse_deg: {min: 0.129356, max: 0.129356}
+  sweep_pinhole.all.worst_pos_rmse_m: {min: 0.012333, max: 0.012333}
+  sweep_pinhole.all.worst_yaw_rmse_deg: {min: 0.123243, max: 0.123243}
