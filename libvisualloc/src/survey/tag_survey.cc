@@ -548,6 +548,20 @@ SurveyResult Surveyor::run() {
     const int repaired = repairTags();
     say(std::to_string(repaired) + " tags placed again from the solved frames (planar ambiguity)");
     if (repaired == 0) break;
+    // A tag placed again may put some of its sightings behind their camera
+    // (or off its model's domain), where the cost cannot be evaluated and
+    // Ceres would fail the solve: those wait as outliers (readmitted by
+    // the outlier rounds once they fit; random world 3's survey drive).
+    int unprojectable = 0;
+    for (int oi : active())
+      if (!std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) {
+        outlier_[oi] = true;
+        ++unprojectable;
+      }
+    if (unprojectable > 0) {
+      dropThinTags();
+      say(std::to_string(unprojectable) + " sightings behind the camera after the tags were placed again: set aside as outliers");
+    }
     problem = solve("re-solve (tags placed again)", kCoarseTolerance, o.loss_scale_px, {});
     if (updateOutliers()) {
       pixel_sigma_px_ = estimatePixelSigma(active());
