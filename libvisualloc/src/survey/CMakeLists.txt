@@ -19,6 +19,9 @@ visualloc_add_test(survey_drive_test survey_drive_test.cc)
 visualloc_add_test(survey_test tag_survey_test.cc)
 # A 6-lap survey drive, then the localizer on the surveyed map (~10,000 sightings).
 visualloc_add_test(survey_localize_test survey_localize_test.cc)
+# Issue 16's goal on randomized worlds driven as a survey, and warehouse_survey
+# without anchors (~3 min in Release: long_).
+visualloc_add_test(long_survey_random_world_test long_survey_random_world_test.cc)
 # On the real data sets (skipped where ../shared/data is absent).
 visualloc_add_test(survey_real_data_test survey_real_data_test.cc)
 # The CLI end to end (runs the built `visualloc`).
