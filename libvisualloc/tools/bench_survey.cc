@@ -14,10 +14,11 @@
 // one way at its own 0.6-1.5 m/s); with --survey-drive the same world
 // (hall, tags, rig, rates, noise as drawn) driven as a survey
 // (survey/survey_drive.h: 0.5 m/s, each lap round the racks both ways;
-// --laps then counts those two-way laps, default 2). --localize: the same drive then localized from its sightings (ekf)
-// on the true map and on the surveyed map, position RMSE / max of each
-// against the ground truth and their ratio (issue 16: within 1.3x).
-// --verbose (stderr): the survey's stages with Ceres's time split, each
+// --laps then counts those two-way laps, default 2). --localize: the same
+// drive then localized from its sightings (ekf) on the true map and on the
+// surveyed map, position RMSE / max of each against the ground truth and
+// their ratio (issue 16: within 1.3x). --verbose (stderr): a random world's
+// description (rig, rates, noise), the survey's stages with Ceres's time split, each
 // compared tag's error and sigma, the sightings set aside by reason and
 // time. Last line: one JSON object.
 #include <algorithm>
@@ -80,6 +81,7 @@ int runBenchSurvey(int argc, char** argv) {
   SimulationOptions so;
   so.seed = static_cast<std::uint64_t>(seed);
   const SimulatedRun run = simulate(scenario, so);
+  if (args.has("verbose") && args.has("random-world")) std::fprintf(stderr, "%s", describeWorld(scenario).c_str());
 
   using Key = std::pair<std::string, int>;  // family, id
   std::map<Key, std::set<TimeNs>> frames_of;
@@ -177,6 +179,7 @@ int runBenchSurvey(int argc, char** argv) {
                                                      : name;
   std::printf("%s, %lld laps, seed %lld: %d sightings in %d frames, %zu anchors, %lld Ceres threads\n", label.c_str(),
               laps, seed, r.sightings_total, r.frames_total, anchors.size(), threads);
+  for (const std::string& w : r.warnings) std::printf("WARNING: %s\n", w.c_str());
   std::printf("survey: %.2f s CPU, %.2f s wall, %d Ceres iterations\n", cpu_s, wall_s, r.iterations);
   std::printf("tags seen in >= 5 frames: %zu compared (%d not placed), max %.1f mm, RMS %.1f mm, max %.3f deg, "
               "%d beyond 3 sigma\n",

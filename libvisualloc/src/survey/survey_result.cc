@@ -16,6 +16,7 @@ namespace {
 
 constexpr double kMovedFitFactor = 2.0;    // moved: the existing pose fits its sightings this much worse
 constexpr double kMovedFitMarginPx = 1.0;  // plus this
+constexpr double kDivergedPixelSigmaPx = 3.0;  // corner noise [px] above which the solve is said to have failed
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -204,6 +205,13 @@ void Surveyor::fillResult() {
   result_.rms_px = a.empty() ? 0.0 : std::sqrt(all_sq / a.size());
   result_.sightings_used = static_cast<int>(a.size());
   result_.pixel_sigma_px = pixel_sigma_px_;
+  // Detectors place corners to well under 1 px (the simulator 0.15-0.4 px):
+  // a corner noise of several px means the solve settled in a wrong
+  // configuration (random world 3's survey drive: hundreds of px, tags
+  // metres off), not noisy corners. Said, so that the map is not used.
+  if (pixel_sigma_px_ > kDivergedPixelSigmaPx)
+    result_.warnings.push_back("the survey did not converge to a consistent map: the corner noise estimated from the residuals is " +
+                               std::to_string(pixel_sigma_px_).substr(0, 6) + " px (expected < 1 px); do not use this map");
   result_.odometry_scale = state_.odometry_bias[0];
   result_.odometry_yaw_drift_rad_per_m = state_.odometry_bias[1];
   result_.odometry_yaw_scale = state_.odometry_bias[2];
