@@ -11,9 +11,10 @@
 // [--no-anchors]`, README "Surveying the map"): world 4 max 1.6 mm / 0.08
 // deg both ways; warehouse_survey 4 laps without anchors 9.6 mm / 0.17 deg.
 // The other worlds of 1..6 do NOT reach 1 cm on this drive (README): worlds
-// 2 and 5 are limited by what their rigs see (within 3 sigma, the sigmas
-// say so); here world 2 is asserted within 3 sigma only. ~3 min in Release
-// (hence long_).
+// 2 and 5 (one camera each) are limited by what their rigs see (within 3
+// sigma: the sigmas say so); here world 2 is asserted within 3 sigma only.
+// Worlds 1, 3, 6 miss by survey faults, open (README). 150-210 s in Release
+// on the loaded 2-core machine (hence long_).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -75,6 +76,7 @@ void surveyAgainstTruth(const Scenario& scenario, const Goal& g) {
   o.default_tag_size_m = run.map.default_size_m;
   for (const MapTag& t : run.world_tags.tags()) o.tag_sizes_m[t.family + ":" + std::to_string(t.id)] = t.size_m;
   const SurveyResult r = surveyTags(run.rig, run.sightings, run.odometry, anchors, o);
+  for (const std::string& w : r.warnings) ADD_FAILURE() << "warning: " << w;  // e.g. "did not converge"
 
   std::vector<std::pair<const MapTag*, const SurveyedTag*>> pairs;
   for (const MapTag& truth : run.world_tags.tags()) {
@@ -129,7 +131,7 @@ TEST(LongSurveyRandomWorld, World4WithoutAnchorsMeetsTheGoalAfterAlignment) {
   surveyAgainstTruth(surveyDriveOfWorld(4), {false, 0.010, 0.5 * kDeg});
 }
 
-// World 2 (two cameras, small tags seen far): 31 mm / 1.4 deg, NOT the
+// World 2 (one backward camera, 68 deg hfov): 31 mm / 1.4 deg, NOT the
 // goal; asserted: every tag placed and within 3 reported sigma.
 TEST(LongSurveyRandomWorld, World2IsWithinItsReportedSigma) {
   surveyAgainstTruth(surveyDriveOfWorld(2), {true, 0.0, 0.0});
