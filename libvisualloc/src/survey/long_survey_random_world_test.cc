@@ -13,7 +13,7 @@
 // The other worlds of 1..6 do NOT reach 1 cm on this drive (README): worlds
 // 2 and 5 (one camera each) are limited by what their rigs see (within 3
 // sigma: the sigmas say so); here world 2 is asserted within 3 sigma only.
-// Worlds 1, 3, 6 miss by survey faults, open (README). 150-210 s in Release
+// Worlds 1, 3, 6 miss by survey faults, open (README). 67-210 s in Release
 // on the loaded 2-core machine (hence long_).
 #include <gtest/gtest.h>
 

@@ -190,6 +190,17 @@ std::vector<calib::OdometryLink> Surveyor::linksFor(const std::vector<int>& acti
 
 std::unique_ptr<SurveyProblem> Surveyor::solve(const std::string& stage, double tolerance, double loss_scale_px,
                                                const std::vector<AnchorPrior>& anchors, TimeNs hold_before_ns) {
+  // A sighting whose tag lands behind its camera at the start of this
+  // solve (with keyframes: at its key's pose carried by the odometry, as
+  // the problem has it) cannot be evaluated, and Ceres fails a solve whose
+  // start cannot be: it waits as an outlier (readmitted by the outlier
+  // rounds once it fits). Random world 1's 4-lap survey drive.
+  for (int oi : active()) {
+    const int f = obs_[oi].frame;
+    const Pose3 T_map_base = keyed_ ? Pose3(calib::fromFramePose(state_.frames[key_of_[f]].pose) * key_offset_[f])
+                                    : calib::fromFramePose(state_.frames[f].pose);
+    if (!std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi], T_map_base))) outlier_[oi] = true;
+  }
   const std::vector<int> a = active();
   if (a.empty()) throw InputError("", 0, "", "no usable sighting left to survey");
   StageConfig config;
