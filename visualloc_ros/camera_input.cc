@@ -105,7 +105,8 @@ void CameraInput::process(const Item& item) {
   if (!converted) {
     core_->withdraw(item.ticket);
     report.bad_image = true;
-    report.outcome = error;
+    report.outcome = visualloc::ImageOutcome::kBadImage;
+    report.outcome_detail = error;
   } else {
     try {
       const visualloc::ImageView view{grey.cols, grey.rows, 1, static_cast<int>(grey.step), grey.data};
@@ -113,17 +114,17 @@ void CameraInput::process(const Item& item) {
     } catch (const std::exception& e) {  // cv::Exception, bad_alloc: reported, the node goes on
       ROS_WARN_THROTTLE(2.0, "visualloc: %s: image not processed: %s", config_.name.c_str(), e.what());
       health_.failed(ros::Time::now(), e.what());
-      report.outcome = std::string("failed: ") + e.what();
+      report.outcome = visualloc::ImageOutcome::kFailed;
+      report.outcome_detail = e.what();
     }
   }
   if (report.bad_image) {
-    // ~detections' outcome names it for a monitor: "bad_image: <why>".
-    if (report.outcome.rfind("bad_image", 0) != 0) report.outcome = "bad_image: " + report.outcome;
+    // ~detections' outcome names it for a monitor: "bad_image: <why>" (ImageReport::outcomeText).
     ROS_WARN_THROTTLE(2.0, "visualloc: %s: bad image (encoding '%s'): %s", config_.name.c_str(),
-                      msg.encoding.c_str(), report.outcome.c_str());
-    health_.badImage(ros::Time::now(), report.outcome.substr(11));
+                      msg.encoding.c_str(), report.outcome_detail.c_str());
+    health_.badImage(ros::Time::now(), report.outcome_detail);
   } else if (report.withheld) {
-    health_.notFused(report.outcome);
+    health_.notFused(report.outcomeText());
   }
   publish(msg, converted && !report.bad_image ? &grey : nullptr, report);
   if (report.applied) on_report_(report);

@@ -42,11 +42,11 @@ void drawDetections(const visualloc::ImageReport& report, const visualloc::Camer
     for (const Eigen::Vector2d& c : tag.corners_px) centre += 0.25 * c;
     char label[96];
     std::snprintf(label, sizeof(label), "%d%s%s", tag.id, tag.accepted ? "" : " ",
-                  tag.accepted ? "" : tag.reason.c_str());
+                  tag.accepted ? "" : tag.reasonText().c_str());
     cv::putText(*bgr, label, toCv(centre) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.5, color, 2, cv::LINE_AA);
   }
   char status[128];
-  std::snprintf(status, sizeof(status), "%zu tags  %s", report.tags.size(), report.outcome.c_str());
+  std::snprintf(status, sizeof(status), "%zu tags  %s", report.tags.size(), report.outcomeText().c_str());
   cv::putText(*bgr, status, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.6, kYellow, 2, cv::LINE_AA);
 }
 

@@ -86,7 +86,7 @@ visualloc::ImageDetections toRosDetections(const visualloc::ImageReport& report)
       d.corners_px[2 * k + 1] = t.corners_px[k].y();
     }
     d.accepted = t.accepted;
-    d.reason = t.reason;
+    d.reason = t.reasonText();
     d.residual_rms_px = t.residual_rms_px;
     d.distance_m = t.distance_m;
     d.pose = toRosPose(t.T_camera_tag);
@@ -94,7 +94,7 @@ visualloc::ImageDetections toRosDetections(const visualloc::ImageReport& report)
   }
   msg.measured = report.measured;
   msg.applied = report.applied;
-  msg.outcome = report.outcome;
+  msg.outcome = report.outcomeText();
   return msg;
 }
 

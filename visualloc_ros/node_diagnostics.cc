@@ -109,7 +109,7 @@ void CameraHealth::processed(double processing_s, double cpu_s, bool full_frame,
   for (const visualloc::TagReport& t : report.tags) {
     if (!t.accepted) ++tags_rejected_;
   }
-  last_outcome_ = report.outcome;
+  last_outcome_ = report.outcomeText();
 }
 
 void CameraHealth::waitingForCameraInfo(bool waiting) {

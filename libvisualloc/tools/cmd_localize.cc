@@ -110,7 +110,7 @@ int runLocalize(int argc, char** argv) {
   replay.on_image = [&](const ImageReport& report) {
     if (report.bad_image && first_bad_image.empty())
       first_bad_image = ds.rig.cameras[static_cast<std::size_t>(report.camera_index)].name + " at " +
-                        std::to_string(report.stamp_ns) + " ns: " + report.outcome;
+                        std::to_string(report.stamp_ns) + " ns: " + report.outcome_detail;  // (a bad image: why)
     ++images;
     if (total > 0 && images % 500 == 0) std::fprintf(stderr, "  %ld / %ld images\n", images, total);
   };

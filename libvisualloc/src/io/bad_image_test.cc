@@ -231,13 +231,13 @@ TEST(BadImages, TheDetectorAndTheLocalizerRefuseThemAndCarryOn) {
     const ImageReport r = localizer.addImage(1000, 0, view);
     EXPECT_TRUE(r.bad_image) << says;
     EXPECT_FALSE(r.measured) << says;
-    EXPECT_NE(r.outcome.find(says), std::string::npos) << r.outcome << "\n  lacks: " << says;
+    EXPECT_NE(r.outcomeText().find(says), std::string::npos) << r.outcomeText() << "\n  lacks: " << says;
   }
   EXPECT_EQ(localizer.status().images_rejected, static_cast<long>(bad.size()));
   const ImageReport ok =
       localizer.addImage(2000, 0, ImageView{good.cols, good.rows, 1, static_cast<int>(good.step[0]), good.data});
-  EXPECT_FALSE(ok.bad_image) << ok.outcome;
-  ASSERT_EQ(ok.tags.size(), 1u) << ok.outcome;
+  EXPECT_FALSE(ok.bad_image) << ok.outcomeText();
+  ASSERT_EQ(ok.tags.size(), 1u) << ok.outcomeText();
   EXPECT_EQ(ok.tags[0].id, 3);
 }
 

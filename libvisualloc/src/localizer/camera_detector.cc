@@ -31,7 +31,8 @@ bool CameraDetector::detect(TimeNs stamp_ns, const RigCamera& camera, const Imag
   out->clear();
   const std::string bad = checkImage(camera, image);
   if (!bad.empty()) {
-    report->outcome = bad;
+    report->outcome = ImageOutcome::kBadImage;
+    report->outcome_detail = bad;
     report->bad_image = true;
     return false;
   }
@@ -54,7 +55,8 @@ bool CameraDetector::detect(TimeNs stamp_ns, const RigCamera& camera, const Imag
     }
   } catch (const InputError& e) {
     out->clear();
-    report->outcome = std::string("bad image: ") + e.what();
+    report->outcome = ImageOutcome::kBadImage;
+    report->outcome_detail = e.what();
     report->bad_image = true;
     return false;
   }

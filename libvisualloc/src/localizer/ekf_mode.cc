@@ -66,7 +66,7 @@ class EkfMode : public ModeFusion {
     if (delayed() && have_out_ && capture_ns <= out_stamp_) ++c_.status->images_after_output;
     const MeasurementOutcome outcome = ekf_.addMeasurement(meas);
     report->fuse_ms = msSince(t1);
-    report->outcome = measurementOutcomeName(outcome);
+    report->outcome = imageOutcomeOf(outcome);
     report->applied = outcome == MeasurementOutcome::kApplied || outcome == MeasurementOutcome::kInitialized ||
                       outcome == MeasurementOutcome::kRelocalized;
     const bool fix = outcome == MeasurementOutcome::kInitialized || outcome == MeasurementOutcome::kRelocalized;
@@ -85,7 +85,7 @@ class EkfMode : public ModeFusion {
     }
     ++c_.status->measurements_rejected;
     for (auto& t : report->tags)
-      if (t.accepted) t.accepted = false, t.reason = "gated";
+      if (t.accepted) t.accepted = false, t.reason = TagReason::kGated;
     // A lone tag gated out while the filter is sure of itself: suspicious.
     if (outcome == MeasurementOutcome::kGated && joint.tags_used == 1 && prior_state &&
         std::sqrt(prior_state->P(0, 0) + prior_state->P(1, 1)) < kConfidentSigmaM)

@@ -20,7 +20,7 @@ JointPoseResult measureJointly(const ModeContext& c, const std::vector<TagObserv
     TagReport& t = report->tags[i];
     const TagUse& u = joint.tags[i];
     t.accepted = u.verdict == TagVerdict::kUsed;
-    t.reason = tagVerdictName(u.verdict);
+    t.reason = tagReasonOf(u.verdict);
     t.residual_rms_px = u.residual_rms_px;
     t.distance_m = u.distance_m;
     t.T_camera_tag = u.T_camera_tag;
@@ -30,7 +30,7 @@ JointPoseResult measureJointly(const ModeContext& c, const std::vector<TagObserv
       suspicious->disagreed(TagId{t.family, t.id}.toString());
   }
   if (!joint.valid) {
-    report->outcome = "no_measurement";
+    report->outcome = ImageOutcome::kNoMeasurement;
     return joint;
   }
   report->measured = true;
@@ -63,12 +63,12 @@ class SeedMode : public ModeFusion {
       const MapTag* tag = c_.map->find(observations[i].family, observations[i].tag_id);
       TagReport& t = report->tags[i];
       if (!tag) {
-        t.reason = "not_in_map";
+        t.reason = TagReason::kNotInMap;
         continue;
       }
       const auto cands = solveTagPoseCandidates(cam.model, observations[i].corners_px, tag->size_m);
       if (cands.empty()) {
-        t.reason = "no_pose";
+        t.reason = TagReason::kNoPose;
         continue;
       }
       const Pose3 T_map_base = tag->T_map_tag * cands.front().T_camera_tag.inverse() * cam.T_base_camera.inverse();
@@ -76,7 +76,7 @@ class SeedMode : public ModeFusion {
       t.distance_m = cands.front().T_camera_tag.translation().norm();
       t.residual_rms_px = cands.front().reprojection_rms_px;
       t.accepted = true;
-      t.reason = "used";
+      t.reason = TagReason::kUsed;
       per_tag.push_back(SeedTagEstimate{toPose2(T_map_base), t.distance_m});
     }
     report->measure_ms = msSince(t0);
@@ -85,7 +85,7 @@ class SeedMode : public ModeFusion {
     report->fuse_ms = msSince(t1);
     report->measured = !per_tag.empty();
     report->applied = kept > 0;
-    report->outcome = kept > 0 ? "applied" : "disk_rejected";
+    report->outcome = kept > 0 ? ImageOutcome::kApplied : ImageOutcome::kDiskRejected;
     if (kept > 0) {
       last_tags_used_ = kept;
       ++c_.status->measurements_applied;
@@ -133,7 +133,7 @@ class OdometryMode : public ModeFusion {
 
   void addObservations(TimeNs, int, const std::vector<TagObservation>& observations, ImageReport* report) override {
     if (start_map_) {
-      report->outcome = "odometry_mode";
+      report->outcome = ImageOutcome::kOdometryMode;
       return;
     }
     const JointPoseResult joint = measureJointly(c_, observations, std::nullopt, report, &suspicious_);
@@ -143,7 +143,7 @@ class OdometryMode : public ModeFusion {
       start_map_ = joint.T_map_base;
       start_odom_ = last_odom_;
     }
-    report->outcome = "odometry_mode";
+    report->outcome = ImageOutcome::kOdometryMode;
   }
 
   std::optional<Estimate> estimate() const override {

@@ -79,7 +79,8 @@ ImageReport Localizer::addImage(TimeNs stamp_ns, int camera_index, const ImageVi
   report.stamp_ns = stamp_ns;
   report.camera_index = camera_index;
   if (camera_index < 0 || camera_index >= static_cast<int>(rig_.cameras.size())) {
-    report.outcome = "unknown camera index " + std::to_string(camera_index);
+    report.outcome = ImageOutcome::kUnknownCamera;
+    report.outcome_detail = std::to_string(camera_index);
     return report;
   }
   auto& detector = impl_->detectors[camera_index];
@@ -103,11 +104,12 @@ ImageReport Localizer::addDetections(TimeNs stamp_ns, int camera_index, const st
   report.camera_index = camera_index;
   ++m.status.images;
   if (camera_index < 0 || camera_index >= static_cast<int>(rig_.cameras.size())) {
-    report.outcome = "unknown camera index " + std::to_string(camera_index);
+    report.outcome = ImageOutcome::kUnknownCamera;
+    report.outcome_detail = std::to_string(camera_index);
     return report;
   }
   if (detections.empty()) {
-    report.outcome = "no_tags";
+    report.outcome = ImageOutcome::kNoTags;
     return report;
   }
   ++m.status.images_with_tags;

@@ -159,7 +159,8 @@ TEST(Localizer, ReportsAWrongSizedImageInsteadOfFailing) {
   std::vector<std::uint8_t> pixels(320 * 240, 128);
   const ImageReport r = loc.addImage(0, 0, ImageView{320, 240, 1, 320, pixels.data()});
   EXPECT_FALSE(r.measured);
-  EXPECT_NE(r.outcome.find("320x240"), std::string::npos) << r.outcome;
+  EXPECT_EQ(r.outcome, ImageOutcome::kBadImage);
+  EXPECT_NE(r.outcomeText().find("320x240"), std::string::npos) << r.outcomeText();
 }
 
 TEST(Localizer, NonFiniteOdometryIsRejectedAndCounted) {

@@ -197,7 +197,8 @@ ImageReport tooSoon(const ImageTicket& t) {
   r.stamp_ns = t.stamp_ns;
   r.camera_index = t.camera_index;
   r.withheld = true;
-  r.outcome = "dropped: too soon after the previous image";
+  r.outcome = ImageOutcome::kDropped;
+  r.outcome_detail = "too soon after the previous image";
   return r;
 }
 }  // namespace
@@ -229,7 +230,8 @@ ImageReport OnlineLocalizer::addImage(const ImageTicket& ticket, const ImageView
     std::lock_guard<std::mutex> lock(mutex_);
     if (camera_index < 0 || camera_index >= static_cast<int>(cameras_.size())) {
       finishLocked(ticket.id);
-      report.outcome = "unknown camera index " + std::to_string(camera_index);
+      report.outcome = ImageOutcome::kUnknownCamera;
+      report.outcome_detail = std::to_string(camera_index);
       return report;
     }
     generation = generation_;
@@ -237,7 +239,7 @@ ImageReport OnlineLocalizer::addImage(const ImageTicket& ticket, const ImageView
       finishLocked(ticket.id);
       ++status_.images_withheld;
       report.withheld = true;
-      report.outcome = "waiting for intrinsics";
+      report.outcome = ImageOutcome::kWaitingForIntrinsics;
       return report;
     }
     camera = rig_.cameras[camera_index];
@@ -294,41 +296,44 @@ ImageReport OnlineLocalizer::fuse(long generation, const ImageTicket& ticket,
   if (!earlier_done() && !odometry_cv_.wait_for(lock, std::chrono::seconds(1), earlier_done)) ++status_.order_timeouts;
   finishLocked(ticket.id);
   if (camera_index < 0 || camera_index >= static_cast<int>(cameras_.size())) {
-    detected.outcome = "unknown camera index " + std::to_string(camera_index);
+    detected.outcome = ImageOutcome::kUnknownCamera;
+    detected.outcome_detail = std::to_string(camera_index);
     return detected;
   }
-  const auto withhold = [&](const std::string& why) {
+  const auto withhold = [&](ImageOutcome why, const std::string& detail) {
     ImageReport r = detected;
     r.stamp_ns = stamp_ns;
     r.camera_index = camera_index;
     r.withheld = true;
     r.outcome = why;
+    r.outcome_detail = detail;
     r.tags.clear();
     for (const TagDetection& d : detections) {  // still show what was seen
       TagReport t;
       t.family = d.family;
       t.id = d.id;
       t.corners_px = d.corners_px;
-      t.reason = why;
+      t.reason = TagReason::kWithheld;
+      t.reason_detail = r.outcomeText();
       r.tags.push_back(t);
     }
     ++status_.images_withheld;
     return r;
   };
-  if (generation != generation_) return withhold("dropped: arrived before a reset");
-  if (!localizer_) return withhold("waiting for intrinsics");
+  if (generation != generation_) return withhold(ImageOutcome::kDropped, "arrived before a reset");
+  if (!localizer_) return withhold(ImageOutcome::kWaitingForIntrinsics, "");
   const double ahead_s = options_.online.max_image_ahead_s;
   // Still far past the newest odometry (it stalled): the motion since is
   // unknown, and the filter would take the robot as standing still there,
   // then add the motion once more when odometry resumes.
-  if (!have_odom_) return withhold("not fused: no odometry yet");
+  if (!have_odom_) return withhold(ImageOutcome::kNotFused, "no odometry yet");
   if (stamp_ns - newest_odom_ns_ > secondsToNs(ahead_s))
-    return withhold("not fused: " + fmt(nsToSeconds(stamp_ns - newest_odom_ns_)) + " s after the newest odometry");
+    return withhold(ImageOutcome::kNotFused, fmt(nsToSeconds(stamp_ns - newest_odom_ns_)) + " s after the newest odometry");
   // Taken during a stall of the odometry, processed once it resumed: the
   // filter would interpolate the odometry linearly over the gap.
   const TimeNs gap_from = status_.odometry_gap_from_ns, gap_to = status_.odometry_gap_to_ns;
   if (gap_to != 0 && stamp_ns > gap_from + secondsToNs(ahead_s) && stamp_ns < gap_to)
-    return withhold("not fused: in a " + fmt(nsToSeconds(gap_to - gap_from)) + " s gap of the odometry");
+    return withhold(ImageOutcome::kNotFused, "in a " + fmt(nsToSeconds(gap_to - gap_from)) + " s gap of the odometry");
   ImageReport r = localizer_->addDetections(stamp_ns, camera_index, detections);
   copyDetectionInfo(detected, &r);
   return r;

@@ -55,7 +55,7 @@ TEST(OnlineLocalizer, TracksTheTruthLikeTheLocalizerWhenNothingGoesWrong) {
       const int cam = (k / 3) % 2;
       const TimeNs stamp = k * 20 * kMs - 10 * kMs;
       const ImageReport r = online.addDetections(stamp, cam, detect(map, rig, cam, truthAt(k), &rng_a));
-      EXPECT_FALSE(r.withheld) << r.outcome;
+      EXPECT_FALSE(r.withheld) << r.outcomeText();
       plain.addDetections(stamp, cam, detect(map, rig, cam, truthAt(k), &rng_b));
     }
   }
@@ -86,14 +86,15 @@ TEST(OnlineLocalizer, ImagesInAnOdometryGapAreNotFused) {
         ASSERT_FALSE(seen.empty());
         const ImageReport r = loc.addDetections(j * 20 * kMs, 1, seen);
         EXPECT_TRUE(r.withheld);
-        EXPECT_NE(r.outcome.find("gap of the odometry"), std::string::npos) << r.outcome;
+        EXPECT_EQ(r.outcome, ImageOutcome::kNotFused);
+        EXPECT_NE(r.outcomeText().find("gap of the odometry"), std::string::npos) << r.outcomeText();
         EXPECT_EQ(r.tags.size(), seen.size());  // still reported
         ++withheld;
       }
     }
     if (k % 3 == 0 && k > 0 && (k < 80 || k > 130)) {
       const ImageReport r = loc.addDetections(stamp - 10 * kMs, k % 2, detect(map, rig, k % 2, truthAt(k), &rng));
-      EXPECT_FALSE(r.withheld) << k << ": " << r.outcome;
+      EXPECT_FALSE(r.withheld) << k << ": " << r.outcomeText();
     }
   }
   const OnlineStatus s = loc.status(200 * 20 * kMs + 1);
@@ -112,15 +113,16 @@ TEST(OnlineLocalizer, AnImageFarAheadOfTheOdometryIsNotFused) {
   std::mt19937 rng(3);
   const ImageReport none = loc.addDetections(10 * kMs, 0, detect(map, rig, 0, truthAt(0), &rng));
   EXPECT_TRUE(none.withheld);
-  EXPECT_EQ(none.outcome, "not fused: no odometry yet");
+  EXPECT_EQ(none.outcome, ImageOutcome::kNotFused);
+  EXPECT_EQ(none.outcomeText(), "not fused: no odometry yet");
   loc.addOdometry(20 * kMs, odomAt(1), 20 * kMs);
   // 0.25 s ahead of the newest odometry (max_image_ahead_s 0.1): withheld...
   const ImageReport ahead = loc.addDetections(270 * kMs, 0, detect(map, rig, 0, truthAt(13), &rng));
   EXPECT_TRUE(ahead.withheld);
-  EXPECT_NE(ahead.outcome.find("0.250 s after the newest odometry"), std::string::npos) << ahead.outcome;
+  EXPECT_NE(ahead.outcomeText().find("0.250 s after the newest odometry"), std::string::npos) << ahead.outcomeText();
   // ...0.05 s ahead: fused.
   const ImageReport near = loc.addDetections(70 * kMs, 0, detect(map, rig, 0, truthAt(3), &rng));
-  EXPECT_FALSE(near.withheld) << near.outcome;
+  EXPECT_FALSE(near.withheld) << near.outcomeText();
   EXPECT_TRUE(near.measured);
 }
 
@@ -155,7 +157,7 @@ TEST(OnlineLocalizer, OutputDelayPublishesEachSampleWithTheImagesStampedBeforeIt
     if (image) {
       // Arrives after the sample it precedes: 10 ms late.
       const ImageReport r = delayed.addDetections(t + 10 * kMs, (k / 3) % 2, det);
-      EXPECT_FALSE(r.withheld) << r.outcome;
+      EXPECT_FALSE(r.withheld) << r.outcomeText();
     }
   }
   ASSERT_GT(got.size(), 100u);
@@ -254,8 +256,9 @@ TEST(OnlineLocalizer, AnImageDetectedBeforeAResetIsNotFused) {
   loc.reset("test");
   loc.addOdometry(40 * kMs, odomAt(2), 40 * kMs);
   const ImageReport r = loc.addImage(30 * kMs, 0, ImageView{640, 480, 1, 640, pixels.data()});
-  EXPECT_FALSE(r.withheld) << r.outcome;
-  EXPECT_EQ(r.outcome, "no_tags");
+  EXPECT_FALSE(r.withheld) << r.outcomeText();
+  EXPECT_EQ(r.outcome, ImageOutcome::kNoTags);
+  EXPECT_EQ(r.outcomeText(), "no_tags");
   EXPECT_EQ(loc.status(40 * kMs).last_reset, "test");
 }
 

@@ -25,6 +25,7 @@
 #include "visualloc/detection/tag_detector.h"
 #include "visualloc/fusion/ekf_filter.h"
 #include "visualloc/fusion/seed_fusion.h"
+#include "visualloc/localizer/report_outcomes.h"
 #include "visualloc/map/tag_map.h"
 #include "visualloc/pose/joint_pose.h"
 
@@ -108,7 +109,9 @@ struct TagReport {
   int id = 0;
   TagCornersPx corners_px;
   bool accepted = false;
-  std::string reason;          // "used", "not_in_map", "outlier", "gated", ...
+  TagReason reason = TagReason::kUsed;
+  std::string reason_detail;   // with kWithheld: why the image was (its outcome's text)
+  std::string reasonText() const { return visualloc::reasonText(reason, reason_detail); }
   double residual_rms_px = 0.0;
   double distance_m = 0.0;
   Pose3 T_camera_tag = Pose3::Identity();
@@ -121,7 +124,9 @@ struct ImageReport {
   std::vector<TagReport> tags;
   bool measured = false;        // a joint pose could be solved
   bool applied = false;         // the filter took it
-  std::string outcome;          // measurementOutcomeName, or why nothing was measured
+  ImageOutcome outcome = ImageOutcome::kNotProcessed;
+  std::string outcome_detail;   // what the name alone does not say (the bad image's fault, why not fused, ...)
+  std::string outcomeText() const { return visualloc::outcomeText(outcome, outcome_detail); }
   bool bad_image = false;       // addImage: the image itself was unusable (size, channels); outcome says why
   bool withheld = false;        // OnlineLocalizer: detected but kept from the filter; outcome says why
   Pose2 measurement;
