@@ -13,7 +13,7 @@
 // sigma. --random-world N: the randomized world N (its own drive: its route
 // one way at its own 0.6-1.5 m/s); with --survey-drive the same world
 // (hall, tags, rig, rates, noise as drawn) driven as a survey
-// (survey/survey_drive.h: 0.5 m/s, each lap round the racks both ways;
+// (sim/survey_drive.h: 0.5 m/s, each lap round the racks both ways;
 // --laps then counts those two-way laps, default 2). --localize: the same
 // drive then localized from its sightings (ekf) on the true map and on the
 // surveyed map, position RMSE / max of each against the ground truth and
@@ -41,7 +41,7 @@
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 #include "visualloc/survey/map_comparison.h"
-#include "visualloc/survey/survey_drive.h"
+#include "visualloc/sim/survey_drive.h"
 #include "visualloc/survey/tag_survey.h"
 
 namespace visualloc::cli {

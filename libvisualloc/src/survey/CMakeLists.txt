@@ -4,7 +4,6 @@ target_sources(visualloc_core PRIVATE
   map_comparison.cc
   survey_anchors.cc
   survey_covariance.cc
-  survey_drive.cc
   survey_initialization.cc
   survey_problem.cc
   tag_survey.cc
@@ -13,8 +12,6 @@ target_sources(visualloc_core PRIVATE
 visualloc_add_test(survey_map_comparison_test map_comparison_test.cc)
 # The analytic sighting cost against automatic differentiation.
 visualloc_add_test(survey_costs_test survey_costs_test.cc)
-# The survey drive of a randomized world: both ways, slowly, the world kept.
-visualloc_add_test(survey_drive_test survey_drive_test.cc)
 # Against the simulator's truth (a 100 s drive each).
 visualloc_add_test(survey_test tag_survey_test.cc)
 # A 6-lap survey drive, then the localizer on the surveyed map (~10,000 sightings).

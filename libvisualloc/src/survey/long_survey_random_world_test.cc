@@ -1,5 +1,5 @@
 // Issue 16's goal on randomized worlds (sim/random_world.h) driven as a
-// survey (survey/survey_drive.h: the drawn hall, tags, rig, rates and
+// survey (sim/survey_drive.h: the drawn hall, tags, rig, rates and
 // noise, the route driven at 0.5 m/s once each way per lap, 2 laps), and
 // on warehouse_survey without anchors. Asserted against the simulator's
 // truth: every tag seen in >= 5 frames placed, within 1 cm / 0.5 deg of its
@@ -30,7 +30,7 @@
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 #include "visualloc/survey/map_comparison.h"
-#include "visualloc/survey/survey_drive.h"
+#include "visualloc/sim/survey_drive.h"
 #include "visualloc/survey/tag_survey.h"
 
 namespace visualloc {

@@ -1,4 +1,4 @@
-// surveyDriveOf (survey/survey_drive.h): the drawn world is kept, and the
+// surveyDriveOf (sim/survey_drive.h): the drawn world is kept, and the
 // drive really goes round both ways, slowly, for the laps asked. Checked on
 // the driven trajectory (sim/route_trajectory.h), not on the waypoint list
 // alone: the robot passes the middle of every side of the loop heading
@@ -12,7 +12,7 @@
 #include "visualloc/sim/random_world.h"
 #include "visualloc/sim/route_trajectory.h"
 #include "visualloc/sim/simulator.h"
-#include "visualloc/survey/survey_drive.h"
+#include "visualloc/sim/survey_drive.h"
 
 namespace visualloc {
 namespace {

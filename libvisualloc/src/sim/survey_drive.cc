@@ -1,5 +1,5 @@
-// surveyDriveOf (survey/survey_drive.h): the route once each way per lap, slowly.
-#include "visualloc/survey/survey_drive.h"
+// surveyDriveOf (sim/survey_drive.h): the route once each way per lap, slowly.
+#include "visualloc/sim/survey_drive.h"
 
 #include <algorithm>
 #include <stdexcept>
