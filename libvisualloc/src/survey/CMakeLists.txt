@@ -7,6 +7,7 @@ target_sources(visualloc_core PRIVATE
   survey_initialization.cc
   survey_problem.cc
   tag_survey.cc
+  survey_tag_placement.cc
   survey_result.cc
   survey_report.cc)
 visualloc_add_test(survey_map_comparison_test map_comparison_test.cc)

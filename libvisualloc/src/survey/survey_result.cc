@@ -18,12 +18,6 @@ constexpr double kMovedFitFactor = 2.0;    // moved: the existing pose fits its 
 constexpr double kMovedFitMarginPx = 1.0;  // plus this
 constexpr double kDivergedPixelSigmaPx = 3.0;  // corner noise [px] above which the solve is said to have failed
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 }  // namespace
 
 // Moves the whole solution (frames, tags): X -> T_new_old X.

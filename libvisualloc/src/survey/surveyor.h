@@ -3,6 +3,7 @@
 // solves, outliers) and survey_result.cc (alignment, moved tags, figures).
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <memory>
@@ -15,6 +16,13 @@
 #include "visualloc/core/tag_id.h"
 
 namespace visualloc::survey {
+
+// The median of v (0 when empty; the upper one of an even count).
+inline double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
 
 using Clock = std::chrono::steady_clock;
 constexpr double kCoarseTolerance = 1e-4;  // Ceres function_tolerance of the intermediate solves

@@ -1,0 +1,159 @@
+// The survey's placing of single tags: the tail of a window carried by the
+// odometry, a tag put in the best of its candidate poses, refined alone,
+// re-examined, or dropped when seen too little (Surveyor, survey/surveyor.h).
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "calibration/cost_functions.h"
+#include "calibration/frame_initialization.h"
+#include "core/ceres_compat.h"
+#include "survey/survey_costs.h"
+#include "survey/survey_initialization.h"
+#include "survey/surveyor.h"
+#include "visualloc/pose/tag_pose.h"
+
+namespace visualloc::survey {
+
+// After a window's solve: the frames after end_ns carried by the odometry
+// from the last solved frame, and the tags no solved frame sees placed
+// from their largest sighting through those frames.
+void Surveyor::seedTail(TimeNs end_ns) {
+  const std::vector<int> a = active();
+  int last = -1;
+  std::vector<bool> solved_tag(work_.size(), false);
+  for (int oi : a) {
+    last = std::max(last, obs_[oi].frame);
+    solved_tag[obs_[oi].tag] = true;
+  }
+  if (last < 0) return;
+  const TimeNs gap = secondsToNs(options_.solver.max_odometry_gap_s);
+  const auto odo_last = calib::interpolateOdometry(odometry_, state_.frames[last].stamp_ns, gap);
+  if (!odo_last) return;
+  const Pose3 T_map_odom = calib::fromFramePose(state_.frames[last].pose) * odo_last->inverse();
+  for (calib::Frame& f : state_.frames) {
+    if (f.stamp_ns <= end_ns) continue;
+    if (const auto odo = calib::interpolateOdometry(odometry_, f.stamp_ns, gap)) f.pose = calib::toFramePose(T_map_odom * *odo);
+  }
+  std::vector<int> largest(work_.size(), -1);
+  std::vector<double> edge(work_.size(), 0.0);
+  for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
+    const calib::Observation& o = obs_[oi];
+    if (!alive_[oi] || pending_[oi] || solved_tag[o.tag] || state_.frames[o.frame].stamp_ns <= end_ns) continue;
+    double e = 0.0;
+    for (int k = 0; k < 4; ++k) e += (o.corners_px[(k + 1) % 4] - o.corners_px[k]).norm();
+    if (e > edge[o.tag]) {
+      edge[o.tag] = e;
+      largest[o.tag] = static_cast<int>(oi);
+    }
+  }
+  for (std::size_t t = 0; t < work_.size(); ++t) {
+    if (largest[t] < 0) continue;
+    const calib::Observation& o = obs_[largest[t]];
+    const auto c = solveTagPoseCandidates(rig_.cameras[o.camera].model, o.corners_px, work_.tags()[t].size_m);
+    if (c.empty()) continue;
+    const Pose3 T_map_camera = calib::fromFramePose(state_.frames[o.frame].pose) * rig_.cameras[o.camera].T_base_camera;
+    state_.tags[t] = calib::toQuatPose(T_map_camera * c.front().T_camera_tag);
+  }
+  // A corner behind its camera cannot enter the problem: it waits
+  // (pending_) for a later start that puts it in front.
+  for (std::size_t oi = 0; oi < obs_.size(); ++oi)
+    if (alive_[oi] && state_.frames[obs_[oi].frame].stamp_ns > end_ns)
+      pending_[oi] = !std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]));
+}
+
+// The pose of tag t that best explains `sightings` (indices into obs_, in
+// posed frames): its current pose, or either IPPE candidate of one of its
+// largest sightings through that sighting's frame, whichever has the lowest
+// median RMS over them all (a far or grazing view's two candidates fit it
+// alike, and a solve does not get from one to the other; the other views
+// tell them apart). Returns whether the tag changed.
+bool Surveyor::placeTag(int t, std::vector<int> sightings) {
+  auto edge = [&](int oi) {
+    const TagCornersPx& c = obs_[oi].corners_px;
+    double e = 0.0;
+    for (int k = 0; k < 4; ++k) e += (c[(k + 1) % 4] - c[k]).norm();
+    return e;
+  };
+  std::sort(sightings.begin(), sightings.end(), [&](int x, int y) { return edge(x) > edge(y); });
+  constexpr std::size_t kCandidateViews = 4, kScoreViews = 60;
+  const std::vector<int> scoring(sightings.begin(), sightings.begin() + std::min(sightings.size(), kScoreViews));
+  auto score = [&]() {
+    std::vector<double> r;
+    for (int oi : scoring) r.push_back(std::min(calib::observationRms(rig_, work_, state_, obs_[oi]), 1e3));
+    return median(r);
+  };
+  const calib::QuatPose current = state_.tags[t];
+  double best = score();
+  calib::QuatPose best_pose = current;
+  for (std::size_t k = 0; k < std::min(sightings.size(), kCandidateViews); ++k) {
+    const calib::Observation& o = obs_[sightings[k]];
+    const Pose3 T_map_camera = calib::fromFramePose(state_.frames[o.frame].pose) * rig_.cameras[o.camera].T_base_camera;
+    for (const TagPoseCandidate& c : solveTagPoseCandidates(rig_.cameras[o.camera].model, o.corners_px,
+                                                            work_.tags()[t].size_m)) {
+      state_.tags[t] = calib::toQuatPose(T_map_camera * c.T_camera_tag);
+      refineTag(t, scoring);  // to its own minimum, as the current pose is at its
+      const double s = score();
+      if (s < 0.8 * best) {  // clearly better
+        best = s;
+        best_pose = state_.tags[t];
+      }
+    }
+  }
+  state_.tags[t] = best_pose;
+  return calib::fromQuatPose(best_pose).isApprox(calib::fromQuatPose(current), 1e-12) == false;
+}
+
+// Tag t's pose refined on `sightings` with the frames and extrinsics held
+// (a Cauchy loss: a wrong sighting barely pulls); left as it is when a
+// corner is behind its camera or the solve fails.
+void Surveyor::refineTag(int t, const std::vector<int>& sightings) {
+  for (int oi : sightings)
+    if (!std::isfinite(calib::observationRms(rig_, work_, state_, obs_[oi]))) return;
+  calib::State held = state_;  // frames held: copies
+  calib::QuatPose tag = state_.tags[t];
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  ceres::CauchyLoss loss(2.0 * 2.0);  // a sighting's 8 residuals: |r| = 2 RMS; scale 2 px
+  for (int oi : sightings) {
+    const calib::Observation& o = obs_[oi];
+    double* frame = held.frames[o.frame].pose.x;
+    problem.AddResidualBlock(SurveyTagCost::Create(&rig_.cameras[o.camera].model, rig_.cameras[o.camera].T_base_camera,
+                                                   work_.tags()[t].size_m, o.corners_px),
+                             &loss, frame, tag.q, tag.t);
+    problem.SetParameterBlockConstant(frame);
+  }
+  ceres_compat::setEigenQuaternion(&problem, tag.q);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 15;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  if (summary.IsSolutionUsable()) state_.tags[t] = tag;
+}
+
+// Every tag re-examined against its sightings (placeTag); returns how many changed.
+int Surveyor::repairTags() {
+  // Outliers too, and tags dropped for want of inlier frames: a tag placed
+  // wrong makes its sightings outliers, and a dropped tag is not solved.
+  std::vector<std::vector<int>> by_tag(work_.size());
+  for (std::size_t oi = 0; oi < obs_.size(); ++oi)
+    if (alive_[oi]) by_tag[obs_[oi].tag].push_back(static_cast<int>(oi));
+  int changed = 0;
+  for (std::size_t t = 0; t < work_.size(); ++t)
+    if (!by_tag[t].empty() && placeTag(static_cast<int>(t), by_tag[t])) ++changed;
+  return changed;
+}
+
+// A tag needs inlier sightings in options_.min_frames frames to be placed.
+void Surveyor::dropThinTags() {
+  std::vector<std::set<int>> frames(work_.size());
+  for (std::size_t oi = 0; oi < obs_.size(); ++oi)
+    if (alive_[oi] && !outlier_[oi]) frames[obs_[oi].tag].insert(obs_[oi].frame);
+  for (std::size_t t = 0; t < work_.size(); ++t)
+    tag_dropped_[t] = static_cast<int>(frames[t].size()) < options_.min_frames;
+}
+
+}  // namespace visualloc::survey
