@@ -3,7 +3,7 @@
 target_sources(visualloc_sim PRIVATE
   scenario_yaml.cc scenario_parser.cc scenario_search.cc world.cc visibility.cc
   route_trajectory.cc odometry_simulator.cc simulator.cc image_renderer.cc dataset_writer.cc
-  random_world.cc survey_drive.cc)
+  random_world.cc survey_drive.cc calibration_drive.cc)
 # Built-in scenarios: the source tree's folder, and the installed one.
 target_compile_definitions(visualloc_sim PRIVATE
   VISUALLOC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
@@ -17,3 +17,5 @@ visualloc_add_test(long_sim_images_test simulated_images_test.cc)
 visualloc_add_test(sim_random_world_test random_world_test.cc)
 # The survey drive of a scenario's world (visualloc bench survey --survey-drive): both ways, slowly, the world kept.
 visualloc_add_test(sim_survey_drive_test survey_drive_test.cc)
+# The calibration drive of a scenario's world (README "How to drive"): every side up and down, turns on the spot.
+visualloc_add_test(sim_calibration_drive_test calibration_drive_test.cc)
