@@ -79,9 +79,19 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
     all_used += used[c];
     if (!cc.fixed && !estimated) {
       cc.observable = false;
-      result_.warnings.push_back("camera " + cc.name +
-                                 ": not observable from these data (no usable sighting shares a frame with a fixed "
-                                 "camera, and no odometry): left at its initial extrinsics");
+      if (used[c] + rejected[c] == 0) {
+        // It saw no mapped tag at all: nothing to calibrate it from.
+        result_.warnings.push_back(
+            "camera " + cc.name +
+            ": not observable: no sighting of a mapped tag in the whole log; left at its initial extrinsics. Check "
+            "that it looks at the tags (pitched at the ceiling or the floor? tags too small for it at the distances "
+            "driven?) and that its name in rig.yaml is the one in the sightings, then drive so that it sees tags "
+            "(nearer them, turning on the spot where it faces them), or hold it fixed at a measured mount (--fix)");
+      } else {
+        result_.warnings.push_back("camera " + cc.name +
+                                   ": not observable from these data (no usable sighting shares a frame with a fixed "
+                                   "camera, and no odometry): left at its initial extrinsics");
+      }
     }
     if (estimated && cov.computed) {
       cc.has_stddev = true;
@@ -142,8 +152,8 @@ void Calibrator::fillResult(const FrameSelection& sel, CalibrationProblem* probl
       msg.precision(2);
       msg << std::fixed << "camera " << cc.name << ": known to " << cc.stddev.head<3>().maxCoeff() * 1e3 << " mm / "
           << cc.stddev.tail<3>().maxCoeff() * 180.0 / M_PI << " deg only (largest 1 sigma) from " << cc.sightings_used
-          << " sightings: too few or too far for a rig's millimetres; record more of it (longer, nearer the tags"
-          << (none_fixed ? ", turning on the spot in view of them" : "") << ")";
+          << " sightings: 3 sigma exceeds a rig's 3 mm / 0.1 deg, too few or too far; record more of it (longer, "
+          << "nearer the tags" << (none_fixed ? ", turning on the spot in view of them" : "") << ")";
       result_.warnings.push_back(msg.str());
     }
     result_.cameras.push_back(cc);
