@@ -17,6 +17,54 @@ figures:
   bench.images90.guided_pos_rmse_m: {min: 0.00434072, max: 0.00564807}
   bench.images90.guided_ratio: {min: 0.153696, max: 0.1574}
   bench.images90.guided_same_id: {min: 0.99947, max: 1}
+  calibration_worlds.ci.all.cameras: {min: 28, max: 28}
+  calibration_worlds.ci.all.not_observable: {min: 4, max: 4}
+  calibration_worlds.ci.all.observed: {min: 24, max: 24}
+  calibration_worlds.ci.all.stopped: {min: 0, max: 0}
+  calibration_worlds.ci.all.within_bar: {min: 24, max: 24}
+  calibration_worlds.ci.all.within_sigma: {min: 24, max: 24}
+  calibration_worlds.ci.all.worlds: {min: 8, max: 8}
+  calibration_worlds.ci.all.worst_pos_m: {min: 0.00091748, max: 0.00091748}
+  calibration_worlds.ci.all.worst_rot_deg: {min: 0.0145854, max: 0.0145854}
+  calibration_worlds.ci.all.worst_sigma: {min: 1.73644, max: 1.73644}
+  calibration_worlds.ci.all.wrong_start_same: {min: 8, max: 8}
+  calibration_worlds.ci.all.wrong_start_stopped: {min: 0, max: 0}
+  calibration_worlds.ci.equidistant.cameras: {min: 8, max: 8}
+  calibration_worlds.ci.equidistant.not_observable: {min: 0, max: 0}
+  calibration_worlds.ci.equidistant.observed: {min: 8, max: 8}
+  calibration_worlds.ci.equidistant.stopped: {min: 0, max: 0}
+  calibration_worlds.ci.equidistant.within_bar: {min: 8, max: 8}
+  calibration_worlds.ci.equidistant.within_sigma: {min: 8, max: 8}
+  calibration_worlds.ci.equidistant.worlds: {min: 2, max: 2}
+  calibration_worlds.ci.equidistant.worst_pos_m: {min: 0.00091748, max: 0.00091748}
+  calibration_worlds.ci.equidistant.worst_rot_deg: {min: 0.0142983, max: 0.0142983}
+  calibration_worlds.ci.equidistant.worst_sigma: {min: 1.73644, max: 1.73644}
+  calibration_worlds.ci.equidistant.wrong_start_same: {min: 2, max: 2}
+  calibration_worlds.ci.equidistant.wrong_start_stopped: {min: 0, max: 0}
+  calibration_worlds.ci.mixed.cameras: {min: 17, max: 17}
+  calibration_worlds.ci.mixed.not_observable: {min: 4, max: 4}
+  calibration_worlds.ci.mixed.observed: {min: 13, max: 13}
+  calibration_worlds.ci.mixed.stopped: {min: 0, max: 0}
+  calibration_worlds.ci.mixed.within_bar: {min: 13, max: 13}
+  calibration_worlds.ci.mixed.within_sigma: {min: 13, max: 13}
+  calibration_worlds.ci.mixed.worlds: {min: 3, max: 3}
+  calibration_worlds.ci.mixed.worst_pos_m: {min: 0.000672137, max: 0.000672137}
+  calibration_worlds.ci.mixed.worst_rot_deg: {min: 0.00987642, max: 0.00987642}
+  calibration_worlds.ci.mixed.worst_sigma: {min: 1.72094, max: 1.72094}
+  calibration_worlds.ci.mixed.wrong_start_same: {min: 3, max: 3}
+  calibration_worlds.ci.mixed.wrong_start_stopped: {min: 0, max: 0}
+  calibration_worlds.ci.plumb_bob.cameras: {min: 3, max: 3}
+  calibration_worlds.ci.plumb_bob.not_observable: {min: 0, max: 0}
+  calibration_worlds.ci.plumb_bob.observed: {min: 3, max: 3}
+  calibration_worlds.ci.plumb_bob.stopped: {min: 0, max: 0}
+  calibration_worlds.ci.plumb_bob.within_bar: {min: 3, max: 3}
+  calibration_worlds.ci.plumb_bob.within_sigma: {min: 3, max: 3}
+  calibration_worlds.ci.plumb_bob.worlds: {min: 3, max: 3}
+  calibration_worlds.ci.plumb_bob.worst_pos_m: {min: 0.000443963, max: 0.000443963}
+  calibration_worlds.ci.plumb_bob.worst_rot_deg: {min: 0.0145854, max: 0.0145854}
+  calibration_worlds.ci.plumb_bob.worst_sigma: {min: 1.53918, max: 1.53918}
+  calibration_worlds.ci.plumb_bob.wrong_start_same: {min: 3, max: 3}
+  calibration_worlds.ci.plumb_bob.wrong_start_stopped: {min: 0, max: 0}
   false_positives.ekf.pos_max_m: {min: 0.0382759, max: 0.0431308}
   kidnapped.ekf.recovery_s: {min: 0.149, max: 0.149}
   loop90_images.ekf.nees: {min: 1.34909, max: 1.60655}
