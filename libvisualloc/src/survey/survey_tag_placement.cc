@@ -3,6 +3,7 @@
 // re-examined, or dropped when seen too little (Surveyor, survey/surveyor.h).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "calibration/cost_functions.h"
@@ -64,10 +65,16 @@ void Surveyor::seedTail(TimeNs end_ns) {
 
 // The pose of tag t that best explains `sightings` (indices into obs_, in
 // posed frames): its current pose, or either IPPE candidate of one of its
-// largest sightings through that sighting's frame, whichever has the lowest
-// median RMS over them all (a far or grazing view's two candidates fit it
-// alike, and a solve does not get from one to the other; the other views
-// tell them apart). Returns whether the tag changed.
+// largest sightings through that sighting's frame, each refined alone on
+// them; the candidate with the lowest score (the mean squared RMS [px^2],
+// each sighting's capped at kScoreCapPx) replaces the current pose when it
+// is clearly lower (kClearlyBetter times the current's). A far or grazing
+// view's two candidates fit it alike, and a solve does not get from one to
+// the other; the other views tell them apart. The lowest candidate, not the
+// first one clearly better than the current: random world 1's tag 24 (190
+// frames) had its first candidate (median 0.50 px against the current
+// 0.72) taken and the other flip (0.42 px, the true one) then refused as
+// not 0.8 times 0.50: it stayed 46.6 deg off. Returns whether the tag changed.
 bool Surveyor::placeTag(int t, std::vector<int> sightings) {
   auto edge = [&](int oi) {
     const TagCornersPx& c = obs_[oi].corners_px;
@@ -77,14 +84,19 @@ bool Surveyor::placeTag(int t, std::vector<int> sightings) {
   };
   std::sort(sightings.begin(), sightings.end(), [&](int x, int y) { return edge(x) > edge(y); });
   constexpr std::size_t kCandidateViews = 4, kScoreViews = 60;
+  constexpr double kScoreCapPx = 10.0, kClearlyBetter = 0.8;
   const std::vector<int> scoring(sightings.begin(), sightings.begin() + std::min(sightings.size(), kScoreViews));
   auto score = [&]() {
-    std::vector<double> r;
-    for (int oi : scoring) r.push_back(std::min(calib::observationRms(rig_, work_, state_, obs_[oi]), 1e3));
-    return median(r);
+    double sum = 0.0;
+    for (int oi : scoring) {
+      const double r = calib::observationRms(rig_, work_, state_, obs_[oi]);
+      sum += std::isfinite(r) ? std::pow(std::min(r, kScoreCapPx), 2) : kScoreCapPx * kScoreCapPx;
+    }
+    return sum / static_cast<double>(std::max<std::size_t>(scoring.size(), 1));
   };
   const calib::QuatPose current = state_.tags[t];
-  double best = score();
+  const double current_score = score();
+  double best = std::numeric_limits<double>::infinity();
   calib::QuatPose best_pose = current;
   for (std::size_t k = 0; k < std::min(sightings.size(), kCandidateViews); ++k) {
     const calib::Observation& o = obs_[sightings[k]];
@@ -94,14 +106,15 @@ bool Surveyor::placeTag(int t, std::vector<int> sightings) {
       state_.tags[t] = calib::toQuatPose(T_map_camera * c.T_camera_tag);
       refineTag(t, scoring);  // to its own minimum, as the current pose is at its
       const double s = score();
-      if (s < 0.8 * best) {  // clearly better
+      if (s < best) {
         best = s;
         best_pose = state_.tags[t];
       }
     }
   }
-  state_.tags[t] = best_pose;
-  return calib::fromQuatPose(best_pose).isApprox(calib::fromQuatPose(current), 1e-12) == false;
+  const bool change = best < kClearlyBetter * current_score;
+  state_.tags[t] = change ? best_pose : current;
+  return change;
 }
 
 // Tag t's pose refined on `sightings` with the frames and extrinsics held
