@@ -1,0 +1,46 @@
+"""README "Surveying the map": random worlds 1-8 driven as a survey (long_survey_random_world_test
+SweepWorlds1To8, once: simulation seed 3)."""
+from figure_format import Table, deg, length  # noqa: F401
+
+GOAL_M, GOAL_DEG = 0.010, 0.5  # issue 16: every tag seen in >= 5 frames within 1 cm / 0.5 deg and 3 sigma
+
+
+def render(figs, meta):
+    t = Table(figs)
+
+    def count(key):
+        return int(round(t.get(key)[1]))
+
+    def cell(prefix):
+        pos, rot = t.get(prefix + ".max_pos_m")[1], t.get(prefix + ".max_rot_deg")[1]
+        beyond, missing = count(prefix + ".beyond_3_sigma"), count(prefix + ".not_placed")
+        warned = count(prefix + ".warned")
+        met = pos <= GOAL_M and rot <= GOAL_DEG and beyond == 0 and missing == 0 and not warned
+        if warned and pos > 1.0:
+            return f"diverged (warning \"did not converge\"), {beyond} beyond 3 sigma", met
+        text = f"{length(pos)} / {deg(rot)}, {beyond} beyond 3 sigma"
+        if missing:
+            text += f", {missing} not placed"
+        if warned:
+            text += ", a warning"
+        return text, met
+
+    lines = [
+        "| world (survey drive, 2 laps) | 3 anchors: max error, tags beyond 3 sigma | no anchor, aligned | "
+        "issue's goal (1 cm / 0.5 deg, 3 sigma) |",
+        "|---|---|---|---|",
+    ]
+    w = 1
+    while f"survey.w{w}.anchors.max_pos_m" in figs:
+        a, a_met = cell(f"survey.w{w}.anchors")
+        f, f_met = cell(f"survey.w{w}.free")
+        goal = "met" if a_met and f_met else ("met with anchors only" if a_met else
+                                              ("met without anchors only" if f_met else "NOT met"))
+        lines.append(f"| world {w} | {a} | {f} | {goal} |")
+        w += 1
+    lines.append(f"| worlds meeting the goal | {count('survey.sweep.anchors.met')} of {count('survey.sweep.worlds')} "
+                 f"({count('survey.sweep.anchors.within_3_sigma')} with every tag placed and within 3 sigma) "
+                 f"| {count('survey.sweep.free.met')} of {count('survey.sweep.worlds')} "
+                 f"({count('survey.sweep.free.within_3_sigma')} within 3 sigma) "
+                 f"| {count('survey.sweep.anchors.warned')} / {count('survey.sweep.free.warned')} did not converge |")
+    return "\n".join(lines)
