@@ -14,8 +14,12 @@
 //  - the moved tag is flagged in the diagnostics (and no other tag), its
 //    sightings are rejected and the pose stays within 5 cm;
 //  - every estimate is within 3 sigma (+ 5 cm) of the truth: no silent jump;
-//  - the flood: the copies are dropped and counted, the node's resident
-//    memory does not grow, the pose stays within 5 cm;
+//  - the flood: every copy is dropped as too soon or counted as lost in
+//    transport (the node's queue of 1 image drops the oldest when its
+//    callback lags: how many depends on the machine's load, that they are
+//    all accounted for does not), none is processed, no original is
+//    dropped, the node's resident memory does not grow, the pose stays
+//    within 5 cm;
 //  - out of order: late images counted (and used), late odometry rejected
 //    and counted, no reset, the pose stays within 5 cm;
 //  - odometry stopped: diagnostics ERROR naming odometry, map -> odom
@@ -54,12 +58,14 @@ constexpr double kStallFrom = 25.0, kStallTo = 30.0;
 class Saboteur {
  public:
   // The left camera runs on its own queue and thread: its flood sleeps
-  // between copies without delaying the other relays.
+  // between copies without delaying the other relays. Its subscriber queue
+  // (30 images, 2 s) absorbs a relay slowed by a loaded machine: every frame
+  // of the flood window is flooded, whatever the load.
   Saboteur(ros::NodeHandle& nh, ros::NodeHandle& left_nh)
       : left_pub_(nh.advertise<sensor_msgs::Image>("relay/left/image_raw", 20)),
         right_pub_(nh.advertise<sensor_msgs::Image>("relay/right/image_raw", 5)),
         odom_pub_(nh.advertise<nav_msgs::Odometry>("relay/odom", 50)),
-        left_sub_(left_nh.subscribe("left/image_raw", 5, &Saboteur::onLeft, this)),
+        left_sub_(left_nh.subscribe("left/image_raw", 30, &Saboteur::onLeft, this)),
         right_sub_(nh.subscribe("right/image_raw", 5, &Saboteur::onRight, this)),
         odom_sub_(nh.subscribe("odom", 100, &Saboteur::onOdom, this)),
         truth_sub_(nh.subscribe("ground_truth", 100, &Saboteur::onTruth, this)) {}
@@ -81,6 +87,12 @@ class Saboteur {
     std::lock_guard<std::mutex> lock(mutex_);
     return counts_;
   }
+  // Left images published before ROS time `t` (the node cannot have counted
+  // more by then).
+  long leftSentBefore(const ros::Time& t) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return std::lower_bound(left_sent_at_.begin(), left_sent_at_.end(), t) - left_sent_at_.begin();
+  }
 
  private:
   void onTruth(const geometry_msgs::PoseStamped& m) {
@@ -96,22 +108,24 @@ class Saboteur {
       std::lock_guard<std::mutex> lock(mutex_);
       t = tOf(msg->header.stamp);
     }
-    left_pub_.publish(msg);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      ++counts_.left_sent;
-    }
+    sendLeft(msg);
     if (t < kFloodFrom || t >= kFloodTo) return;
     for (int k = 1; k <= 9; ++k) {  // counted with left_sent below
       std::this_thread::sleep_for(std::chrono::milliseconds(6));  // 10 x 15 Hz, spread over the frame
       auto copy = boost::make_shared<sensor_msgs::Image>(*msg);
       copy->header.stamp += ros::Duration(0.001 * k);
-      left_pub_.publish(copy);
+      sendLeft(copy);
     }
     std::lock_guard<std::mutex> lock(mutex_);
     counts_.flood_copies += 9;
-    counts_.left_sent += 9;
     ++counts_.flood_frames;
+  }
+  // Publishes a left image, noting when (left_sent, left_sent_at_).
+  void sendLeft(const sensor_msgs::ImageConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);  // also keeps left_sent_at_ in publishing order
+    left_pub_.publish(msg);
+    ++counts_.left_sent;
+    left_sent_at_.push_back(ros::Time::now());
   }
 
   void onRight(const sensor_msgs::ImageConstPtr& msg) {
@@ -157,6 +171,7 @@ class Saboteur {
   mutable std::mutex mutex_;
   ros::Time first_, last_;
   long odom_count_ = 0;
+  std::vector<ros::Time> left_sent_at_;  // ROS time of each left image published
  public:
   std::vector<const ros::Subscriber*> subscribers() const { return {&left_sub_, &right_sub_, &odom_sub_, &truth_sub_}; }
  private:
@@ -297,6 +312,7 @@ TEST(NodeFaults, FloodDisorderStalledOdometryAndAMovedTag) {
 
   // --- the flood: dropped and counted, memory flat, pose good.
   const long rate_dropped = valueOf(left_status.back(), "images_dropped_rate (repeated stamp or over max_image_rate_hz)");
+  // (the left camera's only rate drops are the flood's)
   const long left_received = valueOf(left_status.back(), "images_received");
   const long left_processed = valueOf(left_status.back(), "images_processed");
   const long right_processed = valueOf(right_status.back(), "images_processed");
@@ -304,16 +320,42 @@ TEST(NodeFaults, FloodDisorderStalledOdometryAndAMovedTag) {
               "dropped busy %ld, processed %ld (right: %ld)\n", counts.flood_frames, counts.flood_copies,
               left_received, rate_dropped, valueOf(left_status.back(), "images_dropped (worker busy)"), left_processed,
               right_processed);
-  EXPECT_GT(counts.flood_frames, 60);
-  const long left_lost = valueOf(left_status.back(), "images_lost (subscriber queue full, header.seq gaps)");
+  EXPECT_GT(counts.flood_frames, 60) << "15 Hz over 6 s: 90 frames";
+  const std::string kLost = "images_lost (subscriber queue full, header.seq gaps)";
+  const std::string kRate = "images_dropped_rate (repeated stamp or over max_image_rate_hz)";
+  const long left_lost = valueOf(left_status.back(), kLost);
   std::printf("flood: %ld left images sent, the node received %ld and counted %ld lost before its callback\n",
               counts.left_sent, left_received, left_lost);
-  EXPECT_GE(rate_dropped, 0.9 * counts.flood_copies) << "the flood's copies are not dropped and counted";
-  // Every image sent is accounted for, but those of the last ~1.5 s: the
-  // last diagnostics came before them (at 1 Hz of ROS time, which stops with
-  // the sim).
-  EXPECT_LE(left_received + left_lost, counts.left_sent);
-  EXPECT_GE(left_received + left_lost, counts.left_sent - 25) << "images lost and not counted";
+  // The flood, between the left camera's last status before it and the
+  // first one 3 s of robot time after it (its last copies long sent): each
+  // copy either reached the callback and was dropped as too soon (1-9 ms
+  // after an admitted image of its frame), or was lost in transport and
+  // counted as such. How the copies split between the two depends on the
+  // machine's load; their sum does not.
+  const visualloc_test::DiagnosticsRecorder::Entry *before_flood = nullptr, *after_flood = nullptr;
+  for (const auto& e : left_status) {
+    const double t = saboteur.robotTimeOf(e.time);
+    if (t < kFloodFrom) before_flood = &e;
+    if (t >= kFloodTo + 3.0 && !after_flood) after_flood = &e;
+  }
+  ASSERT_TRUE(before_flood && after_flood) << "no left camera status before or after the flood";
+  const long flood_rate = valueOf(*after_flood, kRate) - valueOf(*before_flood, kRate);
+  const long flood_lost = valueOf(*after_flood, kLost) - valueOf(*before_flood, kLost);
+  std::printf("flood: %ld copies sent; the node dropped %ld as too soon and counted %ld lost in transport\n",
+              counts.flood_copies, flood_rate, flood_lost);
+  EXPECT_GE(flood_rate + flood_lost, counts.flood_copies) << "copies of the flood neither dropped nor counted lost";
+  EXPECT_LE(flood_rate, counts.flood_copies) << "originals (66 ms apart) dropped as too soon";
+  // Every image sent is accounted for (received or counted lost) by the
+  // last status: not more than was sent before it reached this test, not
+  // less than was sent 2 s of ROS time before (those in flight, and a loss
+  // is only seen at the next image's header.seq).
+  const ros::Time last_left_status = left_status.back().time;
+  const long sent_by_status = saboteur.leftSentBefore(last_left_status);
+  const long sent_2s_before = saboteur.leftSentBefore(last_left_status - ros::Duration(2.0));
+  std::printf("left images accounted for by the last status: %ld; sent before it %ld, 2 s before it %ld\n",
+              left_received + left_lost, sent_by_status, sent_2s_before);
+  EXPECT_LE(left_received + left_lost, sent_by_status);
+  EXPECT_GE(left_received + left_lost, sent_2s_before) << "images lost and not counted";
   EXPECT_LT(left_processed, 1.2 * right_processed + 20) << "the flood's copies were processed";
   ASSERT_GE(flood_rss_kb.size(), 4u) << "the node's memory was not sampled (pid " << pid << ")";
   const long rss_growth_kb = *std::max_element(flood_rss_kb.begin(), flood_rss_kb.end()) - flood_rss_kb.front();

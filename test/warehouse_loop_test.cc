@@ -19,10 +19,12 @@
 //  - ~debug_image/left is published (only) once subscribed.
 // Also run (alternative_inputs.test) with odometry from tf and intrinsics
 // from CameraInfo.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -53,6 +55,7 @@ struct Recorded {
   std::vector<geometry_msgs::PoseWithCovarianceStamped> poses;
   std::map<std::string, int> accepted_tags_by_camera;
   std::map<std::string, int> images_by_camera;
+  std::vector<std::pair<ros::Time, long>> tags_by_image;  // each ~detections: image stamp, tags reported
   bool logging = false;
   long tags_while_logging = 0;
 };
@@ -96,6 +99,7 @@ TEST(WarehouseLoop, LocalizesWithinFiveCentimetresOfTruth) {
         std::lock_guard<std::mutex> lock(rec.mutex);
         ++rec.images_by_camera[m->camera];
         if (rec.logging) rec.tags_while_logging += static_cast<long>(m->tags.size());
+        rec.tags_by_image.emplace_back(m->header.stamp, static_cast<long>(m->tags.size()));
         for (const auto& t : m->tags) rec.accepted_tags_by_camera[m->camera] += t.accepted ? 1 : 0;
       });
 
@@ -310,15 +314,24 @@ TEST(WarehouseLoop, LocalizesWithinFiveCentimetresOfTruth) {
   std::printf("images processed: left %d, right %d; accepted tags: left %d, right %d\n", rec.images_by_camera["left"],
               rec.images_by_camera["right"], rec.accepted_tags_by_camera["left"], rec.accepted_tags_by_camera["right"]);
 
-  // The sightings log: sorted, readable by the core, one row per tag seen
-  // while logging (but the images in flight at start and stop).
+  // The sightings log: sorted, readable by the core, one row per tag
+  // reported on ~detections for the images stamped within its span (by
+  // stamp, not by when this test switched logging: on a loaded machine
+  // images are in flight for long; at the span's ends the other camera's
+  // images may straddle the switch).
   std::vector<visualloc::Sighting> rows;
   ASSERT_NO_THROW(rows = visualloc::readSightingsCsv(sightings_path)) << sightings_path;
-  std::printf("sightings: %zu rows in %s; %ld tags reported meanwhile\n", rows.size(), sightings_path.c_str(),
-              rec.tags_while_logging);
-  EXPECT_GT(rows.size(), 100u);
-  EXPECT_NEAR(static_cast<double>(rows.size()), static_cast<double>(rec.tags_while_logging),
-              0.05 * rec.tags_while_logging + 10);
+  ASSERT_GT(rows.size(), 100u);
+  const auto [first_row, last_row] = std::minmax_element(
+      rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.stamp_ns < b.stamp_ns; });
+  long tags_in_span = 0;
+  for (const auto& [stamp, n_tags] : rec.tags_by_image) {
+    const visualloc::TimeNs t = static_cast<visualloc::TimeNs>(stamp.toNSec());
+    if (t >= first_row->stamp_ns && t <= last_row->stamp_ns) tags_in_span += n_tags;
+  }
+  std::printf("sightings: %zu rows in %s; %ld tags reported for the images of its span (%ld while logging)\n",
+              rows.size(), sightings_path.c_str(), tags_in_span, rec.tags_while_logging);
+  EXPECT_NEAR(static_cast<double>(rows.size()), static_cast<double>(tags_in_span), 0.02 * tags_in_span + 10);
   for (const auto& r : rows) EXPECT_TRUE(r.camera == "left" || r.camera == "right") << r.camera;
   // Beside it the odometry of the same span (sightings -> odometry in the
   // name), readable by the core: the folder feeds `visualloc survey`.
