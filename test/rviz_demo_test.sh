@@ -67,13 +67,24 @@ pids+=($!)
 for _ in $(seq 1 100); do rostopic list >/dev/null 2>&1 && break; sleep 0.2; done
 rostopic list >/dev/null 2>&1 || { echo "rviz_demo_test: FAIL: roscore did not start" >&2; exit 1; }
 
-roslaunch "$here/rviz_demo.launch" sim_dir:="$work/sim" duration_s:="$duration" >"$logs/demo.log" 2>&1 &
-pids+=($!)
-launch_pid=$!
+# rviz first, and the robot only once both displays are up and waiting for
+# the localizer's map and rig: the drive plays for a fixed robot time, and an
+# rviz slow to start on a loaded machine must not miss it.
 config="$here/rviz_demo_content.rviz"
 stdbuf -oL -eL rviz -d "$config" >"$logs/rviz.log" 2>&1 &
 pids+=($!)
 rviz_pid=$!
+for _ in $(seq 1 1500); do   # up to 300 s of wall time (a safety net)
+  kill -0 "$rviz_pid" 2>/dev/null || { echo "rviz_demo_test: FAIL: rviz exited" >&2; tail -20 "$logs/rviz.log" >&2; exit 1; }
+  grep -q 'TagMapDisplay "Tags": status Warn' "$logs/rviz.log" &&
+    grep -q 'CameraViewDisplay "Cameras": status Warn' "$logs/rviz.log" && break
+  sleep 0.2
+done
+grep -q 'CameraViewDisplay "Cameras": status' "$logs/rviz.log" ||
+  { echo "rviz_demo_test: FAIL: rviz did not load the displays" >&2; tail -20 "$logs/rviz.log" >&2; exit 1; }
+roslaunch "$here/rviz_demo.launch" sim_dir:="$work/sim" duration_s:="$duration" >"$logs/demo.log" 2>&1 &
+pids+=($!)
+launch_pid=$!
 
 # Both displays report Ok once they have the map / rig and detections.
 ok=0
