@@ -3,22 +3,35 @@
 // OnlineLocalizer) with the same options (config/visualloc.yaml, which both
 // load). On the same dataset folder, with the arrival model the node saw
 // (images published at their stamps, odometry likewise; no operator's pose),
-// they must detect the same tags (ids) at the same corners (within 0.1 px:
+// they must detect the same tags (ids) at the same corners (within 0.01 px:
 // the guided search's regions follow the prior, which depends on what was
-// fused when the image arrived), and the node's ~odometry must follow the
-// CLI's estimates within 1 mm RMS, 5 mm worst. That holds because the
+// fused when the image arrived; measured: 2e-5 px), and the node's ~odometry
+// must follow the CLI's estimates within 0.3 mm RMS, 1.5 mm worst
+// (measured: 0.13 mm, 0.62 mm, the same with and without a CPU-bound loop
+// on each core; README "On the robot"). That holds because the
 // published estimate of an odometry sample is the filter's state at its
 // stamp once output_delay_s (0.1 s in config/visualloc.yaml) has passed, with
 // every image stamped up to it that arrived by then, whatever the images'
 // latency and order (LocalizerOptions::output_delay_s; with the CLI alone on
 // a 20 s warehouse_loop, --image-latency-ms 0, 20, 60 and a 40 ms camera
 // skew agree within 0.06 mm RMS, 0.42 mm worst). The worst-case bound
-// leaves room for the guided search's regions, which differ slightly
-// between the two (corners within 0.1 px, each moving a measurement by well
-// under a millimetre at these ranges). Waits are on robot time (the ground
+// leaves room for the guided search's regions, should they differ between
+// the two (a corner within 0.01 px moves a measurement by well under a
+// millimetre at these ranges). Waits are on robot time (the ground
 // truth's span); the wall timeout is a safety net.
+// On a loaded machine the node drops images (its worker busy, its queue of
+// one full) and fuses some after their estimates went out (later than
+// output_delay_s): both are what it must do, and both depend on the
+// machine, not on the code. So the CLI is given the images the node
+// processed (a copy of the folder whose frames.csv lists only those), and
+// the estimates published before an image they should hold was fused (the
+// image's ~detections, sent once it is fused, arrived more than 50 ms after
+// its stamp: the estimates stamped from its stamp to that arrival) are left
+// out of the comparison, and counted.
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -41,6 +54,7 @@ struct Recorded {
   std::map<int64_t, visualloc::Pose2> estimates;  // by stamp [ns]
   // (stamp, camera) -> tag id -> corners
   std::map<std::pair<int64_t, std::string>, std::map<int, std::vector<double>>> detections;
+  std::vector<std::pair<int64_t, int64_t>> fused_late;  // image stamp, ROS time its ~detections arrived [ns]
   long images = 0;
 };
 
@@ -65,8 +79,11 @@ TEST(NodeVsCli, SameDetectionsAndPosesAsTheCli) {
   });
   ros::Subscriber det = nh.subscribe<visualloc::ImageDetections>(
       "visualloc/detections", 1000, [&](const visualloc::ImageDetectionsConstPtr& m) {
+        const int64_t arrival_ns = static_cast<int64_t>(ros::Time::now().toNSec());
+        const int64_t stamp_ns = static_cast<int64_t>(m->header.stamp.toNSec());
         std::lock_guard<std::mutex> lock(rec.mutex);
         ++rec.images;
+        if (arrival_ns - stamp_ns > 50000000) rec.fused_late.emplace_back(stamp_ns, arrival_ns);
         auto& tags = rec.detections[{static_cast<int64_t>(m->header.stamp.toNSec()), m->camera}];
         for (const auto& t : m->tags) tags[t.id] = std::vector<double>(t.corners_px.begin(), t.corners_px.end());
       });
@@ -82,9 +99,40 @@ TEST(NodeVsCli, SameDetectionsAndPosesAsTheCli) {
       },
       60.0);
 
-  // The CLI on the same folder, as the node lived it.
+  // The folder as the node lived it: every file linked, but frames.csv
+  // holding only the images the node processed (it reported each).
+  const std::string node_dir = dir + "_as_the_node_saw_it";
+  std::filesystem::remove_all(node_dir);
+  std::filesystem::create_directories(node_dir);
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().filename() != "frames.csv")
+      std::filesystem::create_symlink(entry.path(), node_dir / entry.path().filename());
+  }
+  long frames_all = 0, frames_kept = 0;
+  {
+    std::lock_guard<std::mutex> lock(rec.mutex);
+    std::ifstream in(dir + "/frames.csv");
+    std::ofstream kept(node_dir + "/frames.csv");
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line)) << dir << "/frames.csv";
+    kept << line << "\n";  // the header
+    while (std::getline(in, line)) {
+      const std::size_t c1 = line.find(','), c2 = line.find(',', c1 + 1);
+      ASSERT_NE(c2, std::string::npos) << dir << "/frames.csv: " << line;
+      ++frames_all;
+      const std::pair<int64_t, std::string> key{std::stoll(line.substr(0, c1)), line.substr(c1 + 1, c2 - c1 - 1)};
+      if (rec.detections.count(key) == 0) continue;
+      kept << line << "\n";
+      ++frames_kept;
+    }
+  }
+  std::printf("images: %ld in the folder, %ld processed by the node (the others not played, or "
+              "dropped or lost: counted in its diagnostics)\n", frames_all, frames_kept);
+  ASSERT_GT(frames_kept, frames_all / 2) << "the node processed under half of the images";
+
+  // The CLI on that folder, with the arrival model the node saw.
   const std::string out = dir + "_cli_estimates.csv", sightings = dir + "_cli_sightings.csv";
-  const std::string cmd = std::string(VISUALLOC_CLI) + " localize " + dir + " --config " + config +
+  const std::string cmd = std::string(VISUALLOC_CLI) + " localize " + node_dir + " --config " + config +
                           " --image-latency-ms 0 --camera-skew-ms 0 --no-initial-pose --out " + out +
                           " --sightings-out " + sightings + " --force > " + dir + "_cli.log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
@@ -92,6 +140,7 @@ TEST(NodeVsCli, SameDetectionsAndPosesAsTheCli) {
   const std::vector<visualloc::Sighting> cli_sightings = visualloc::readSightingsCsv(sightings);
   std::remove(out.c_str());
   std::remove(sightings.c_str());
+  std::filesystem::remove_all(node_dir);
   ASSERT_GT(cli.size(), 500u);
 
   std::lock_guard<std::mutex> lock(rec.mutex);
@@ -125,14 +174,20 @@ TEST(NodeVsCli, SameDetectionsAndPosesAsTheCli) {
               rec.images, images_with_tags, same_ids, tags, worst_px);
   EXPECT_GT(images_with_tags, 100);
   EXPECT_GE(same_ids, 0.98 * images_with_tags) << "the node and the CLI detect different tags";
-  EXPECT_LT(worst_px, 0.1);
+  EXPECT_LT(worst_px, 0.01);
 
   // Poses: each node estimate against the CLI's at its stamp.
   std::map<int64_t, visualloc::Pose2> by_stamp;
   for (const auto& e : cli) by_stamp[e.stamp_ns] = visualloc::toPose2(e.pose);
   double sum2 = 0.0, worst_m = 0.0;
-  long matched = 0, unmatched = 0;
+  long matched = 0, unmatched = 0, published_before_fused = 0;
   for (const auto& [stamp, p] : rec.estimates) {
+    bool before_fused = false;
+    for (const auto& [image_ns, arrival_ns] : rec.fused_late) before_fused |= stamp >= image_ns && stamp <= arrival_ns;
+    if (before_fused) {
+      ++published_before_fused;
+      continue;
+    }
     const auto it = by_stamp.find(stamp);
     if (it == by_stamp.end()) {
       ++unmatched;
@@ -144,12 +199,13 @@ TEST(NodeVsCli, SameDetectionsAndPosesAsTheCli) {
     ++matched;
   }
   const double rms_m = matched > 0 ? std::sqrt(sum2 / matched) : 1e9;
-  std::printf("poses: %ld node estimates at the CLI's stamps (%ld without one): RMS %.3g mm, worst %.3g mm\n",
-              matched, unmatched, 1e3 * rms_m, 1e3 * worst_m);
+  std::printf("poses: %ld node estimates at the CLI's stamps (%ld without one; %ld left out, published before an "
+              "image of %zu fused over 50 ms after its stamp): RMS %.3g mm, worst %.3g mm\n",
+              matched, unmatched, published_before_fused, rec.fused_late.size(), 1e3 * rms_m, 1e3 * worst_m);
   EXPECT_GT(matched, 500);
   EXPECT_LE(unmatched, 0.02 * (matched + unmatched)) << "the node estimated where the CLI did not";
-  EXPECT_LT(rms_m, 0.001);
-  EXPECT_LT(worst_m, 0.005);
+  EXPECT_LT(rms_m, 0.0003);
+  EXPECT_LT(worst_m, 0.0015);
 }
 
 }  // namespace
