@@ -10,12 +10,14 @@
 //   12 - 13 s    the camera's real images converted to rgb8,
 //   13 - 14 s    and to mono16 (both must be used like mono8);
 //   6.0 s        publishes a NaN odometry message.
-// Asserted: each problem appears in the node's diagnostics; the rgb8 / mono16
+// Asserted: each problem appears in the node's diagnostics (the bad images
+// counted there, each answered with its reason on ~detections); the rgb8 / mono16
 // images are detected; the node's estimate is back within 5 cm of the truth
 // after the camera resumes and again after the time jump (re-initialized).
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include <cv_bridge/cv_bridge.h>
@@ -178,9 +180,9 @@ TEST(BadInput, NodeSurvivesReportsAndRecovers) {
   // Each problem in the diagnostics.
   const std::string cam = "visualloc: camera right", odom = "visualloc: odometry", loc = "visualloc: localizer";
   EXPECT_TRUE(diagnostics.saw(cam, kWarn, "camera stopped")) << "a stopped camera";
-  EXPECT_TRUE(diagnostics.saw(cam, kWarn, "zero-size image"));
-  EXPECT_TRUE(diagnostics.saw(cam, kWarn, "truncated image"));
-  EXPECT_TRUE(diagnostics.saw(cam, kWarn, "unsupported encoding 'foo'"));
+  // (each bad image's reason: on ~detections below. The camera's 1 Hz
+  // status shows it only if it ticks within camera_timeout_s of the image,
+  // else "camera stopped" wins: on a loaded machine the tick may come late.)
   EXPECT_TRUE(diagnostics.saw(odom, kWarn, "non-finite pose"));
   EXPECT_TRUE(diagnostics.saw(odom, kWarn, "time jumped back"));
   const auto cam_status = diagnostics.of(cam);
@@ -198,8 +200,12 @@ TEST(BadInput, NodeSurvivesReportsAndRecovers) {
   const std::vector<ros::Time> converted = saboteur.convertedStamps();
   ASSERT_GT(converted.size(), 10u);
   int converted_seen = 0, converted_with_tags = 0, bad_reported = 0;
+  std::string bad_outcomes;
   for (const auto& d : right_detections) {
-    if (d.outcome.rfind("bad_image", 0) == 0) ++bad_reported;
+    if (d.outcome.rfind("bad_image", 0) == 0) {
+      ++bad_reported;
+      bad_outcomes += d.outcome + "; ";
+    }
     if (std::find(converted.begin(), converted.end(), d.header.stamp) == converted.end()) continue;
     ++converted_seen;
     EXPECT_EQ(d.outcome.rfind("bad_image", 0), std::string::npos) << d.outcome;
@@ -208,6 +214,8 @@ TEST(BadInput, NodeSurvivesReportsAndRecovers) {
     converted_with_tags += accepted ? 1 : 0;
   }
   EXPECT_EQ(bad_reported, 3) << "each bad image gets a ~detections message saying why";
+  for (const char* why : {"zero-size image", "truncated image", "unsupported encoding 'foo'"})
+    EXPECT_NE(bad_outcomes.find(why), std::string::npos) << why << " not in " << bad_outcomes;
   EXPECT_GT(converted_seen, 5);
   EXPECT_GT(converted_with_tags, 0) << "no tag found in the rgb8 / mono16 images";
 
