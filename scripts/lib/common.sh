@@ -7,6 +7,12 @@ export ROS_HOME=${ROS_HOME:-/tmp/visualloc_ros_home}
 export ROS_HOSTNAME=${ROS_HOSTNAME:-localhost}
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 JOBS=${JOBS:-$(nproc 2>/dev/null || echo 2)}
+# ccache when the machine has it (it is not installed by these scripts): a
+# rebuild then costs what changed. VISUALLOC_NO_CCACHE=1 turns it off.
+if [ -d /usr/lib/ccache ] && [ -z "${VISUALLOC_NO_CCACHE:-}" ]; then
+  export PATH=/usr/lib/ccache:$PATH
+  export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$REPO}
+fi
 
 # What the ROS-free core needs to build and test.
 CORE_PACKAGES="build-essential cmake libopencv-dev libeigen3-dev libapriltag-dev libceres-dev
