@@ -217,7 +217,7 @@ ekf:  # fusion: ekf (fusion/ekf_filter.h); defaults: a warehouse AGV's wheel odo
   estimate_odometry_errors: true  # wheel scale, turn scale and yaw drift as filter states
   scale_sigma: 0.02          # their prior 1 sigma: distance scale error
   turn_sigma: 0.03           # turn scale error
-  drift_sigma: 0.002         # yaw drift [rad per m]
+  drift_sigma: 0.003         # yaw drift [rad per m] (0.17 deg/m)
   odom_error_walk: 0.0001    # random walk of each, per sqrt(m) or sqrt(rad)
 
 seed:  # fusion: seed (fusion/seed_fusion.h; the thesis's tuning)

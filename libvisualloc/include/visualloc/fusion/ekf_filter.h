@@ -83,7 +83,13 @@ struct EkfOptions {
   bool estimate_odometry_errors = true;
   double scale_sigma = 0.02;        // prior 1 sigma of the distance scale error
   double turn_sigma = 0.03;         // ... of the turn scale error
-  double drift_sigma = 0.002;       // ... of the yaw drift, rad per m
+  // ... of the yaw drift, rad per m: 0.17 deg/m, no narrower than the
+  // spread of real AGVs' drift (the randomized worlds draw +-0.25 deg/m,
+  // a std of 0.14 deg/m; issue #13's hall ~0.2 deg/m). At 0.002 (0.11
+  // deg/m) a 0.25 deg/m drift was 2.2 sigma out and learnt slowly: gaps
+  // between tags right after the first fix turned it into yaw error
+  // (world 6's fisheye rig, yaw RMSE 0.146 -> 0.134 deg).
+  double drift_sigma = 0.003;
   double odom_error_walk = 1e-4;    // random walk of each, per sqrt(m) or sqrt(rad)
 };
 
