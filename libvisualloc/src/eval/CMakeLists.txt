@@ -3,7 +3,7 @@
 # simulate, run the robot library and score it against the truth).
 # (calibration_sweep.cc: the calibration on randomized simulated worlds,
 # `visualloc bench calibration`.)
-target_sources(visualloc_eval PRIVATE trajectory_metrics.cc trajectory_plot.cc world_sweep.cc calibration_sweep.cc)
+target_sources(visualloc_eval PRIVATE trajectory_metrics.cc trajectory_plot.cc world_sweep.cc world_sweep_bound.cc calibration_sweep.cc)
 
 visualloc_add_test(eval_trajectory_metrics_test trajectory_metrics_test.cc)
 visualloc_add_test(eval_cli_test evaluate_cli_test.cc)

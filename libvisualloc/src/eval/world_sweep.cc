@@ -91,6 +91,14 @@ WorldSweepRow runRandomWorld(std::uint64_t seed, const WorldSweepOptions& option
       if (e.stamp_ns >= first_fix) seed_tail.estimates.push_back(e);
     row.seed_same_span_ok = evaluate(seed_tail, &row.seed_same_span);
   }
+  if (row.ekf_ok) {
+    std::vector<TimeNs> at;
+    for (const PoseError& e : row.ekf.errors) at.push_back(e.stamp_ns);
+    const SweepLowerBound b = sweepLowerBound(run, at);
+    row.bound_ok = b.ok;
+    row.bound_yaw_rmse_deg = b.yaw_rmse_deg;
+    row.bound_pos_rmse_m = b.pos_rmse_m;
+  }
   return row;
 }
 

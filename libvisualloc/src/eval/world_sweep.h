@@ -59,7 +59,25 @@ struct WorldSweepRow {
   // that "ekf worse than seed" compares like with like.
   bool seed_same_span_ok = false;
   TrajectoryMetrics seed_same_span;
+  // The lower bound (sweepLowerBound) over the ekf's evaluated stamps: the
+  // yaw and position RMSE no estimator of these sightings and odometry can
+  // beat on average (one run may be below it: it is an expectation; ok
+  // false where the ekf never initialized).
+  bool bound_ok = false;
+  double bound_yaw_rmse_deg = 0.0, bound_pos_rmse_m = 0.0;
 };
+
+// A posterior Cramer-Rao bound of a simulated run (world_sweep_bound.cc): the
+// expected RMS over the stamps `at` (sorted) of the yaw [deg] and position
+// [m] error of any unbiased estimator given its sightings (corner noise of
+// the scenario) and odometry (the world's random walk), with the odometry's
+// systematic errors and the map taken as known, so a lower bound.
+struct SweepLowerBound {
+  bool ok = false;  // false: fewer than 2 truth poses or no stamp
+  double yaw_rmse_deg = 0.0, pos_rmse_m = 0.0;
+};
+struct SimulatedRun;
+SweepLowerBound sweepLowerBound(const SimulatedRun& run, const std::vector<TimeNs>& at);
 
 // The bounds on a covered world: ekf pos RMSE <= 2 cm, max <= 10 cm,
 // yaw RMSE <= 0.3 deg (false where the ekf never initialized).

@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include "eval/world_sweep.h"
+#include "eval/world_sweep_figures.h"
 #include "testing/figures.h"
 
 namespace visualloc {
@@ -29,32 +30,8 @@ constexpr int kSeeds = 24;
 // test fails if any world misses.
 const std::set<std::uint64_t> kKnownFailures{};
 
-// The README's "Any rig" figures of one sweep: per group (prefix.GROUP.*),
-// the counts exactly, the worst errors within 1.3x, the slowest first fix
-// within 2x (testing::Band). Groups: "all" and, with by_group, each rig group.
-void checkSweepFigures(const std::string& prefix, const std::vector<WorldSweepRow>& rows, bool by_group) {
-  using testing::Band;
-  for (const auto& [group, g] : summarizeSweep(rows)) {
-    if (!by_group && group != "all") continue;
-    const std::string k = prefix + "." + group + ".";
-    testing::checkFigure(k + "worlds", g.worlds, Band::kCount);
-    testing::checkFigure(k + "covered", g.covered, Band::kCount);
-    testing::checkFigure(k + "within_bounds", g.within_bounds, Band::kCount);
-    testing::checkFigure(k + "ekf_worse_than_seed", g.ekf_worse_than_seed, Band::kCount);
-    testing::checkFigure(k + "worst_pos_rmse_m", g.worst_pos_rmse_m, Band::kError);
-    testing::checkFigure(k + "worst_pos_max_m", g.worst_pos_max_m, Band::kError);
-    testing::checkFigure(k + "worst_yaw_rmse_deg", g.worst_yaw_rmse_deg, Band::kError);
-    testing::checkFigure(k + "slowest_first_fix_s", g.slowest_first_fix_s, Band::kRecovery);
-  }
-}
-
-void print(const WorldSweepRow& r) {
-  std::printf("world %2llu %-26s %d cam tag %.2f m cover %3.0f %%  fix %.1f s  ekf %6.1f mm max %6.1f mm yaw %.3f deg | seed %7.1f mm max %7.1f mm yaw %.3f deg\n",
-              static_cast<unsigned long long>(r.seed), r.models.c_str(), r.cameras, r.tag_size_m,
-              100.0 * r.coverage, r.ekf_first_fix_s, r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0, r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0,
-              r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0, r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0,
-              r.seed_ok ? 1e3 * r.seed_fusion.pos_max_m : -1.0, r.seed_ok ? r.seed_fusion.yaw_rmse_deg : -1.0);
-}
+using testing::checkSweepFigures;
+const auto print = testing::printSweepRow;
 
 TEST(WorldSweep, EkfMeetsTheBoundsOnEveryCoveredWorldAndIsNeverWorseThanSeed) {
   int covered = 0;
@@ -92,18 +69,22 @@ namespace {
 
 // The same worlds (building, drive, mounts, resolutions, noise) with every
 // camera a pinhole, then every camera an equidistant fisheye (120-180 deg):
-// the fisheye rig localizes within 1.5x of the pinhole rig (+1 mm for the
-// noise of a 60 s run), where the pinhole rig's world is covered.
+// the fisheye rig localizes within 1.5x of the pinhole rig (+1 mm, +0.02 deg
+// for the noise of a 60 s run), where the pinhole rig's world is covered.
+// A miss of the yaw bound is allowed only where no estimator could meet it:
+// where the lower bound of the fisheye rig's own sightings and odometry
+// (sweepLowerBound, a posterior Cramer-Rao bound) is above it, and then the
+// ekf must be within 1.3x of that lower bound. Today: world 7 (the fisheye
+// rig sees tags in 1 of its 3 cameras: 0.12 m tags fall under the 12 px the
+// detector needs at 176 and 129 deg of field; yaw RMSE 0.117 deg, its lower
+// bound 0.111 deg, against 1.5 x 0.058 + 0.02 = 0.107 deg). Nothing else is
+// excused: a fisheye rig over the bound where its sightings allow better is
+// a fault of the filter and fails here.
 TEST(WorldSweep, FisheyeOnlyRigWithinOneAndAHalfTimesThePinholeOnlyRig) {
-  int compared = 0;
-  // Known misses: world 6 (README "Any rig"), yaw RMSE 0.146 deg fisheye
-  // against 0.079 pinhole (bound 0.139; position 11.2 vs 7.4 mm is within);
-  // world 7, yaw RMSE 0.117 deg fisheye against 0.058 pinhole (bound 0.107;
-  // position 7.8 vs 6.1 mm is within). Both rigs got better with the output
-  // delay (OnlineOptions::output_delay_s, 0.1 s: each estimate with the
-  // images stamped before it), the pinhole one more: world 7 was 0.122 /
-  // 0.074 deg without it (bound 0.131), world 6 0.151 / 0.086.
-  const std::set<std::uint64_t> known{6, 7};
+  // The worlds allowed to miss the yaw bound, each only if its lower bound
+  // shows the bound out of reach (README "Any rig").
+  const std::set<std::uint64_t> kBeyondReach{7};
+  int compared = 0, excused = 0;
   std::vector<WorldSweepRow> pinhole_rows, fisheye_rows;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     WorldSweepOptions pin, fish;
@@ -112,14 +93,25 @@ TEST(WorldSweep, FisheyeOnlyRigWithinOneAndAHalfTimesThePinholeOnlyRig) {
     const WorldSweepRow p = runRandomWorld(seed, pin), f = runRandomWorld(seed, fish);
     print(p);
     print(f);
+    std::printf("world %2llu lower bound of the yaw RMSE: pinhole %.3f deg, fisheye %.3f deg\n",
+                static_cast<unsigned long long>(seed), p.bound_yaw_rmse_deg, f.bound_yaw_rmse_deg);
     pinhole_rows.push_back(p);
     fisheye_rows.push_back(f);
-    if (p.coverage < 0.7 || !p.ekf_ok || known.count(seed)) continue;
+    if (p.coverage < 0.7 || !p.ekf_ok) continue;
     ++compared;
     ASSERT_TRUE(f.ekf_ok) << "world " << seed;
     EXPECT_LE(f.ekf.pos_rmse_m, 1.5 * p.ekf.pos_rmse_m + 0.001) << "world " << seed;
-    EXPECT_LE(f.ekf.yaw_rmse_deg, 1.5 * p.ekf.yaw_rmse_deg + 0.02) << "world " << seed;
+    const double yaw_bound = 1.5 * p.ekf.yaw_rmse_deg + 0.02;
+    if (f.ekf.yaw_rmse_deg <= yaw_bound) continue;
+    ++excused;
+    EXPECT_TRUE(kBeyondReach.count(seed)) << "world " << seed << ": the fisheye rig misses the relative yaw bound";
+    ASSERT_TRUE(f.bound_ok) << "world " << seed;
+    EXPECT_GT(f.bound_yaw_rmse_deg, yaw_bound)
+        << "world " << seed << ": the fisheye rig's yaw RMSE " << f.ekf.yaw_rmse_deg << " deg misses 1.5x the pinhole rig's ("
+        << yaw_bound << " deg) where its sightings allow " << f.bound_yaw_rmse_deg << " deg: a fault of the filter";
+    EXPECT_LE(f.ekf.yaw_rmse_deg, 1.3 * f.bound_yaw_rmse_deg) << "world " << seed;
   }
+  std::printf("compared %d worlds, %d excused by the lower bound\n", compared, excused);
   EXPECT_GE(compared, 5);
   checkSweepFigures("sweep_pinhole", pinhole_rows, false);
   checkSweepFigures("sweep_fisheye", fisheye_rows, false);
