@@ -7,8 +7,10 @@
 // table shows: worlds, covered (>= 70 %), covered worlds within the bounds
 // (ekf pos RMSE <= 2 cm, max <= 10 cm, yaw RMSE <= 0.3 deg), the worst
 // covered ekf figures, the slowest first fix, and worlds where the ekf is
-// worse than seed over the same span (from the ekf's first estimate). Last
-// line: one JSON object.
+// worse than seed over the same span (from the ekf's first estimate). The
+// "bound deg" column: the lower bound of the yaw RMSE over the ekf's span
+// (eval/world_sweep.h, sweepLowerBound: what no estimator of these sightings
+// and odometry beats on average). Last line: one JSON object.
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -57,17 +59,17 @@ int runBenchSweep(int argc, char** argv) {
   }
 
   std::vector<WorldSweepRow> rows;
-  std::printf("%5s %-30s %4s %6s %6s | %6s %9s %9s %6s %9s | %9s %9s %9s\n", "world", "rig", "cams", "tag m", "cover",
-              "fix s", "ekf mm", "max mm", "at s", "yaw deg", "seed mm", "yaw deg", "same span");
+  std::printf("%5s %-30s %4s %6s %6s | %6s %9s %9s %6s %9s %9s | %9s %9s %9s\n", "world", "rig", "cams", "tag m", "cover",
+              "fix s", "ekf mm", "max mm", "at s", "yaw deg", "bound deg", "seed mm", "yaw deg", "same span");
   for (long long s = first; s < first + seeds; ++s) {
     const WorldSweepRow r = runRandomWorld(static_cast<std::uint64_t>(s), o);
     const double max_at_s = r.ekf_ok && !r.ekf.errors.empty()
                                 ? 1e-9 * static_cast<double>(r.ekf.pos_max_stamp_ns - r.ekf.errors.front().stamp_ns)
                                 : -1.0;
-    std::printf("%5lld %-30s %4d %6.2f %5.0f%% | %6.1f %9.1f %9.1f %6.1f %9.3f | %9.1f %9.3f %9.1f\n", s,
+    std::printf("%5lld %-30s %4d %6.2f %5.0f%% | %6.1f %9.1f %9.1f %6.1f %9.3f %9.3f | %9.1f %9.3f %9.1f\n", s,
                 r.models.c_str(), r.cameras, r.tag_size_m, 100 * r.coverage, r.ekf_first_fix_s,
                 r.ekf_ok ? 1e3 * r.ekf.pos_rmse_m : -1.0, r.ekf_ok ? 1e3 * r.ekf.pos_max_m : -1.0, max_at_s,
-                r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0, r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0,
+                r.ekf_ok ? r.ekf.yaw_rmse_deg : -1.0, r.bound_ok ? r.bound_yaw_rmse_deg : -1.0, r.seed_ok ? 1e3 * r.seed_fusion.pos_rmse_m : -1.0,
                 r.seed_ok ? r.seed_fusion.yaw_rmse_deg : -1.0,
                 r.seed_same_span_ok ? 1e3 * r.seed_same_span.pos_rmse_m : -1.0);
     rows.push_back(r);
