@@ -46,53 +46,133 @@ figures:
   sweep.all.within_bounds: {min: 17, max: 17}
   sweep.all.worlds: {min: 24, max: 24}
   sweep.all.worst_pos_max_m: {min: 0.0673839, max: 0.0673839}
-  sweep.all.worst_pos_rmse_m: {min: 0.0121845, max: 0.0121845}
-  sweep.all.worst_yaw_rmse_deg: {min: 0.152837, max: 0.152837}
+  sweep.all.worst_pos_rmse_m: {min: 0.0122183, max: 0.0122183}
+  sweep.all.worst_yaw_rmse_deg: {min: 0.1556, max: 0.1556}
   sweep.equidistant.covered: {min: 3, max: 3}
   sweep.equidistant.ekf_worse_than_seed: {min: 0, max: 0}
   sweep.equidistant.slowest_first_fix_s: {min: 3.6325, max: 3.6325}
   sweep.equidistant.within_bounds: {min: 3, max: 3}
   sweep.equidistant.worlds: {min: 3, max: 3}
-  sweep.equidistant.worst_pos_max_m: {min: 0.0419733, max: 0.0419733}
-  sweep.equidistant.worst_pos_rmse_m: {min: 0.0112318, max: 0.0112318}
-  sweep.equidistant.worst_yaw_rmse_deg: {min: 0.146278, max: 0.146278}
+  sweep.equidistant.worst_pos_max_m: {min: 0.0365146, max: 0.0365146}
+  sweep.equidistant.worst_pos_rmse_m: {min: 0.010733, max: 0.010733}
+  sweep.equidistant.worst_yaw_rmse_deg: {min: 0.133545, max: 0.133545}
   sweep.mixed.covered: {min: 7, max: 7}
   sweep.mixed.ekf_worse_than_seed: {min: 0, max: 0}
   sweep.mixed.slowest_first_fix_s: {min: 3.83396, max: 3.83396}
   sweep.mixed.within_bounds: {min: 7, max: 7}
   sweep.mixed.worlds: {min: 8, max: 8}
-  sweep.mixed.worst_pos_max_m: {min: 0.0518479, max: 0.0518479}
-  sweep.mixed.worst_pos_rmse_m: {min: 0.0121845, max: 0.0121845}
-  sweep.mixed.worst_yaw_rmse_deg: {min: 0.152837, max: 0.152837}
+  sweep.mixed.worst_pos_max_m: {min: 0.0520267, max: 0.0520267}
+  sweep.mixed.worst_pos_rmse_m: {min: 0.0122183, max: 0.0122183}
+  sweep.mixed.worst_yaw_rmse_deg: {min: 0.1556, max: 0.1556}
   sweep.pinhole.covered: {min: 2, max: 2}
   sweep.pinhole.ekf_worse_than_seed: {min: 0, max: 0}
   sweep.pinhole.slowest_first_fix_s: {min: 0.10451, max: 0.10451}
   sweep.pinhole.within_bounds: {min: 2, max: 2}
   sweep.pinhole.worlds: {min: 4, max: 4}
   sweep.pinhole.worst_pos_max_m: {min: 0.0387232, max: 0.0387232}
-  sweep.pinhole.worst_pos_rmse_m: {min: 0.00491848, max: 0.00491848}
-  sweep.pinhole.worst_yaw_rmse_deg: {min: 0.0519969, max: 0.0519969}
+  sweep.pinhole.worst_pos_rmse_m: {min: 0.00492259, max: 0.00492259}
+  sweep.pinhole.worst_yaw_rmse_deg: {min: 0.0520127, max: 0.0520127}
   sweep.plumb_bob.covered: {min: 5, max: 5}
   sweep.plumb_bob.ekf_worse_than_seed: {min: 0, max: 0}
   sweep.plumb_bob.slowest_first_fix_s: {min: 0.20278, max: 0.20278}
   sweep.plumb_bob.within_bounds: {min: 5, max: 5}
   sweep.plumb_bob.worlds: {min: 9, max: 9}
   sweep.plumb_bob.worst_pos_max_m: {min: 0.0673839, max: 0.0673839}
-  sweep.plumb_bob.worst_pos_rmse_m: {min: 0.00984347, max: 0.00984347}
-  sweep.plumb_bob.worst_yaw_rmse_deg: {min: 0.12176, max: 0.12176}
+  sweep.plumb_bob.worst_pos_rmse_m: {min: 0.00984839, max: 0.00984839}
+  sweep.plumb_bob.worst_yaw_rmse_deg: {min: 0.121813, max: 0.121813}
   sweep_fisheye.all.covered: {min: 12, max: 12}
   sweep_fisheye.all.ekf_worse_than_seed: {min: 0, max: 0}
   sweep_fisheye.all.slowest_first_fix_s: {min: 20.8651, max: 20.8651}
   sweep_fisheye.all.within_bounds: {min: 12, max: 12}
   sweep_fisheye.all.worlds: {min: 12, max: 12}
-  sweep_fisheye.all.worst_pos_max_m: {min: 0.0586894, max: 0.0586894}
-  sweep_fisheye.all.worst_pos_rmse_m: {min: 0.0186634, max: 0.0186634}
-  sweep_fisheye.all.worst_yaw_rmse_deg: {min: 0.206893, max: 0.206893}
+  sweep_fisheye.all.worst_pos_max_m: {min: 0.058708, max: 0.058708}
+  sweep_fisheye.all.worst_pos_rmse_m: {min: 0.0186464, max: 0.0186464}
+  sweep_fisheye.all.worst_yaw_rmse_deg: {min: 0.206658, max: 0.206658}
+  sweep_images.all.covered: {min: 4, max: 4}
+  sweep_images.all.ekf_worse_than_seed: {min: 0, max: 0}
+  sweep_images.all.slowest_first_fix_s: {min: 0.989132, max: 0.989132}
+  sweep_images.all.within_bounds: {min: 4, max: 4}
+  sweep_images.all.worlds: {min: 6, max: 6}
+  sweep_images.all.worst_pos_max_m: {min: 0.0305749, max: 0.0305749}
+  sweep_images.all.worst_pos_rmse_m: {min: 0.0121288, max: 0.0121288}
+  sweep_images.all.worst_yaw_rmse_deg: {min: 0.152279, max: 0.152279}
+  sweep_images.world_1.cameras: {min: 1, max: 1}
+  sweep_images.world_1.coverage: {min: 0.55, max: 0.55}
+  sweep_images.world_1.ekf_ok: {min: 1, max: 1}
+  sweep_images.world_1.first_fix_s: {min: 3.77631, max: 3.77631}
+  sweep_images.world_1.has_equidistant: {min: 0, max: 0}
+  sweep_images.world_1.has_pinhole: {min: 0, max: 0}
+  sweep_images.world_1.has_plumb_bob: {min: 1, max: 1}
+  sweep_images.world_1.pos_max_m: {min: 0.0696522, max: 0.0696522}
+  sweep_images.world_1.pos_rmse_m: {min: 0.0198169, max: 0.0198169}
+  sweep_images.world_1.seed_pos_rmse_m: {min: 0.0606104, max: 0.0606104}
+  sweep_images.world_1.tag_size_m: {min: 0.125397, max: 0.125397}
+  sweep_images.world_1.yaw_rmse_deg: {min: 0.23879, max: 0.23879}
+  sweep_images.world_2.cameras: {min: 1, max: 1}
+  sweep_images.world_2.coverage: {min: 0.85, max: 0.85}
+  sweep_images.world_2.ekf_ok: {min: 1, max: 1}
+  sweep_images.world_2.first_fix_s: {min: 0.0921726, max: 0.0921726}
+  sweep_images.world_2.has_equidistant: {min: 0, max: 0}
+  sweep_images.world_2.has_pinhole: {min: 0, max: 0}
+  sweep_images.world_2.has_plumb_bob: {min: 1, max: 1}
+  sweep_images.world_2.pos_max_m: {min: 0.0305749, max: 0.0305749}
+  sweep_images.world_2.pos_rmse_m: {min: 0.0121288, max: 0.0121288}
+  sweep_images.world_2.seed_pos_rmse_m: {min: 0.250738, max: 0.250738}
+  sweep_images.world_2.tag_size_m: {min: 0.213692, max: 0.213692}
+  sweep_images.world_2.yaw_rmse_deg: {min: 0.152279, max: 0.152279}
+  sweep_images.world_3.cameras: {min: 3, max: 3}
+  sweep_images.world_3.coverage: {min: 0.85, max: 0.85}
+  sweep_images.world_3.ekf_ok: {min: 1, max: 1}
+  sweep_images.world_3.first_fix_s: {min: 0.0124067, max: 0.0124067}
+  sweep_images.world_3.has_equidistant: {min: 1, max: 1}
+  sweep_images.world_3.has_pinhole: {min: 1, max: 1}
+  sweep_images.world_3.has_plumb_bob: {min: 1, max: 1}
+  sweep_images.world_3.pos_max_m: {min: 0.0173479, max: 0.0173479}
+  sweep_images.world_3.pos_rmse_m: {min: 0.00562718, max: 0.00562718}
+  sweep_images.world_3.seed_pos_rmse_m: {min: 0.100295, max: 0.100295}
+  sweep_images.world_3.tag_size_m: {min: 0.24945, max: 0.24945}
+  sweep_images.world_3.yaw_rmse_deg: {min: 0.081816, max: 0.081816}
+  sweep_images.world_4.cameras: {min: 4, max: 4}
+  sweep_images.world_4.coverage: {min: 1, max: 1}
+  sweep_images.world_4.ekf_ok: {min: 1, max: 1}
+  sweep_images.world_4.first_fix_s: {min: 0, max: 0}
+  sweep_images.world_4.has_equidistant: {min: 1, max: 1}
+  sweep_images.world_4.has_pinhole: {min: 1, max: 1}
+  sweep_images.world_4.has_plumb_bob: {min: 0, max: 0}
+  sweep_images.world_4.pos_max_m: {min: 0.0122289, max: 0.0122289}
+  sweep_images.world_4.pos_rmse_m: {min: 0.00215443, max: 0.00215443}
+  sweep_images.world_4.seed_pos_rmse_m: {min: 0.141893, max: 0.141893}
+  sweep_images.world_4.tag_size_m: {min: 0.196397, max: 0.196397}
+  sweep_images.world_4.yaw_rmse_deg: {min: 0.026383, max: 0.026383}
+  sweep_images.world_5.cameras: {min: 1, max: 1}
+  sweep_images.world_5.coverage: {min: 0.575, max: 0.575}
+  sweep_images.world_5.ekf_ok: {min: 1, max: 1}
+  sweep_images.world_5.first_fix_s: {min: 5.85071, max: 5.85071}
+  sweep_images.world_5.has_equidistant: {min: 0, max: 0}
+  sweep_images.world_5.has_pinhole: {min: 0, max: 0}
+  sweep_images.world_5.has_plumb_bob: {min: 1, max: 1}
+  sweep_images.world_5.pos_max_m: {min: 0.0162501, max: 0.0162501}
+  sweep_images.world_5.pos_rmse_m: {min: 0.00433888, max: 0.00433888}
+  sweep_images.world_5.seed_pos_rmse_m: {min: 0.0192473, max: 0.0192473}
+  sweep_images.world_5.tag_size_m: {min: 0.286988, max: 0.286988}
+  sweep_images.world_5.yaw_rmse_deg: {min: 0.150819, max: 0.150819}
+  sweep_images.world_6.cameras: {min: 3, max: 3}
+  sweep_images.world_6.coverage: {min: 0.9, max: 0.9}
+  sweep_images.world_6.ekf_ok: {min: 1, max: 1}
+  sweep_images.world_6.first_fix_s: {min: 0.989132, max: 0.989132}
+  sweep_images.world_6.has_equidistant: {min: 1, max: 1}
+  sweep_images.world_6.has_pinhole: {min: 0, max: 0}
+  sweep_images.world_6.has_plumb_bob: {min: 0, max: 0}
+  sweep_images.world_6.pos_max_m: {min: 0.0261663, max: 0.0261663}
+  sweep_images.world_6.pos_rmse_m: {min: 0.0100836, max: 0.0100836}
+  sweep_images.world_6.seed_pos_rmse_m: {min: 0.291925, max: 0.291925}
+  sweep_images.world_6.tag_size_m: {min: 0.164388, max: 0.164388}
+  sweep_images.world_6.yaw_rmse_deg: {min: 0.130515, max: 0.130515}
   sweep_pinhole.all.covered: {min: 9, max: 9}
   sweep_pinhole.all.ekf_worse_than_seed: {min: 0, max: 0}
   sweep_pinhole.all.slowest_first_fix_s: {min: 4.04261, max: 4.04261}
   sweep_pinhole.all.within_bounds: {min: 9, max: 9}
   sweep_pinhole.all.worlds: {min: 12, max: 12}
   sweep_pinhole.all.worst_pos_max_m: {min: 0.0662529, max: 0.0662529}
-  sweep_pinhole.all.worst_pos_rmse_m: {min: 0.012333, max: 0.012333}
-  sweep_pinhole.all.worst_yaw_rmse_deg: {min: 0.123243, max: 0.123243}
+  sweep_pinhole.all.worst_pos_rmse_m: {min: 0.0122991, max: 0.0122991}
+  sweep_pinhole.all.worst_yaw_rmse_deg: {min: 0.122565, max: 0.122565}

@@ -9,5 +9,7 @@ visualloc_add_test(eval_trajectory_metrics_test trajectory_metrics_test.cc)
 visualloc_add_test(eval_cli_test evaluate_cli_test.cc)
 # The localizer (ekf and seed) on randomized worlds against their truth.
 visualloc_add_test(localizer_world_sweep_test world_sweep_test.cc)
+# The same from rendered images: worlds 3 and 6 in a normal run, worlds 1-6 for scripts/benchmark.
+visualloc_add_test(localizer_world_sweep_images_test world_sweep_images_test.cc)
 # The calibration's honest sigmas on randomized worlds with correlated corner noise (a few seeds of `bench calibration`).
 visualloc_add_test(calibration_sweep_test calibration_sweep_test.cc)
