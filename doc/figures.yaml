@@ -6,16 +6,16 @@ seeds: 1, 2, 3
 figures:
   bad_start.ekf.recovery_s: {min: 0.0156667, max: 0.0156667}
   bench.images90.d2_kept: {min: 0.0254372, max: 0.0342827}
-  bench.images90.d2_pos_rmse_m: {min: 0.0046706, max: 0.00572899}
-  bench.images90.d2_ratio: {min: 0.241486, max: 0.244351}
+  bench.images90.d2_pos_rmse_m: {min: 0.00467054, max: 0.00572871}
+  bench.images90.d2_ratio: {min: 0.242196, max: 0.242997}
   bench.images90.d2_same_id: {min: 0.895634, max: 0.90514}
-  bench.images90.full_pos_rmse_m: {min: 0.00434008, max: 0.00564895}
+  bench.images90.full_pos_rmse_m: {min: 0.00433979, max: 0.00564859}
   bench.images90.guided_kept: {min: 0.988871, max: 0.989883}
   bench.images90.guided_padded_kept: {min: 0.988871, max: 0.989883}
-  bench.images90.guided_padded_ratio: {min: 0.152834, max: 0.156524}
+  bench.images90.guided_padded_ratio: {min: 0.146992, max: 0.159329}
   bench.images90.guided_padded_same_id: {min: 0.99947, max: 1}
-  bench.images90.guided_pos_rmse_m: {min: 0.00434072, max: 0.00564807}
-  bench.images90.guided_ratio: {min: 0.153696, max: 0.1574}
+  bench.images90.guided_pos_rmse_m: {min: 0.00434043, max: 0.00564771}
+  bench.images90.guided_ratio: {min: 0.147561, max: 0.160461}
   bench.images90.guided_same_id: {min: 0.99947, max: 1}
   calibration_worlds.ci.all.cameras: {min: 28, max: 28}
   calibration_worlds.ci.all.not_observable: {min: 4, max: 4}
@@ -65,28 +65,28 @@ figures:
   calibration_worlds.ci.plumb_bob.worst_sigma: {min: 1.53918, max: 1.53918}
   calibration_worlds.ci.plumb_bob.wrong_start_same: {min: 3, max: 3}
   calibration_worlds.ci.plumb_bob.wrong_start_stopped: {min: 0, max: 0}
-  false_positives.ekf.pos_max_m: {min: 0.0382759, max: 0.0431308}
+  false_positives.ekf.pos_max_m: {min: 0.0382755, max: 0.0431262}
   kidnapped.ekf.recovery_s: {min: 0.149, max: 0.149}
-  loop90_images.ekf.nees: {min: 1.34909, max: 1.60655}
-  loop90_images.ekf.pos_max_m: {min: 0.0213706, max: 0.0419541}
-  loop90_images.ekf.pos_rmse_m: {min: 0.00434072, max: 0.00564807}
-  loop90_images.ekf.yaw_rmse_deg: {min: 0.0307479, max: 0.0434649}
+  loop90_images.ekf.nees: {min: 1.35141, max: 1.60727}
+  loop90_images.ekf.pos_max_m: {min: 0.0213678, max: 0.0419525}
+  loop90_images.ekf.pos_rmse_m: {min: 0.00434043, max: 0.00564771}
+  loop90_images.ekf.yaw_rmse_deg: {min: 0.0308004, max: 0.0434369}
   loop90_images.seed.pos_max_m: {min: 0.667436, max: 0.796906}
   loop90_images.seed.pos_rmse_m: {min: 0.084883, max: 0.0968398}
   loop90_images.seed.yaw_rmse_deg: {min: 0.858224, max: 0.916414}
-  loop_sightings.ekf.nees: {min: 1.8549, max: 2.09417}
-  loop_sightings.ekf.pos_max_m: {min: 0.0350545, max: 0.0421998}
-  loop_sightings.ekf.pos_rmse_m: {min: 0.0049837, max: 0.00564061}
-  loop_sightings.ekf.yaw_rmse_deg: {min: 0.0306305, max: 0.038702}
+  loop_sightings.ekf.nees: {min: 1.85506, max: 2.09416}
+  loop_sightings.ekf.pos_max_m: {min: 0.0350546, max: 0.042194}
+  loop_sightings.ekf.pos_rmse_m: {min: 0.00498353, max: 0.00564042}
+  loop_sightings.ekf.yaw_rmse_deg: {min: 0.0306457, max: 0.038694}
   loop_sightings.odometry.pos_max_m: {min: 7.43628, max: 7.7198}
   loop_sightings.odometry.pos_rmse_m: {min: 3.09253, max: 3.55146}
   loop_sightings.odometry.yaw_rmse_deg: {min: 12.6804, max: 14.9824}
   loop_sightings.seed.pos_max_m: {min: 1.68386, max: 3.41933}
   loop_sightings.seed.pos_rmse_m: {min: 0.199131, max: 0.25062}
   loop_sightings.seed.yaw_rmse_deg: {min: 1.82973, max: 2.12316}
-  sparse.ekf.largest_step_correction_m: {min: 0.0119399, max: 0.0133172}
-  sparse.ekf.pos_max_m: {min: 0.308262, max: 0.372599}
-  sparse.ekf.pos_rmse_m: {min: 0.0862189, max: 0.102388}
+  sparse.ekf.largest_step_correction_m: {min: 0.0119335, max: 0.0133172}
+  sparse.ekf.pos_max_m: {min: 0.30834, max: 0.372512}
+  sparse.ekf.pos_rmse_m: {min: 0.0863735, max: 0.102281}
   sparse.odometry.pos_max_m: {min: 7.43628, max: 7.7198}
   survey.sweep.anchors.met: {min: 1, max: 1}
   survey.sweep.anchors.warned: {min: 1, max: 1}
