@@ -65,6 +65,66 @@ figures:
   calibration_worlds.ci.plumb_bob.worst_sigma: {min: 1.53918, max: 1.53918}
   calibration_worlds.ci.plumb_bob.wrong_start_same: {min: 3, max: 3}
   calibration_worlds.ci.plumb_bob.wrong_start_stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.all.cameras: {min: 70, max: 70}
+  calibration_worlds.sweep.all.not_observable: {min: 4, max: 4}
+  calibration_worlds.sweep.all.observed: {min: 66, max: 66}
+  calibration_worlds.sweep.all.stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.all.within_bar: {min: 66, max: 66}
+  calibration_worlds.sweep.all.within_sigma: {min: 66, max: 66}
+  calibration_worlds.sweep.all.worlds: {min: 24, max: 24}
+  calibration_worlds.sweep.all.worst_pos_m: {min: 0.00201662, max: 0.00201662}
+  calibration_worlds.sweep.all.worst_rot_deg: {min: 0.0694074, max: 0.0694074}
+  calibration_worlds.sweep.all.worst_sigma: {min: 2.54722, max: 2.54722}
+  calibration_worlds.sweep.all.wrong_start_same: {min: 24, max: 24}
+  calibration_worlds.sweep.all.wrong_start_stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.equidistant.cameras: {min: 9, max: 9}
+  calibration_worlds.sweep.equidistant.not_observable: {min: 0, max: 0}
+  calibration_worlds.sweep.equidistant.observed: {min: 9, max: 9}
+  calibration_worlds.sweep.equidistant.stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.equidistant.within_bar: {min: 9, max: 9}
+  calibration_worlds.sweep.equidistant.within_sigma: {min: 9, max: 9}
+  calibration_worlds.sweep.equidistant.worlds: {min: 3, max: 3}
+  calibration_worlds.sweep.equidistant.worst_pos_m: {min: 0.00091748, max: 0.00091748}
+  calibration_worlds.sweep.equidistant.worst_rot_deg: {min: 0.0142983, max: 0.0142983}
+  calibration_worlds.sweep.equidistant.worst_sigma: {min: 1.73644, max: 1.73644}
+  calibration_worlds.sweep.equidistant.wrong_start_same: {min: 3, max: 3}
+  calibration_worlds.sweep.equidistant.wrong_start_stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.mixed.cameras: {min: 40, max: 40}
+  calibration_worlds.sweep.mixed.not_observable: {min: 4, max: 4}
+  calibration_worlds.sweep.mixed.observed: {min: 36, max: 36}
+  calibration_worlds.sweep.mixed.stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.mixed.within_bar: {min: 36, max: 36}
+  calibration_worlds.sweep.mixed.within_sigma: {min: 36, max: 36}
+  calibration_worlds.sweep.mixed.worlds: {min: 8, max: 8}
+  calibration_worlds.sweep.mixed.worst_pos_m: {min: 0.00151726, max: 0.00151726}
+  calibration_worlds.sweep.mixed.worst_rot_deg: {min: 0.0694074, max: 0.0694074}
+  calibration_worlds.sweep.mixed.worst_sigma: {min: 1.72094, max: 1.72094}
+  calibration_worlds.sweep.mixed.wrong_start_same: {min: 8, max: 8}
+  calibration_worlds.sweep.mixed.wrong_start_stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.pinhole.cameras: {min: 4, max: 4}
+  calibration_worlds.sweep.pinhole.not_observable: {min: 0, max: 0}
+  calibration_worlds.sweep.pinhole.observed: {min: 4, max: 4}
+  calibration_worlds.sweep.pinhole.stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.pinhole.within_bar: {min: 4, max: 4}
+  calibration_worlds.sweep.pinhole.within_sigma: {min: 4, max: 4}
+  calibration_worlds.sweep.pinhole.worlds: {min: 4, max: 4}
+  calibration_worlds.sweep.pinhole.worst_pos_m: {min: 0.00068416, max: 0.00068416}
+  calibration_worlds.sweep.pinhole.worst_rot_deg: {min: 0.0073263, max: 0.0073263}
+  calibration_worlds.sweep.pinhole.worst_sigma: {min: 1.29904, max: 1.29904}
+  calibration_worlds.sweep.pinhole.wrong_start_same: {min: 4, max: 4}
+  calibration_worlds.sweep.pinhole.wrong_start_stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.plumb_bob.cameras: {min: 17, max: 17}
+  calibration_worlds.sweep.plumb_bob.not_observable: {min: 0, max: 0}
+  calibration_worlds.sweep.plumb_bob.observed: {min: 17, max: 17}
+  calibration_worlds.sweep.plumb_bob.stopped: {min: 0, max: 0}
+  calibration_worlds.sweep.plumb_bob.within_bar: {min: 17, max: 17}
+  calibration_worlds.sweep.plumb_bob.within_sigma: {min: 17, max: 17}
+  calibration_worlds.sweep.plumb_bob.worlds: {min: 9, max: 9}
+  calibration_worlds.sweep.plumb_bob.worst_pos_m: {min: 0.00201662, max: 0.00201662}
+  calibration_worlds.sweep.plumb_bob.worst_rot_deg: {min: 0.0145854, max: 0.0145854}
+  calibration_worlds.sweep.plumb_bob.worst_sigma: {min: 2.54722, max: 2.54722}
+  calibration_worlds.sweep.plumb_bob.wrong_start_same: {min: 9, max: 9}
+  calibration_worlds.sweep.plumb_bob.wrong_start_stopped: {min: 0, max: 0}
   false_positives.ekf.pos_max_m: {min: 0.0382755, max: 0.0431262}
   kidnapped.ekf.recovery_s: {min: 0.149, max: 0.149}
   loop90_images.ekf.nees: {min: 1.35141, max: 1.60727}
