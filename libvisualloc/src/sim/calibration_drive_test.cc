@@ -12,24 +12,13 @@
 #include "visualloc/core/transform.h"
 #include "visualloc/sim/calibration_drive.h"
 #include "visualloc/sim/random_world.h"
+#include "testing/route_passes.h"
 #include "visualloc/sim/route_trajectory.h"
 
 namespace visualloc {
 namespace {
 
-// Passes within 0.3 m of p heading along dir (within 20 deg), one count per pass.
-int passes(const RouteTrajectory& route, const Eigen::Vector2d& p, double dir_rad) {
-  int n = 0;
-  bool inside = false;
-  for (double t = 0.0; t <= route.duration_s(); t += 0.05) {
-    const RobotState s = route.at(t);
-    const bool near = (Eigen::Vector2d(s.pose.x, s.pose.y) - p).norm() < 0.3 &&
-                      std::abs(wrapAngle(s.pose.yaw - dir_rad)) < 20.0 * M_PI / 180.0;
-    n += near && !inside;
-    inside = near;
-  }
-  return n;
-}
+using testing::passesNear;
 
 TEST(CalibrationDrive, EverySideUpAndDownWithTurnsOnTheSpotSlowly) {
   for (std::uint64_t seed : {1, 2, 6}) {
@@ -41,8 +30,8 @@ TEST(CalibrationDrive, EverySideUpAndDownWithTurnsOnTheSpotSlowly) {
     for (std::size_t i = 0; i < w.size(); ++i) {
       const Eigen::Vector2d a = w[i], b = w[(i + 1) % w.size()], mid = 0.5 * (a + b);
       const double dir = std::atan2((b - a).y(), (b - a).x());
-      EXPECT_EQ(passes(route, mid, dir), 2) << "world " << seed << ", side " << i << " up";
-      EXPECT_EQ(passes(route, mid, wrapAngle(dir + M_PI)), 1) << "world " << seed << ", side " << i << " down";
+      EXPECT_EQ(passesNear(route, mid, dir), 2) << "world " << seed << ", side " << i << " up";
+      EXPECT_EQ(passesNear(route, mid, wrapAngle(dir + M_PI)), 1) << "world " << seed << ", side " << i << " down";
     }
     // Turns on the spot: spans turning faster than 10 deg/s at under 1 cm/s.
     int spins = 0;
