@@ -1,14 +1,18 @@
 #!/usr/bin/python3
 """Helpers of test/rviz_demo_test.sh (the rviz plugin's end-to-end test).
 
-  rviz_demo_check.py shoot --out shot.png [--topic T] [--timeout S] [--tags N]
-                           [--pose-out shot.json]
-      waits until the localizer has used N tags within the last 0.8 s (or, at
-      the timeout, at least one), then takes a screenshot of the whole
+  rviz_demo_check.py shoot --out shot.png --log rviz.log [--topic T] [--timeout S]
+                           [--tags N] [--pose-out shot.json]
+      waits until the localizer has used N tags within the last 0.8 s of wall
+      and of robot time (or, after --timeout, at least one; after --give-up
+      it fails) and the latest
+      status both displays logged in rviz.log is Ok (a display that lost the
+      tf of the base frame is Warn), then takes a screenshot of the whole
       (virtual) screen with ImageMagick's `import -window root` while the
       displays still show those sightings; --pose-out: writes the tf
       map -> base frame just before and just after the shot and the ids in
-      use (JSON), for `check --content`.
+      use (JSON), for `check --content`. A shot during which a display
+      logged a change of status is taken again.
   rviz_demo_check.py check --log rviz.log --png shot.png --config X.rviz
                            [--content --map map.yaml --rig rig.yaml --pose shot.json]
       asserts that rviz loaded the plugins without errors, that both displays
@@ -33,24 +37,52 @@ def fail(message):
     sys.exit(1)
 
 
+DISPLAYS = (("TagMapDisplay", "Tags"), ("CameraViewDisplay", "Cameras"))
+
+
+def status_lines(log_path):
+    """The displays' status lines of the rviz log so far: [(class, name, level, text)], oldest first."""
+    try:
+        log = open(log_path, errors="replace").read()
+    except OSError:
+        return []
+    return re.findall(r'visualloc_rviz: (\w+) "([^"]*)": status (\w+) \((.*)\)', log)
+
+
+def latest_levels(lines):
+    """{(class, name): its latest level} of status_lines()."""
+    return {(c, n): level for c, n, level, _ in lines}
+
+
 def shoot(args):
     import json
     import rospy
     import tf2_ros
     from visualloc.msg import ImageDetections
 
-    used = {}  # tag id -> wall time of its latest use
+    # tag id -> (wall time, robot time) of its latest use. The displays decay
+    # a sighting in robot time (ros::Time::now(), /clock here), the shot is
+    # taken in wall time: a tag counts as in use when both are recent.
+    used = {}
 
     def on_detections(msg):
-        now = time.time()
         for t in msg.tags:
             if t.accepted:
-                used[t.id] = now
+                used[t.id] = (time.time(), rospy.get_rostime().to_sec())
 
     def recent():
-        # Tags used within the displays' Decay Time (1 s in demo.rviz): still green.
-        now = time.time()
-        return sorted(i for i, t in list(used.items()) if now - t < 0.8)
+        # Within the displays' Decay Time (1 s in the config) in both clocks: still green.
+        wall, robot = time.time(), rospy.get_rostime().to_sec()
+        return sorted(i for i, (w, r) in list(used.items()) if wall - w < 0.8 and robot - r < 0.8)
+
+    def displays_ok():
+        # The displays log each change of their status: Ok once they have the
+        # map / rig and detections, Warn again while the tf of the base frame
+        # is missing (the localizer's first fix comes seconds after the first
+        # detections on a loaded machine: a shot then has no pyramids).
+        lines = status_lines(args.log)
+        levels = latest_levels(lines)
+        return all(levels.get(d) == "Ok" for d in DISPLAYS), len(lines)
 
     rospy.init_node("rviz_demo_shoot", anonymous=True, disable_signals=True)
     rospy.Subscriber(args.topic, ImageDetections, on_detections, queue_size=20)
@@ -63,21 +95,43 @@ def shoot(args):
         tr, q = t.transform.translation, t.transform.rotation
         return {"stamp": t.header.stamp.to_sec(), "position": [tr.x, tr.y, tr.z], "orientation": [q.x, q.y, q.z, q.w]}
 
-    deadline = time.time() + args.timeout
-    # Prefer a moment with several tags in use (more of them in the picture);
-    # after the timeout, one is enough.
-    while len(recent()) < args.tags and time.time() < deadline:
-        time.sleep(0.02)
-    ids = recent()
-    if not ids:
-        fail("no image with a used tag on %s within %.0f s" % (args.topic, args.timeout))
-    # rviz renders at 30 fps: a few frames later the sighting is drawn.
-    time.sleep(0.1)
-    before = base_pose() if args.pose_out else None
-    subprocess.run(["import", "-window", "root", args.out], check=True)
+    t0 = time.time()
+    prefer_until, deadline = t0 + args.timeout, t0 + args.give_up
+    tries = 0
+    while True:
+        # Prefer a moment with several tags in use (more of them in the
+        # picture); after --timeout, one is enough; after --give-up, fail.
+        while time.time() < deadline:
+            n = len(recent())
+            if displays_ok()[0] and (n >= args.tags or (n > 0 and time.time() >= prefer_until)):
+                break
+            time.sleep(0.02)
+        ok, n_lines = displays_ok()
+        ids = recent()
+        if not ok:
+            fail("the displays' latest status is not Ok within %.0f s: %s" %
+                 (args.give_up, latest_levels(status_lines(args.log))))
+        if not ids:
+            fail("no image with a used tag on %s within %.0f s" % (args.topic, args.give_up))
+        before = base_pose() if args.pose_out else None
+        # rviz renders at up to 30 fps, far fewer on a loaded machine with
+        # software OpenGL: a few frames later the sighting and pose are drawn.
+        time.sleep(0.3)
+        subprocess.run(["import", "-window", "root", args.out], check=True)
+        after = base_pose() if args.pose_out else None
+        ok_after, n_after = displays_ok()
+        tries += 1
+        if ok_after and n_after == n_lines:
+            break
+        # A display changed its status around the shot (it may show the
+        # change or not): take another.
+        if time.time() >= deadline:
+            fail("the displays' status kept changing around the shot (%d tries): %s" %
+                 (tries, status_lines(args.log)[n_lines:]))
+        print("rviz_demo_check: a display changed its status during the shot; taking another")
     if args.pose_out:
         with open(args.pose_out, "w") as f:
-            json.dump({"before": before, "after": base_pose(), "used_ids": ids}, f)
+            json.dump({"before": before, "after": after, "used_ids": ids}, f)
     print("rviz_demo_check: screenshot %s taken while tags %s were in use" % (args.out, ids))
 
 
@@ -196,7 +250,10 @@ def main():
     s.add_argument("--topic", default="/visualloc/detections")
     s.add_argument("--timeout", type=float, default=60.0)
     s.add_argument("--tags", type=int, default=3, help="wait for this many tags in use (until --timeout)")
+    s.add_argument("--give-up", type=float, default=120.0,
+                   help="fail when no shot could be taken within this many seconds (wall time)")
     s.add_argument("--pose-out", help="write the tf of the base frame around the shot here (JSON)")
+    s.add_argument("--log", required=True, help="rviz's log: shoot while both displays' latest status is Ok")
     s.add_argument("--fixed-frame", default="map")
     s.add_argument("--base-frame", default="base_link")
     c = sub.add_parser("check")

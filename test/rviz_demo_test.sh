@@ -106,7 +106,13 @@ if [ $ok -ne 1 ]; then
   exit 1
 fi
 
-python3 "$here/rviz_demo_check.py" shoot --out "$shot" --timeout 25 --tags 2 --pose-out "$work/shot.json"
+# shoot waits for the displays' latest status to be Ok, not just for a first
+# Ok: CameraViewDisplay is Ok on the rig and detections, then Warn until the
+# localizer's first fix puts the tf of base_link in rviz (8 s later in a
+# loaded run), and a shot in between has no pyramids (the CI failure of
+# 2026-12-17).
+python3 "$here/rviz_demo_check.py" shoot --out "$shot" --log "$logs/rviz.log" --timeout 10 --give-up 200 \
+  --tags 2 --pose-out "$work/shot.json"
 sleep 1   # let late log lines (a status change after the shot) reach the log
 # --content checks that a tag in use at the shot shows the used colour where
 # its pose projects; how many pixels that is depends on which tags the robot
