@@ -235,6 +235,12 @@ figures:
   survey.w8.free.max_rot_deg: {min: 0.548192, max: 0.548192}
   survey.w8.free.not_placed: {min: 0, max: 0}
   survey.w8.free.warned: {min: 0, max: 0}
+  survey_images.warehouse_survey.images: {min: 4501, max: 4501}
+  survey_images.warehouse_survey.ratio: {min: 1.67148, max: 1.67148}
+  survey_images.warehouse_survey.surveyed_map.pos_max_m: {min: 0.0333637, max: 0.0333637}
+  survey_images.warehouse_survey.surveyed_map.pos_rmse_m: {min: 0.0077661, max: 0.0077661}
+  survey_images.warehouse_survey.true_map.pos_max_m: {min: 0.0273411, max: 0.0273411}
+  survey_images.warehouse_survey.true_map.pos_rmse_m: {min: 0.00464623, max: 0.00464623}
   sweep.all.covered: {min: 17, max: 17}
   sweep.all.ekf_worse_than_seed: {min: 0, max: 0}
   sweep.all.slowest_first_fix_s: {min: 3.83396, max: 3.83396}

@@ -20,6 +20,9 @@ visualloc_add_test(survey_localize_test survey_localize_test.cc)
 # Issue 16's goal on randomized worlds driven as a survey, and warehouse_survey
 # without anchors (~3 min in Release: long_).
 visualloc_add_test(long_survey_random_world_test long_survey_random_world_test.cc)
+# warehouse_survey surveyed, then its first lap localized from rendered
+# images on the true and on the surveyed map (~3 min in Release: long_).
+visualloc_add_test(long_survey_localize_images_test long_survey_localize_images_test.cc)
 # On the real data sets (skipped where ../shared/data is absent).
 visualloc_add_test(survey_real_data_test survey_real_data_test.cc)
 # The CLI end to end (runs the built `visualloc`).
