@@ -17,6 +17,64 @@ figures:
   bench.images90.guided_pos_rmse_m: {min: 0.00434043, max: 0.00564771}
   bench.images90.guided_ratio: {min: 0.147561, max: 0.160461}
   bench.images90.guided_same_id: {min: 0.99947, max: 1}
+  calibration_data.euroc.cam1_pos_m: {min: 0.00229552, max: 0.00229552}
+  calibration_data.euroc.cam1_rot_deg: {min: 0.118953, max: 0.118953}
+  calibration_data.euroc.rms_after_px: {min: 0.312135, max: 0.312135}
+  calibration_data.euroc.rms_before_px: {min: 20.776, max: 20.776}
+  calibration_data.issue_confident.chi2_per_dof_as_given: {min: 5.70522, max: 5.70522}
+  calibration_data.issue_confident.heading_rad_per_sqrt_m: {min: 0.00412453, max: 0.00412453}
+  calibration_data.issue_confident.heading_rad_per_sqrt_rad: {min: 0.00511119, max: 0.00511119}
+  calibration_data.issue_confident.right_pos_m: {min: 0.00219882, max: 0.00219882}
+  calibration_data.issue_odometry.chi2_per_dof_as_given: {min: 3.12662, max: 3.12662}
+  calibration_data.issue_odometry.heading_rad_per_sqrt_m: {min: 0.00381754, max: 0.00381754}
+  calibration_data.issue_odometry.pixel_sigma_px: {min: 0.26738, max: 0.26738}
+  calibration_data.issue_odometry.right_max_sigma: {min: 1.90144, max: 1.90144}
+  calibration_data.issue_odometry.right_pos_m: {min: 0.00234356, max: 0.00234356}
+  calibration_data.issue_odometry.right_rot_deg: {min: 0.0121513, max: 0.0121513}
+  calibration_data.issue_odometry.right_std_x_m: {min: 0.00103631, max: 0.00103631}
+  calibration_data.issue_odometry.right_std_y_m: {min: 0.000983971, max: 0.000983971}
+  calibration_data.issue_odometry.right_std_z_m: {min: 0.000468821, max: 0.000468821}
+  calibration_data.issue_trusted.pixel_sigma_px: {min: 0.641183, max: 0.641183}
+  calibration_data.issue_trusted.right_max_sigma: {min: 4.93961, max: 4.93961}
+  calibration_data.issue_trusted.right_pos_m: {min: 0.00615897, max: 0.00615897}
+  calibration_data.issue_trusted.right_std_m: {min: 0.00164411, max: 0.00164411}
+  calibration_data.loop_left_fixed.right_pos_m: {min: 0.0004136, max: 0.0004136}
+  calibration_data.loop_left_fixed.right_rot_deg: {min: 0.00418327, max: 0.00418327}
+  calibration_data.loop_none_fixed.left_max_sigma: {min: 1.7499, max: 1.7499}
+  calibration_data.loop_none_fixed.left_pos_m: {min: 0.00580686, max: 0.00580686}
+  calibration_data.loop_none_fixed.left_rot_deg: {min: 0.0281401, max: 0.0281401}
+  calibration_data.loop_none_fixed.left_std_x_m: {min: 0.00162781, max: 0.00162781}
+  calibration_data.loop_none_fixed.left_std_y_m: {min: 0.00328555, max: 0.00328555}
+  calibration_data.loop_none_fixed.left_std_z_m: {min: 0.00126479, max: 0.00126479}
+  calibration_data.loop_none_fixed.right_max_sigma: {min: 0.926492, max: 0.926492}
+  calibration_data.loop_none_fixed.right_pos_m: {min: 0.00295826, max: 0.00295826}
+  calibration_data.loop_none_fixed.right_rot_deg: {min: 0.00357321, max: 0.00357321}
+  calibration_data.loop_none_fixed.right_std_x_m: {min: 0.00137167, max: 0.00137167}
+  calibration_data.loop_none_fixed.right_std_y_m: {min: 0.00289801, max: 0.00289801}
+  calibration_data.loop_none_fixed.right_std_z_m: {min: 0.000300237, max: 0.000300237}
+  calibration_data.swapped_names.checks_failed: {min: 3, max: 3}
+  calibration_data.swapped_names.rms_before_px: {min: 774.399, max: 774.399}
+  calibration_data.sync_no_odometry.right_pos_m: {min: 0.000924692, max: 0.000924692}
+  calibration_data.sync_no_odometry.right_rot_deg: {min: 0.0130946, max: 0.0130946}
+  calibration_data.tagslam.cam1_pos_m: {min: 0.00122482, max: 0.00122482}
+  calibration_data.tagslam.cam1_rot_deg: {min: 0.00795322, max: 0.00795322}
+  calibration_data.tagslam.rms_after_px: {min: 0.408629, max: 0.408629}
+  calibration_data.tagslam.rms_before_px: {min: 16.8011, max: 16.8011}
+  calibration_data.uturn_none_fixed.left_max_sigma: {min: 0.783164, max: 0.783164}
+  calibration_data.uturn_none_fixed.left_pos_m: {min: 0.000934599, max: 0.000934599}
+  calibration_data.uturn_none_fixed.left_rot_deg: {min: 0.00498449, max: 0.00498449}
+  calibration_data.uturn_none_fixed.left_std_x_m: {min: 0.00103557, max: 0.00103557}
+  calibration_data.uturn_none_fixed.left_std_y_m: {min: 0.000931709, max: 0.000931709}
+  calibration_data.uturn_none_fixed.left_std_z_m: {min: 0.000368313, max: 0.000368313}
+  calibration_data.uturn_none_fixed.right_max_sigma: {min: 0.740601, max: 0.740601}
+  calibration_data.uturn_none_fixed.right_pos_m: {min: 0.000736857, max: 0.000736857}
+  calibration_data.uturn_none_fixed.right_rot_deg: {min: 0.00667197, max: 0.00667197}
+  calibration_data.uturn_none_fixed.right_std_x_m: {min: 0.00103975, max: 0.00103975}
+  calibration_data.uturn_none_fixed.right_std_y_m: {min: 0.000959507, max: 0.000959507}
+  calibration_data.uturn_none_fixed.right_std_z_m: {min: 0.000388502, max: 0.000388502}
+  calibration_data.wrong_start.converged: {min: 3, max: 3}
+  calibration_data.wrong_start.worst_pos_m: {min: 0.000608822, max: 0.000608822}
+  calibration_data.wrong_start.worst_rot_deg: {min: 0.0024648, max: 0.0024648}
   calibration_worlds.ci.all.cameras: {min: 28, max: 28}
   calibration_worlds.ci.all.not_observable: {min: 4, max: 4}
   calibration_worlds.ci.all.observed: {min: 24, max: 24}

@@ -6,6 +6,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,11 +19,14 @@
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/yaml_files.h"
+#include "testing/figures.h"
 
 namespace visualloc {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::Band;
+using testing::checkFigure;
 constexpr double kDeg = M_PI / 180.0;
 
 std::string tmpDir(const std::string& name) {
@@ -149,8 +153,28 @@ void simulate(const std::string& scenario, const std::string& out) {
   ASSERT_EQ(s.code, 0) << s.err;
 }
 
-// Camera c of `refined` against the truth; prints and returns the position error.
-Eigen::Vector3d checkCamera(const Rig& refined, const Rig& truth, int c, const std::string& json,
+// What checkCamera measured: the position error (refined - truth, base_link
+// axes, m), the reported std per axis (m), the rotation error (deg).
+struct CameraCheck {
+  Eigen::Vector3d e, sd;
+  double rot_deg = 0.0;
+  // The README's figures of this camera: <key>pos_m, rot_deg, std_{x,y,z}_m
+  // (with_std), max_sigma (the largest |error| / std over the axes).
+  void figures(const std::string& key, bool with_std) const {
+    checkFigure(key + "pos_m", e.norm(), Band::kError);
+    checkFigure(key + "rot_deg", rot_deg, Band::kError);
+    if (!with_std) return;
+    double max_sigma = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      checkFigure(key + "std_" + "xyz"[i] + "_m", sd[i], Band::kError);
+      max_sigma = std::max(max_sigma, std::abs(e[i]) / sd[i]);
+    }
+    checkFigure(key + "max_sigma", max_sigma, Band::kRatio);
+  }
+};
+
+// Camera c of `refined` against the truth; prints and returns what it measured.
+CameraCheck checkCamera(const Rig& refined, const Rig& truth, int c, const std::string& json,
                             const std::string& label, double max_m, double max_rad) {
   const std::string name = truth.cameras[c].name;
   const Pose3& got = refined.cameras[c].T_base_camera;
@@ -168,7 +192,7 @@ Eigen::Vector3d checkCamera(const Rig& refined, const Rig& truth, int c, const s
   std::printf("[ %s ] %s off by %.2f/%.2f/%.2f mm (|e| %.2f mm; std %.2f/%.2f/%.2f mm), %.4f deg\n", label.c_str(),
               name.c_str(), e.x() * 1e3, e.y() * 1e3, e.z() * 1e3, e.norm() * 1e3, sd.x() * 1e3, sd.y() * 1e3,
               sd.z() * 1e3, rotationError(got, want) / kDeg);
-  return e;
+  return {e, sd, rotationError(got, want) / kDeg};
 }
 
 TEST(CalibrateCli, SimulatedWarehouseWithOdometryOneCameraFixed) {
@@ -182,7 +206,8 @@ TEST(CalibrateCli, SimulatedWarehouseWithOdometryOneCameraFixed) {
   datasetWithRig(tmp + "/sim", tmp + "/a", initial);
   const CliRun r = run("calibrate " + tmp + "/a --out " + tmp + "/a_rig.yaml --fix left");
   ASSERT_EQ(r.code, 0) << r.err;
-  checkCamera(loadRig(tmp + "/a_rig.yaml"), truth, 1, r.json(), "with odometry, left fixed", 0.002, 0.1 * kDeg);
+  checkCamera(loadRig(tmp + "/a_rig.yaml"), truth, 1, r.json(), "with odometry, left fixed", 0.002, 0.1 * kDeg)
+      .figures("calibration_data.loop_left_fixed.right_", false);
   EXPECT_GT(jsonNumber(r.json(), "odometry_links"), 1000.0);
   EXPECT_LT(jsonNumber(r.json(), "rms_after_px"), 0.4);
 }
@@ -207,7 +232,8 @@ TEST(CalibrateCli, SimulatedCalibrationDriveWithOdometryNoCameraFixed) {
   ASSERT_EQ(r.code, 0) << r.err;
   const Rig refined = loadRig(tmp + "/b_rig.yaml");
   for (int c = 0; c < 2; ++c)
-    checkCamera(refined, truth, c, r.json(), "calibration drive, with odometry, none fixed", 0.002, 0.1 * kDeg);
+    checkCamera(refined, truth, c, r.json(), "calibration drive, with odometry, none fixed", 0.002, 0.1 * kDeg)
+        .figures("calibration_data.uturn_none_fixed." + truth.cameras[c].name + "_", true);
   EXPECT_EQ(jsonNumber(r.json(), "warnings"), 0.0) << r.out;
   EXPECT_LT(jsonNumber(r.json(), "rms_after_px"), 0.4);
   std::printf("[ calibration drive, none fixed ] solve %.2f s\n", jsonNumber(r.json(), "solve_time_s"));
@@ -224,7 +250,8 @@ TEST(CalibrateCli, SimulatedCalibrationDriveWithOdometryNoCameraFixed) {
   ASSERT_EQ(loop.code, 0) << loop.err;
   const Rig refined_loop = loadRig(tmp + "/c_rig.yaml");
   for (int c = 0; c < 2; ++c)
-    checkCamera(refined_loop, truth, c, loop.json(), "loop, with odometry, none fixed", 0.02, 0.1 * kDeg);
+    checkCamera(refined_loop, truth, c, loop.json(), "loop, with odometry, none fixed", 0.02, 0.1 * kDeg)
+        .figures("calibration_data.loop_none_fixed." + truth.cameras[c].name + "_", true);
   // ... and tells the user how to drive instead.
   EXPECT_NE(loop.out.find("turn on the spot a few times"), std::string::npos) << loop.out;
 }
@@ -249,6 +276,10 @@ TEST(CalibrateCli, SimulatedSynchronisedWithoutOdometry) {
   EXPECT_LT(positionError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera), 0.002);
   EXPECT_LT(rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera), 0.1 * kDeg);
   EXPECT_EQ(jsonNumber(r.json(), "odometry_links"), 0.0);
+  checkFigure("calibration_data.sync_no_odometry.right_pos_m",
+              positionError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera), Band::kError);
+  checkFigure("calibration_data.sync_no_odometry.right_rot_deg",
+              rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) / kDeg, Band::kError);
   std::printf("[ without odometry, left fixed ] right %.2f mm, %.4f deg\n",
               positionError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) * 1e3,
               rotationError(refined.cameras[1].T_base_camera, truth.cameras[1].T_base_camera) / kDeg);
@@ -276,7 +307,8 @@ TEST(CalibrateCli, SimulatedIssueOdometryFromTheTrueRigDoesNotDiverge) {
   const CliRun r = run("calibrate " + tmp + "/sim --out " + tmp + "/rig.yaml --fix left --no-split-half");
   ASSERT_EQ(r.code, 0) << r.err;
   checkCamera(loadRig(tmp + "/rig.yaml"), truth, 1, r.json(), "issue odometry, true start, left fixed", 0.003,
-              0.1 * kDeg);
+              0.1 * kDeg)
+      .figures("calibration_data.issue_odometry.right_", true);
   EXPECT_LT(jsonNumber(r.json(), "pixel_sigma_px"), 0.35);
   EXPECT_EQ(jsonNumber(r.json(), "errors"), 0.0);
   // The heading noise per metre, estimated: 0.3 deg/sqrt(m) = 0.0052 rad/sqrt(m) within a factor 2.
@@ -284,6 +316,60 @@ TEST(CalibrateCli, SimulatedIssueOdometryFromTheTrueRigDoesNotDiverge) {
   EXPECT_GT(a4, 0.5 * 0.3 * kDeg) << r.json();
   EXPECT_LT(a4, 2.0 * 0.3 * kDeg) << r.json();
   EXPECT_NE(r.out.find("odometry noise estimate"), std::string::npos) << r.out;
+  checkFigure("calibration_data.issue_odometry.heading_rad_per_sqrt_m", a4, Band::kRatio);
+  checkFigure("calibration_data.issue_odometry.chi2_per_dof_as_given",
+              jsonNumber(r.json(), "chi2_per_dof_as_given", "odometry_noise"), Band::kRatio);
+  const double pixel_sigma = jsonNumber(r.json(), "pixel_sigma_px");
+  checkFigure("calibration_data.issue_odometry.pixel_sigma_px", pixel_sigma, Band::kError);
+
+  // A guess 10x too confident about the heading (0.0005 rad per sqrt(m) and
+  // per sqrt(rad); the simulated noise is 0.3 deg = 0.0052 rad for both): the
+  // estimate brings both heading terms back within a factor 2, and the
+  // camera stays within 3 mm and 3 sigma.
+  const std::string confident = " --odom-sigma-rad-per-sqrt-m 0.0005 --odom-sigma-rad-per-sqrt-rad 0.0005";
+  const CliRun g = run("calibrate " + tmp + "/sim --out " + tmp + "/guess.yaml --fix left --no-split-half" + confident);
+  ASSERT_EQ(g.code, 0) << g.err;
+  const double g_a4 = jsonNumber(g.json(), "heading_rad_per_sqrt_m", "odometry_noise");
+  const double g_a3 = jsonNumber(g.json(), "heading_rad_per_sqrt_rad", "odometry_noise");
+  const double g_chi2 = jsonNumber(g.json(), "chi2_per_dof_as_given", "odometry_noise");
+  EXPECT_GT(g_chi2, 3.0) << g.json();  // the guess does not fit the residuals
+  for (double a : {g_a4, g_a3}) {
+    EXPECT_GT(a, 0.5 * 0.3 * kDeg) << g.json();
+    EXPECT_LT(a, 2.0 * 0.3 * kDeg) << g.json();
+  }
+  const CameraCheck guessed = checkCamera(loadRig(tmp + "/guess.yaml"), truth, 1, g.json(),
+                                          "issue odometry, 10x too confident a guess", 0.003, 0.1 * kDeg);
+  checkFigure("calibration_data.issue_confident.chi2_per_dof_as_given", g_chi2, Band::kRatio);
+  checkFigure("calibration_data.issue_confident.heading_rad_per_sqrt_m", g_a4, Band::kRatio);
+  checkFigure("calibration_data.issue_confident.heading_rad_per_sqrt_rad", g_a3, Band::kRatio);
+  checkFigure("calibration_data.issue_confident.right_pos_m", guessed.e.norm(), Band::kError);
+
+  // The same guess trusted (--fixed-odom-noise): the odometry over-weighted
+  // pulls the camera off, its std does not cover the error, and the corner
+  // noise estimate is inflated. What estimating the noise protects against.
+  const CliRun f = run("calibrate " + tmp + "/sim --out " + tmp + "/trusted.yaml --fix left --no-split-half" +
+                       confident + " --fixed-odom-noise");
+  ASSERT_EQ(f.code, 0) << f.err;
+  const Rig trusted = loadRig(tmp + "/trusted.yaml");
+  const Eigen::Vector3d e = trusted.cameras[1].T_base_camera.translation() - truth.cameras[1].T_base_camera.translation();
+  double max_sigma = 0.0, std_norm = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double sd = jsonArrayItem(f.json(), "right", "std_pos_mm", i) * 1e-3;
+    max_sigma = std::max(max_sigma, std::abs(e[i]) / sd);
+    std_norm += sd * sd;
+  }
+  std_norm = std::sqrt(std_norm);
+  const double f_pixel_sigma = jsonNumber(f.json(), "pixel_sigma_px");
+  std::printf("[ issue odometry, 10x too confident, trusted ] right %.2f mm off (std %.2f mm, %.1f sigma on the worst "
+              "axis), pixel noise %.3f px (estimated noise: %.3f px)\n",
+              e.norm() * 1e3, std_norm * 1e3, max_sigma, f_pixel_sigma, pixel_sigma);
+  EXPECT_GT(e.norm(), 2.0 * guessed.e.norm());
+  EXPECT_GT(max_sigma, 3.0);
+  EXPECT_GT(f_pixel_sigma, 1.5 * pixel_sigma);
+  checkFigure("calibration_data.issue_trusted.right_pos_m", e.norm(), Band::kError);
+  checkFigure("calibration_data.issue_trusted.right_std_m", std_norm, Band::kError);
+  checkFigure("calibration_data.issue_trusted.right_max_sigma", max_sigma, Band::kRatio);
+  checkFigure("calibration_data.issue_trusted.pixel_sigma_px", f_pixel_sigma, Band::kError);
 }
 
 TEST(CalibrateCli, ADivergedSolutionIsAnErrorAndNothingIsWritten) {
@@ -303,6 +389,17 @@ TEST(CalibrateCli, ADivergedSolutionIsAnErrorAndNothingIsWritten) {
   EXPECT_FALSE(fileExists(out));
   EXPECT_FALSE(fileExists(tmp + "/report.md"));
   EXPECT_GT(jsonNumber(r.json(), "errors"), 0.0) << r.json();
+  // The README's row: the RMS with the rig given, and how many of the
+  // checks (RMS worse than before, corner noise above 3 px, a camera moved
+  // beyond 0.5 m / 30 deg) the diverged solution fails. Its own numbers
+  // (RMS after, noise, move) are those of a diverged solve, different from
+  // build to build: printed, not bound.
+  std::printf("[ swapped names ] RMS %.1f -> %.4g px, pixel noise %.4g px, right moved %.2f m; %d errors\n",
+              jsonNumber(r.json(), "rms_before_px"), jsonNumber(r.json(), "rms_after_px"),
+              jsonNumber(r.json(), "pixel_sigma_px"), jsonNumber(r.json(), "dpos_mm", "right") * 1e-3,
+              static_cast<int>(jsonNumber(r.json(), "errors")));
+  checkFigure("calibration_data.swapped_names.rms_before_px", jsonNumber(r.json(), "rms_before_px"), Band::kError);
+  checkFigure("calibration_data.swapped_names.checks_failed", jsonNumber(r.json(), "errors"), Band::kCount);
   // --force-result writes it, marked.
   r = run("calibrate " + tmp + "/a --out " + out + " --fix left --force-result --no-split-half");
   EXPECT_EQ(r.code, 0) << r.err;

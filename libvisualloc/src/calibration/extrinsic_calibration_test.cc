@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -16,11 +17,14 @@
 #include "visualloc/core/error.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/yaml_files.h"
+#include "testing/figures.h"
 
 namespace visualloc {
 namespace {
 
 using namespace calib_test;
+using testing::Band;
+using testing::checkFigure;
 
 constexpr double kDeg = M_PI / 180.0;
 
@@ -350,6 +354,12 @@ TEST(ExtrinsicCalibrationSim, IssueOdometryFromTheTrueRigDoesNotDivergeAndItsSig
 TEST(ExtrinsicCalibrationSim, AWrongStartConvergesOrStopsWithAnError) {
   // 20 cm / 10 deg off, in several directions.
   const Scene s = issueScene(5);
+  // The README's row (calibration_data.wrong_start.*): how many of the three
+  // converge, the worst error against the truth, and how far apart the
+  // converged solutions are (the same solution: well under a mm).
+  int converged = 0;
+  double worst_m = 0.0, worst_rad = 0.0, spread_m = 0.0;
+  std::vector<Pose3> solutions;
   for (unsigned seed : {61u, 62u, 63u}) {
     Rig initial = s.truth;
     initial.cameras[1].T_base_camera = perturbed(s.truth.cameras[1].T_base_camera, 0.20, 10 * kDeg, seed);
@@ -358,7 +368,17 @@ TEST(ExtrinsicCalibrationSim, AWrongStartConvergesOrStopsWithAnError) {
     const CalibrationResult r = calibrateExtrinsics(s.map, initial, s.sightings, s.odometry, opt);
     if (!r.errors.empty()) continue;  // stopped: allowed, never silently wrong
     expectCovered(r, s.truth, 1, 0.003, 0.1 * kDeg, "20 cm / 10 deg start, seed " + std::to_string(seed));
+    const Pose3& got = r.cameras[1].T_base_camera;
+    ++converged;
+    worst_m = std::max(worst_m, positionError(got, s.truth.cameras[1].T_base_camera));
+    worst_rad = std::max(worst_rad, rotationError(got, s.truth.cameras[1].T_base_camera));
+    for (const Pose3& other : solutions) spread_m = std::max(spread_m, positionError(got, other));
+    solutions.push_back(got);
   }
+  EXPECT_LT(spread_m, 0.0002);  // converged ones end at the same rig (0.2 mm)
+  checkFigure("calibration_data.wrong_start.converged", converged, Band::kCount);
+  checkFigure("calibration_data.wrong_start.worst_pos_m", worst_m, Band::kError);
+  checkFigure("calibration_data.wrong_start.worst_rot_deg", worst_rad / kDeg, Band::kError);
 }
 
 TEST(ExtrinsicCalibrationSim, ADivergedSolutionIsAnErrorThatSaysWhatToCheck) {
@@ -399,7 +419,8 @@ bool isDir(const std::string& p) {
   return ::stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
-void checkRealData(const std::string& name) {
+// key: the data set's name in doc/figures.yaml.
+void checkRealData(const std::string& name, const std::string& key) {
   const std::string dir = std::string(VISUALLOC_SHARED_DATA) + "/" + name;
   if (!isDir(dir)) GTEST_SKIP() << "real data not available: " << dir;
   const TagMap map = loadTagMap(dir + "/map.yaml");
@@ -422,12 +443,18 @@ void checkRealData(const std::string& name) {
   EXPECT_LT(r.rms_after_px, 0.5);
   EXPECT_LT(cameraNamed(r, "cam1").rms_after_px, 0.5);
   EXPECT_TRUE(r.rig.cameras[0].T_base_camera.isApprox(rig.cameras[0].T_base_camera));
+  // The README's row (calibration_data.<key>.*): against the published calibration.
+  const std::string k = "calibration_data." + key + ".";
+  checkFigure(k + "cam1_pos_m", positionError(got, want), Band::kError);
+  checkFigure(k + "cam1_rot_deg", rotationError(got, want) / kDeg, Band::kError);
+  checkFigure(k + "rms_before_px", r.rms_before_px, Band::kError);
+  checkFigure(k + "rms_after_px", r.rms_after_px, Band::kError);
 }
 
-TEST(ExtrinsicCalibrationRealData, TagslamStereoCam1MatchesTagslam) { checkRealData("tagslam-stereo"); }
+TEST(ExtrinsicCalibrationRealData, TagslamStereoCam1MatchesTagslam) { checkRealData("tagslam-stereo", "tagslam"); }
 
 TEST(ExtrinsicCalibrationRealData, EurocStereoGridCam1MatchesFactoryCalibration) {
-  checkRealData("euroc-stereo-grid");
+  checkRealData("euroc-stereo-grid", "euroc");
 }
 
 }  // namespace
