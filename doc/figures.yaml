@@ -75,6 +75,71 @@ figures:
   calibration_data.wrong_start.converged: {min: 3, max: 3}
   calibration_data.wrong_start.worst_pos_m: {min: 0.000608822, max: 0.000608822}
   calibration_data.wrong_start.worst_rot_deg: {min: 0.0024648, max: 0.0024648}
+  calibration_intrinsics.centre_window.cell_fraction: {min: 0.229167, max: 0.229167}
+  calibration_intrinsics.centre_window.fx_error: {min: 0.309514, max: 0.309514}
+  calibration_intrinsics.centre_window.fx_std: {min: 0.233781, max: 0.233781}
+  calibration_intrinsics.euroc.min_half_fraction: {min: 0.00836614, max: 0.00836614}
+  calibration_intrinsics.euroc.refused: {min: 1, max: 1}
+  calibration_intrinsics.euroc_forced.cy_change_px: {min: 2.96404, max: 2.96404}
+  calibration_intrinsics.euroc_forced.cy_change_sigma: {min: 19.2573, max: 19.2573}
+  calibration_intrinsics.euroc_forced.fx_change_px_k3_free: {min: 0.0124641, max: 0.0124641}
+  calibration_intrinsics.euroc_forced.fx_change_px_k3_held: {min: 4.91953, max: 4.91953}
+  calibration_intrinsics.poor_factory.cx_error: {min: 0.208877, max: 0.208877}
+  calibration_intrinsics.poor_factory.cx_std: {min: 0.301855, max: 0.301855}
+  calibration_intrinsics.poor_factory.fx_error: {min: 0.046534, max: 0.046534}
+  calibration_intrinsics.poor_factory.fx_std: {min: 0.0929034, max: 0.0929034}
+  calibration_intrinsics.poor_factory.k1_error: {min: 0.000380227, max: 0.000380227}
+  calibration_intrinsics.poor_factory.k1_std: {min: 0.00127568, max: 0.00127568}
+  calibration_intrinsics.poor_factory.max_sigma: {min: 1.01566, max: 1.01566}
+  calibration_intrinsics.poor_factory.with_pos_m: {min: 0.000810713, max: 0.000810713}
+  calibration_intrinsics.poor_factory.with_rms_px: {min: 0.270114, max: 0.270114}
+  calibration_intrinsics.poor_factory.with_rot_deg: {min: 0.0325383, max: 0.0325383}
+  calibration_intrinsics.poor_factory.without_pos_m: {min: 0.105427, max: 0.105427}
+  calibration_intrinsics.poor_factory.without_rms_px: {min: 0.681051, max: 0.681051}
+  calibration_intrinsics.poor_factory.without_rot_deg: {min: 0.901468, max: 0.901468}
+  calibration_intrinsics.tagslam.cell_fraction: {min: 0.916667, max: 0.916667}
+  calibration_intrinsics.tagslam.cx_change_px: {min: 0.284309, max: 0.284309}
+  calibration_intrinsics.tagslam.cy_change_px: {min: 0.0082523, max: 0.0082523}
+  calibration_intrinsics.tagslam.fx_change_px: {min: 2.21583, max: 2.21583}
+  calibration_intrinsics.tagslam.fx_change_rel: {min: 0.00470325, max: 0.00470325}
+  calibration_intrinsics.tagslam.fx_halves_px: {min: 1.26313, max: 1.26313}
+  calibration_intrinsics.tagslam.fx_halves_rel: {min: 0.00268108, max: 0.00268108}
+  calibration_intrinsics.tagslam.fx_halves_sigma: {min: 11.3725, max: 11.3725}
+  calibration_intrinsics.tagslam.fy_change_px: {min: 1.88943, max: 1.88943}
+  calibration_intrinsics.tagslam.held: {min: 2, max: 2}
+  calibration_intrinsics.tagslam.radius_fraction: {min: 0.690278, max: 0.690278}
+  calibration_intrinsics.true_intrinsics.max_move_sigma: {min: 1.01559, max: 1.01559}
+  calibration_uncertainty.euroc.formal_std_x_m: {min: 0.000186192, max: 0.000186192}
+  calibration_uncertainty.euroc.formal_std_y_m: {min: 0.000210992, max: 0.000210992}
+  calibration_uncertainty.euroc.formal_std_z_m: {min: 0.000102648, max: 0.000102648}
+  calibration_uncertainty.euroc.split_half_passed: {min: 0, max: 0}
+  calibration_uncertainty.euroc.split_half_sigma: {min: 5.07662, max: 5.07662}
+  calibration_uncertainty.euroc.std_x_m: {min: 0.000466642, max: 0.000466642}
+  calibration_uncertainty.euroc.std_y_m: {min: 0.000331801, max: 0.000331801}
+  calibration_uncertainty.euroc.std_z_m: {min: 0.000211394, max: 0.000211394}
+  calibration_uncertainty.euroc_isigma.diff_rx_deg: {min: 0.0964441, max: 0.0964441}
+  calibration_uncertainty.euroc_isigma.diff_ry_deg: {min: 0.0598748, max: 0.0598748}
+  calibration_uncertainty.euroc_isigma.diff_rz_deg: {min: 0.0355448, max: 0.0355448}
+  calibration_uncertainty.euroc_isigma.diff_x_m: {min: 0.000824345, max: 0.000824345}
+  calibration_uncertainty.euroc_isigma.diff_y_m: {min: 0.0019095, max: 0.0019095}
+  calibration_uncertainty.euroc_isigma.diff_z_m: {min: 0.000971419, max: 0.000971419}
+  calibration_uncertainty.euroc_isigma.split_half_sigma: {min: 0.90964, max: 0.90964}
+  calibration_uncertainty.euroc_isigma.std_rx_deg: {min: 0.0768832, max: 0.0768832}
+  calibration_uncertainty.euroc_isigma.std_ry_deg: {min: 0.175316, max: 0.175316}
+  calibration_uncertainty.euroc_isigma.std_rz_deg: {min: 0.0142993, max: 0.0142993}
+  calibration_uncertainty.euroc_isigma.std_x_m: {min: 0.00318788, max: 0.00318788}
+  calibration_uncertainty.euroc_isigma.std_y_m: {min: 0.00129464, max: 0.00129464}
+  calibration_uncertainty.euroc_isigma.std_z_m: {min: 0.000706725, max: 0.000706725}
+  calibration_uncertainty.euroc_isigma.worst_sigma: {min: 2.48578, max: 2.48578}
+  calibration_uncertainty.tagslam.formal_std_x_m: {min: 5.25434e-05, max: 5.25434e-05}
+  calibration_uncertainty.tagslam.formal_std_y_m: {min: 5.43924e-05, max: 5.43924e-05}
+  calibration_uncertainty.tagslam.formal_std_z_m: {min: 4.23184e-05, max: 4.23184e-05}
+  calibration_uncertainty.tagslam.split_half_passed: {min: 0, max: 0}
+  calibration_uncertainty.tagslam.split_half_sigma: {min: 11.9524, max: 11.9524}
+  calibration_uncertainty.tagslam.std_x_m: {min: 0.000114916, max: 0.000114916}
+  calibration_uncertainty.tagslam.std_y_m: {min: 7.75802e-05, max: 7.75802e-05}
+  calibration_uncertainty.tagslam.std_z_m: {min: 0.000142988, max: 0.000142988}
+  calibration_uncertainty.tagslam_isigma.split_half_sigma: {min: 2.60561, max: 2.60561}
   calibration_worlds.ci.all.cameras: {min: 28, max: 28}
   calibration_worlds.ci.all.not_observable: {min: 4, max: 4}
   calibration_worlds.ci.all.observed: {min: 24, max: 24}

@@ -93,7 +93,8 @@ bool isDir(const std::string& p) { return fs::is_directory(p); }
 
 // ---- real data ----------------------------------------------------------------
 
-void checkRealData(const std::string& name) {
+// key: the data set's name in doc/figures.yaml.
+void checkRealData(const std::string& name, const std::string& key) {
   const std::string dir = std::string(VISUALLOC_SHARED_DATA) + "/" + name;
   if (!isDir(dir)) GTEST_SKIP() << "real data not available: " << dir;
   const std::string tmp = tmpDir(name);
@@ -134,10 +135,26 @@ void checkRealData(const std::string& name) {
   std::printf("[ %s ] cam1 %.2f mm, %.3f deg from the expected rig; RMS %.3f -> %.3f px; solve %.2f s\n",
               name.c_str(), positionError(got, want) * 1e3, rotationError(got, want) / kDeg,
               jsonNumber(json, "rms_before_px"), jsonNumber(json, "rms_after_px"), jsonNumber(json, "solve_time_s"));
+  // The README's uncertainty table (calibration_uncertainty.<key>.*): the
+  // formal and the honest (bootstrap) std of cam1's position, and how many
+  // combined sigma apart the two halves of the drive are (without
+  // intrinsics_sigma: the check fails on both data sets, which is the
+  // finding the table shows).
+  const std::string k = "calibration_uncertainty." + key + ".";
+  for (int i = 0; i < 3; ++i) {
+    const std::string axis(1, "xyz"[i]);
+    checkFigure(k + "formal_std_" + axis + "_m", jsonArrayItem(json, "cam1", "formal_std_pos_mm", i) * 1e-3,
+                Band::kError);
+    checkFigure(k + "std_" + axis + "_m", jsonArrayItem(json, "cam1", "std_pos_mm", i) * 1e-3, Band::kError);
+  }
+  checkFigure(k + "split_half_sigma", jsonNumber(json, "max_sigma_ratio", "split_half"), Band::kRatio);
+  checkFigure(k + "split_half_passed",
+              json.find("\"split_half\":{\"available\":true,\"passed\":true") != std::string::npos ? 1.0 : 0.0,
+              Band::kCount);
 }
 
-TEST(CalibrateCli, TagslamStereo) { checkRealData("tagslam-stereo"); }
-TEST(CalibrateCli, EurocStereoGrid) { checkRealData("euroc-stereo-grid"); }
+TEST(CalibrateCli, TagslamStereo) { checkRealData("tagslam-stereo", "tagslam"); }
+TEST(CalibrateCli, EurocStereoGrid) { checkRealData("euroc-stereo-grid", "euroc"); }
 
 // ---- simulated ----------------------------------------------------------------
 

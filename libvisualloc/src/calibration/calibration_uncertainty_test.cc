@@ -15,11 +15,14 @@
 #include "visualloc/core/error.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/yaml_files.h"
+#include "testing/figures.h"
 
 namespace visualloc {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+using testing::Band;
+using testing::checkFigure;
 
 bool isDir(const std::string& p) {
   struct stat st;
@@ -106,11 +109,24 @@ TEST(CalibrationUncertaintyRealData, EurocHonestSigmaCoversTheFactoryCalibration
     max_ratio = std::max(max_ratio, std::abs(diff[i]) / c.stddev[i]);
   }
   EXPECT_GT(max_ratio, 0.3);
+  // The README's uncertainty table (calibration_uncertainty.euroc_isigma.*):
+  // the honest std and the distance to the factory calibration per DOF
+  // (x, y, z in m; rx, ry, rz: the rotation vector's components in deg),
+  // and the worst DOF in honest sigma.
+  const char* dof[6] = {"x", "y", "z", "rx", "ry", "rz"};
+  for (int i = 0; i < 6; ++i) {
+    const double unit = i < 3 ? 1.0 : 1.0 / kDeg;
+    const std::string what = std::string(dof[i]) + (i < 3 ? "_m" : "_deg");
+    checkFigure("calibration_uncertainty.euroc_isigma.std_" + what, c.stddev[i] * unit, Band::kError);
+    checkFigure("calibration_uncertainty.euroc_isigma.diff_" + what, std::abs(diff[i]) * unit, Band::kError);
+  }
+  checkFigure("calibration_uncertainty.euroc_isigma.worst_sigma", max_ratio, Band::kRatio);
   // The bootstrap alone already sees more than the formal covariance.
   EXPECT_GT(c.bootstrap_stddev.head<3>().norm(), 1.5 * c.formal_stddev.head<3>().norm());
 }
 
-void checkSplitHalf(const std::string& name, bool with_intrinsics_sigma) {
+// key: the README's row in doc/figures.yaml (calibration_uncertainty.<key>.split_half_sigma).
+void checkSplitHalf(const std::string& name, bool with_intrinsics_sigma, const std::string& key) {
   const std::string dir = std::string(VISUALLOC_SHARED_DATA) + "/" + name;
   if (!isDir(dir)) GTEST_SKIP() << "real data not available: " << dir;
   RealData d = load(dir);
@@ -124,10 +140,15 @@ void checkSplitHalf(const std::string& name, bool with_intrinsics_sigma) {
   print("combined sigma", h.cameras[0].sigma);
   EXPECT_TRUE(h.passed);
   EXPECT_TRUE(h.cameras[0].within);
+  checkFigure("calibration_uncertainty." + key + ".split_half_sigma", h.cameras[0].max_ratio, Band::kRatio);
 }
 
-TEST(CalibrationUncertaintyRealData, EurocSplitHalfPasses) { checkSplitHalf("euroc-stereo-grid", true); }
-TEST(CalibrationUncertaintyRealData, TagslamSplitHalfPasses) { checkSplitHalf("tagslam-stereo", true); }
+TEST(CalibrationUncertaintyRealData, EurocSplitHalfPasses) {
+  checkSplitHalf("euroc-stereo-grid", true, "euroc_isigma");
+}
+TEST(CalibrationUncertaintyRealData, TagslamSplitHalfPasses) {
+  checkSplitHalf("tagslam-stereo", true, "tagslam_isigma");
+}
 
 }  // namespace
 }  // namespace visualloc

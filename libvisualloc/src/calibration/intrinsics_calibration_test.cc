@@ -9,6 +9,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -18,6 +19,7 @@
 #include "visualloc/core/error.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/yaml_files.h"
+#include "testing/figures.h"
 
 namespace visualloc {
 namespace {
@@ -25,6 +27,8 @@ namespace {
 using namespace calib_test;
 
 constexpr double kDeg = M_PI / 180.0;
+using testing::Band;
+using testing::checkFigure;
 
 double positionError(const Pose3& a, const Pose3& b) { return (a.translation() - b.translation()).norm(); }
 double rotationError(const Pose3& a, const Pose3& b) { return rotationAngleBetween(a.linear(), b.linear()); }
@@ -102,6 +106,10 @@ TEST(IntrinsicsCalibrationSim, PoorFactoryIntrinsicsRecovered) {
               off_rot / kDeg, off.rms_after_px);
   EXPECT_GT(off_pos, 0.005);  // pulled off by more than the 2 mm a good calibration gives here
   EXPECT_GT(off.rms_after_px, 0.5);  // and the model does not fit: 0.2 px noise gives ~0.28 px
+  const std::string k = "calibration_intrinsics.poor_factory.";
+  checkFigure(k + "without_pos_m", off_pos, Band::kError);
+  checkFigure(k + "without_rot_deg", off_rot / kDeg, Band::kError);
+  checkFigure(k + "without_rms_px", off.rms_after_px, Band::kError);
 
   const CalibrationResult r = calibrateExtrinsics(s.map, s.initial, s.sightings, s.odometry, options(true));
   ASSERT_TRUE(r.errors.empty()) << r.errors.front();
@@ -119,10 +127,22 @@ TEST(IntrinsicsCalibrationSim, PoorFactoryIntrinsicsRecovered) {
   // the focal lengths within 0.5 % (a quarter of the error put in).
   std::vector<double> t = {truth.fx, truth.fy, truth.cx, truth.cy};
   t.insert(t.end(), truth.coefficients.begin(), truth.coefficients.end());
+  double max_sigma = 0.0;
   for (std::size_t i = 0; i < ic->names.size(); ++i) {
     if (ic->held[i]) continue;
     EXPECT_LT(std::abs(ic->value[i] - t[i]), 3.0 * ic->stddev[i]) << ic->names[i];
+    max_sigma = std::max(max_sigma, std::abs(ic->value[i] - t[i]) / ic->stddev[i]);
   }
+  // The README's row: the extrinsics and RMS with the flag, fx, cx, k1 off
+  // the truth (absolute, px or unitless) and their std, the worst value in sigma.
+  checkFigure(k + "with_pos_m", pos, Band::kError);
+  checkFigure(k + "with_rot_deg", rot / kDeg, Band::kError);
+  checkFigure(k + "with_rms_px", r.rms_after_px, Band::kError);
+  for (int i : {0, 2, 4}) {  // fx, cx, k1
+    checkFigure(k + ic->names[i] + "_error", std::abs(ic->value[i] - t[i]), Band::kError);
+    checkFigure(k + ic->names[i] + "_std", ic->stddev[i], Band::kError);
+  }
+  checkFigure(k + "max_sigma", max_sigma, Band::kRatio);
   EXPECT_FALSE(ic->held[0] || ic->held[1] || ic->held[2] || ic->held[3] || ic->held[4]);  // f, c, k1 estimated
   EXPECT_LT(std::abs(ic->value[0] / truth.fx - 1.0), 0.005);
   EXPECT_LT(std::abs(ic->value[1] / truth.fy - 1.0), 0.005);
@@ -150,8 +170,13 @@ TEST(IntrinsicsCalibrationSim, TrueIntrinsicsStay) {
   ASSERT_NE(ic, nullptr);
   ASSERT_TRUE(ic->refined && ic->has_stddev);
   printIntrinsics(*ic, truth);
-  for (std::size_t i = 0; i < ic->names.size(); ++i)
-    if (!ic->held[i]) EXPECT_LT(std::abs(ic->value[i] - ic->initial[i]), 3.0 * ic->stddev[i]) << ic->names[i];
+  double max_sigma = 0.0;
+  for (std::size_t i = 0; i < ic->names.size(); ++i) {
+    if (ic->held[i]) continue;
+    EXPECT_LT(std::abs(ic->value[i] - ic->initial[i]), 3.0 * ic->stddev[i]) << ic->names[i];
+    max_sigma = std::max(max_sigma, std::abs(ic->value[i] - ic->initial[i]) / ic->stddev[i]);
+  }
+  checkFigure("calibration_intrinsics.true_intrinsics.max_move_sigma", max_sigma, Band::kRatio);
   EXPECT_LT(positionError(r.cameras[1].T_base_camera, s.truth.cameras[1].T_base_camera), 0.003);
   EXPECT_LT(rotationError(r.cameras[1].T_base_camera, s.truth.cameras[1].T_base_camera), 0.1 * kDeg);
 }
@@ -214,6 +239,10 @@ TEST(IntrinsicsCalibrationSim, PartialCoverageWarnsAndHoldsDistortion) {
     EXPECT_EQ(ic->value[i], ic->initial[i]) << ic->names[i];
   }
   EXPECT_FALSE(ic->held[4]);  // k1: the radius reaches 40 %
+  const double fx_true = s.truth.cameras[1].model.intrinsics().fx;
+  checkFigure("calibration_intrinsics.centre_window.cell_fraction", ic->cell_fraction, Band::kFraction);
+  checkFigure("calibration_intrinsics.centre_window.fx_error", std::abs(ic->value[0] - fx_true), Band::kError);
+  checkFigure("calibration_intrinsics.centre_window.fx_std", ic->stddev[0], Band::kError);
 }
 
 TEST(IntrinsicsCalibrationSim, UnknownCameraIsAnError) {
@@ -236,8 +265,9 @@ bool isDir(const std::string& p) {
 // EuRoC's grid drive shows cam1 its tags in the top-left of the image only
 // (under 1 % of the corners right of or below the principal point):
 // --refine-intrinsics refuses, saying why. Forced (the half floor at 0),
-// cy moves 3 px at 16 of its sigma from the factory value and f moves by
-// 5 px with k3 held or free: what the refusal protects against.
+// cy moves 3 px, many of its sigma, from the factory value, and f depends on
+// whether k3 is held or free: what the refusal protects against (the
+// README's row, calibration_intrinsics.euroc*).
 TEST(IntrinsicsCalibrationRealData, EurocCam1Refused) {
   const std::string dir = std::string(VISUALLOC_SHARED_DATA) + "/euroc-stereo-grid";
   if (!isDir(dir)) GTEST_SKIP() << "no " << dir << " (VISUALLOC_SHARED_DATA)";
@@ -256,6 +286,36 @@ TEST(IntrinsicsCalibrationRealData, EurocCam1Refused) {
   EXPECT_FALSE(ic->refined);
   EXPECT_NE(ic->refused_reason.find("do not surround the principal point"), std::string::npos);
   EXPECT_EQ(r.rig.cameras[1].model.intrinsics().cy, rig.cameras[1].model.intrinsics().cy);
+  checkFigure("calibration_intrinsics.euroc.refused", ic->refined ? 0.0 : 1.0, Band::kCount);
+  checkFigure("calibration_intrinsics.euroc.min_half_fraction", ic->min_half_fraction, Band::kError);
+
+  // Forced (the half floor at 0), what the refusal protects against: cy
+  // moves by many of its (formal: no bootstrap here) sigma from the factory
+  // value; and the focal length depends on whether k3 is free (the corners
+  // reach 99 % of the half-diagonal, so it is by default) or held (the
+  // k3 radius floor raised above what the drive reaches).
+  opt.intrinsics_min_half = 0.0;
+  const CalibrationResult k3_free = calibrateExtrinsics(map, rig, sightings, {}, opt);
+  opt.intrinsics_radius_k3 = 1.01;
+  const CalibrationResult held = calibrateExtrinsics(map, rig, sightings, {}, opt);
+  const IntrinsicsCalibration *ifree = intrinsicsOf(k3_free, "cam1"), *ih = intrinsicsOf(held, "cam1");
+  ASSERT_TRUE(ih && ifree);
+  ASSERT_TRUE(ih->refined && ifree->refined && ifree->has_stddev) << ih->refused_reason << ifree->refused_reason;
+  const int k3 = static_cast<int>(std::find(ih->names.begin(), ih->names.end(), "k3") - ih->names.begin());
+  ASSERT_LT(k3, static_cast<int>(ih->names.size()));
+  EXPECT_TRUE(ih->held[k3]);
+  EXPECT_FALSE(ifree->held[k3]);
+  const double cy_px = std::abs(ifree->value[3] - ifree->initial[3]), cy_sigma = cy_px / ifree->stddev[3];
+  std::printf("euroc cam1 forced: cy %+.2f px (%.1f sigma); fx %+.2f px with k3 free, %+.2f px with k3 held\n",
+              ifree->value[3] - ifree->initial[3], cy_sigma, ifree->value[0] - ifree->initial[0],
+              ih->value[0] - ih->initial[0]);
+  EXPECT_GT(cy_sigma, 3.0);  // far outside what its std says: the forced answer is not to be trusted
+  checkFigure("calibration_intrinsics.euroc_forced.cy_change_px", cy_px, Band::kError);
+  checkFigure("calibration_intrinsics.euroc_forced.cy_change_sigma", cy_sigma, Band::kRatio);
+  checkFigure("calibration_intrinsics.euroc_forced.fx_change_px_k3_held", std::abs(ih->value[0] - ih->initial[0]),
+              Band::kError);
+  checkFigure("calibration_intrinsics.euroc_forced.fx_change_px_k3_free",
+              std::abs(ifree->value[0] - ifree->initial[0]), Band::kError);
 }
 
 // TagSLAM's hand-held stereo (1280x1024 equidistant, cam0 fixed) sees
@@ -292,9 +352,16 @@ TEST(IntrinsicsCalibrationRealData, TagslamCam1NearFactoryHalvesClose) {
   ASSERT_TRUE(ic->has_stddev && ia->has_stddev && ib->has_stddev);
   printIntrinsics(*ic, rig.cameras[1].model.intrinsics());
   for (const std::string& w : all.warnings) std::printf("  warning: %s\n", w.c_str());
+  const std::string k = "calibration_intrinsics.tagslam.";
+  checkFigure(k + "cell_fraction", ic->cell_fraction, Band::kFraction);
+  checkFigure(k + "radius_fraction", ic->radius_fraction, Band::kFraction);
+  int held = 0;
+  for (std::size_t i = 0; i < ic->names.size(); ++i) held += ic->held[i] ? 1 : 0;
+  checkFigure(k + "held", held, Band::kCount);
   for (std::size_t i = 0; i < ic->names.size(); ++i) {
     if (ic->held[i] || ia->held[i] || ib->held[i]) continue;
     const double sigma = std::hypot(ia->stddev[i], ib->stddev[i]);
+    if (i == 0) checkFigure(k + "fx_halves_sigma", std::abs(ia->value[i] - ib->value[i]) / sigma, Band::kRatio);
     std::printf("  halves %-3s %10.5f vs %10.5f: %.2f combined sigma\n", ic->names[i].c_str(), ia->value[i],
                 ib->value[i], std::abs(ia->value[i] - ib->value[i]) / sigma);
   }
@@ -306,6 +373,14 @@ TEST(IntrinsicsCalibrationRealData, TagslamCam1NearFactoryHalvesClose) {
                 ia->value[i] - ib->value[i], 100 * (ia->value[i] - ib->value[i]) / scale);
     EXPECT_LT(std::abs(ic->value[i] - ic->initial[i]), 0.01 * scale) << ic->names[i];
     EXPECT_LT(std::abs(ia->value[i] - ib->value[i]), 0.005 * scale) << ic->names[i];
+    // The README's row: each of fx, fy, cx, cy, how far from the factory
+    // value (px, absolute) and how far apart the halves (px, absolute).
+    checkFigure(k + ic->names[i] + "_change_px", std::abs(ic->value[i] - ic->initial[i]), Band::kError);
+    if (i == 0) {  // ... and fx as a fraction of itself
+      checkFigure(k + "fx_halves_px", std::abs(ia->value[i] - ib->value[i]), Band::kError);
+      checkFigure(k + "fx_change_rel", std::abs(ic->value[i] - ic->initial[i]) / ic->initial[i], Band::kError);
+      checkFigure(k + "fx_halves_rel", std::abs(ia->value[i] - ib->value[i]) / ic->initial[i], Band::kError);
+    }
   }
 }
 
