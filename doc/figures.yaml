@@ -109,6 +109,13 @@ figures:
   calibration_intrinsics.tagslam.held: {min: 2, max: 2}
   calibration_intrinsics.tagslam.radius_fraction: {min: 0.690278, max: 0.690278}
   calibration_intrinsics.true_intrinsics.max_move_sigma: {min: 1.01559, max: 1.01559}
+  calibration_time_offset.left_error_ms: {min: 0.983089, max: 0.983089}
+  calibration_time_offset.left_sigma_ms: {min: 0.837374, max: 0.837374}
+  calibration_time_offset.localizer_estimated_pos_rmse_m: {min: 0.00516071, max: 0.00516071}
+  calibration_time_offset.localizer_ignored_pos_rmse_m: {min: 0.0197676, max: 0.0197676}
+  calibration_time_offset.localizer_true_pos_rmse_m: {min: 0.00507788, max: 0.00507788}
+  calibration_time_offset.right_error_ms: {min: 0.493486, max: 0.493486}
+  calibration_time_offset.right_sigma_ms: {min: 0.694012, max: 0.694012}
   calibration_uncertainty.euroc.formal_std_x_m: {min: 0.000186192, max: 0.000186192}
   calibration_uncertainty.euroc.formal_std_y_m: {min: 0.000210992, max: 0.000210992}
   calibration_uncertainty.euroc.formal_std_z_m: {min: 0.000102648, max: 0.000102648}

@@ -18,9 +18,13 @@
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
+#include "testing/figures.h"
 
 namespace visualloc {
 namespace {
+
+using testing::Band;
+using testing::checkFigure;
 
 SimulatedRun simulateWithOffsets(double left_ms, double right_ms) {
   Scenario s = parseScenario("extends: warehouse_loop\n", "time_offset_test", builtinScenarioDirs().front());
@@ -45,6 +49,12 @@ TEST(TimeOffset, InjectedOffsetsAreRecoveredWithin1ms) {
   ASSERT_TRUE(e.estimated[l] && e.estimated[r]);
   EXPECT_NEAR(e.offset_s[l], 0.025, 0.001);
   EXPECT_NEAR(e.offset_s[r], -0.015, 0.001);
+  // The README's figures (calibration_time_offset.*): each offset's error
+  // against the injected one and its sigma, in ms.
+  checkFigure("calibration_time_offset.left_error_ms", std::abs(e.offset_s[l] - 0.025) * 1e3, Band::kError);
+  checkFigure("calibration_time_offset.right_error_ms", std::abs(e.offset_s[r] + 0.015) * 1e3, Band::kError);
+  checkFigure("calibration_time_offset.left_sigma_ms", e.sigma_s[l] * 1e3, Band::kError);
+  checkFigure("calibration_time_offset.right_sigma_ms", e.sigma_s[r] * 1e3, Band::kError);
   // With the offsets applied, the extrinsics as good as without any offset.
   Rig with = run.rig;
   with.cameras[l].time_offset_s = e.offset_s[l];
@@ -76,6 +86,9 @@ TEST(TimeOffset, InjectedOffsetsAreRecoveredWithin1ms) {
   EXPECT_LE(estimated.pos_rmse_m, 1.1 * truth.pos_rmse_m + 0.0002);
   EXPECT_LE(estimated.yaw_rmse_deg, 1.1 * truth.yaw_rmse_deg + 0.002);
   EXPECT_GT(none.pos_rmse_m, truth.pos_rmse_m) << "the offsets should matter to the localizer";
+  checkFigure("calibration_time_offset.localizer_estimated_pos_rmse_m", estimated.pos_rmse_m, Band::kError);
+  checkFigure("calibration_time_offset.localizer_true_pos_rmse_m", truth.pos_rmse_m, Band::kError);
+  checkFigure("calibration_time_offset.localizer_ignored_pos_rmse_m", none.pos_rmse_m, Band::kError);
 }
 
 TEST(TimeOffset, TheScenarioShiftsOnlyTheStampsOfItsCameras) {
