@@ -16,6 +16,8 @@
 //   recover within [min / 2, max * 2], a fraction (0..1) within 0.02 of
 //   [min, max], a count exactly within [min, max]. A figure missing from doc/figures.yaml fails ("run
 //   scripts/benchmark").
+// - Under the sanitizers (scripts/test's asan step) the band is not checked
+//   (another compiler's rounding; see below): the normal step checks it.
 // - With VISUALLOC_FIGURES_OUT=FILE in the environment (what scripts/benchmark
 //   sets), the value is appended to FILE as "key value" and not checked: the
 //   benchmark is measuring the claims.
@@ -77,8 +79,27 @@ inline const std::map<std::string, Claim>& claims() {
   return table;
 }
 
+// The claims are measured by the benchmark's build (gcc, Release); the
+// sanitizer step (clang, -O2 with ASan/UBSan, scripts/test) rounds
+// differently, and a small figure (0.004 deg) may move by more than its band
+// there: it runs the same assertions on the user-facing bounds, not the
+// figures' bands, which the normal step checks.
+#if defined(__SANITIZE_ADDRESS__)
+#define VISUALLOC_FIGURES_UNDER_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+#define VISUALLOC_FIGURES_UNDER_SANITIZER 1
+#endif
+#endif
+
 inline void checkFigure(const std::string& key, double measured, Band band) {
   std::printf("figure %s = %.6g\n", key.c_str(), measured);
+#ifdef VISUALLOC_FIGURES_UNDER_SANITIZER
+  if (!measuringFigures()) {
+    std::printf("  (not held to doc/figures.yaml under the sanitizers: the normal build checks it)\n");
+    return;
+  }
+#endif
   if (measuringFigures()) {
     std::ofstream(std::getenv("VISUALLOC_FIGURES_OUT"), std::ios::app) << key << " " << measured << "\n";
     return;
