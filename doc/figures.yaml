@@ -153,86 +153,86 @@ figures:
   survey.sweep.anchors.within_3_sigma: {min: 6, max: 6}
   survey.sweep.free.met: {min: 1, max: 1}
   survey.sweep.free.warned: {min: 1, max: 1}
-  survey.sweep.free.within_3_sigma: {min: 3, max: 3}
+  survey.sweep.free.within_3_sigma: {min: 5, max: 5}
   survey.sweep.worlds: {min: 8, max: 8}
   survey.w1.anchors.beyond_3_sigma: {min: 0, max: 0}
-  survey.w1.anchors.max_pos_m: {min: 0.0371494, max: 0.0371494}
-  survey.w1.anchors.max_rot_deg: {min: 0.525348, max: 0.525348}
+  survey.w1.anchors.max_pos_m: {min: 0.0395999, max: 0.0395999}
+  survey.w1.anchors.max_rot_deg: {min: 0.531236, max: 0.531236}
   survey.w1.anchors.not_placed: {min: 0, max: 0}
   survey.w1.anchors.warned: {min: 0, max: 0}
   survey.w1.free.beyond_3_sigma: {min: 1, max: 1}
-  survey.w1.free.max_pos_m: {min: 0.0413017, max: 0.0413017}
-  survey.w1.free.max_rot_deg: {min: 0.5758, max: 0.5758}
+  survey.w1.free.max_pos_m: {min: 0.0416009, max: 0.0416009}
+  survey.w1.free.max_rot_deg: {min: 0.575347, max: 0.575347}
   survey.w1.free.not_placed: {min: 0, max: 0}
   survey.w1.free.warned: {min: 0, max: 0}
-  survey.w2.anchors.beyond_3_sigma: {min: 0, max: 0}
-  survey.w2.anchors.max_pos_m: {min: 0.0213906, max: 0.0213906}
-  survey.w2.anchors.max_rot_deg: {min: 0.371221, max: 0.371221}
+  survey.w2.anchors.beyond_3_sigma: {min: 1, max: 1}
+  survey.w2.anchors.max_pos_m: {min: 0.0229016, max: 0.0229016}
+  survey.w2.anchors.max_rot_deg: {min: 43.6334, max: 43.6334}
   survey.w2.anchors.not_placed: {min: 0, max: 0}
   survey.w2.anchors.warned: {min: 0, max: 0}
   survey.w2.free.beyond_3_sigma: {min: 1, max: 1}
-  survey.w2.free.max_pos_m: {min: 0.0209142, max: 0.0209142}
-  survey.w2.free.max_rot_deg: {min: 0.380105, max: 0.380105}
+  survey.w2.free.max_pos_m: {min: 0.0191771, max: 0.0191771}
+  survey.w2.free.max_rot_deg: {min: 43.6989, max: 43.6989}
   survey.w2.free.not_placed: {min: 0, max: 0}
   survey.w2.free.warned: {min: 0, max: 0}
-  survey.w3.anchors.beyond_3_sigma: {min: 20, max: 20}
-  survey.w3.anchors.max_pos_m: {min: 2.13473e+07, max: 2.13473e+07}
-  survey.w3.anchors.max_rot_deg: {min: 169.35, max: 169.35}
-  survey.w3.anchors.not_placed: {min: 2, max: 2}
+  survey.w3.anchors.beyond_3_sigma: {min: 22, max: 22}
+  survey.w3.anchors.max_pos_m: {min: 1.65182e+08, max: 1.65182e+08}
+  survey.w3.anchors.max_rot_deg: {min: 176.27, max: 176.27}
+  survey.w3.anchors.not_placed: {min: 0, max: 0}
   survey.w3.anchors.warned: {min: 1, max: 1}
-  survey.w3.free.beyond_3_sigma: {min: 20, max: 20}
-  survey.w3.free.max_pos_m: {min: 1.81776e+07, max: 1.81776e+07}
-  survey.w3.free.max_rot_deg: {min: 177.439, max: 177.439}
-  survey.w3.free.not_placed: {min: 2, max: 2}
+  survey.w3.free.beyond_3_sigma: {min: 22, max: 22}
+  survey.w3.free.max_pos_m: {min: 2.38849e+08, max: 2.38849e+08}
+  survey.w3.free.max_rot_deg: {min: 175.598, max: 175.598}
+  survey.w3.free.not_placed: {min: 0, max: 0}
   survey.w3.free.warned: {min: 1, max: 1}
   survey.w4.anchors.beyond_3_sigma: {min: 0, max: 0}
-  survey.w4.anchors.max_pos_m: {min: 0.00171008, max: 0.00171008}
-  survey.w4.anchors.max_rot_deg: {min: 0.201706, max: 0.201706}
+  survey.w4.anchors.max_pos_m: {min: 0.00137944, max: 0.00137944}
+  survey.w4.anchors.max_rot_deg: {min: 0.201305, max: 0.201305}
   survey.w4.anchors.not_placed: {min: 0, max: 0}
   survey.w4.anchors.warned: {min: 0, max: 0}
   survey.w4.free.beyond_3_sigma: {min: 0, max: 0}
-  survey.w4.free.max_pos_m: {min: 0.00150774, max: 0.00150774}
-  survey.w4.free.max_rot_deg: {min: 0.201801, max: 0.201801}
+  survey.w4.free.max_pos_m: {min: 0.00126347, max: 0.00126347}
+  survey.w4.free.max_rot_deg: {min: 0.201543, max: 0.201543}
   survey.w4.free.not_placed: {min: 0, max: 0}
   survey.w4.free.warned: {min: 0, max: 0}
   survey.w5.anchors.beyond_3_sigma: {min: 0, max: 0}
-  survey.w5.anchors.max_pos_m: {min: 0.144699, max: 0.144699}
-  survey.w5.anchors.max_rot_deg: {min: 0.636245, max: 0.636245}
-  survey.w5.anchors.not_placed: {min: 2, max: 2}
+  survey.w5.anchors.max_pos_m: {min: 0.125511, max: 0.125511}
+  survey.w5.anchors.max_rot_deg: {min: 0.618281, max: 0.618281}
+  survey.w5.anchors.not_placed: {min: 0, max: 0}
   survey.w5.anchors.warned: {min: 0, max: 0}
-  survey.w5.free.beyond_3_sigma: {min: 2, max: 2}
-  survey.w5.free.max_pos_m: {min: 0.087716, max: 0.087716}
-  survey.w5.free.max_rot_deg: {min: 121.983, max: 121.983}
-  survey.w5.free.not_placed: {min: 2, max: 2}
+  survey.w5.free.beyond_3_sigma: {min: 0, max: 0}
+  survey.w5.free.max_pos_m: {min: 0.064088, max: 0.064088}
+  survey.w5.free.max_rot_deg: {min: 0.435087, max: 0.435087}
+  survey.w5.free.not_placed: {min: 0, max: 0}
   survey.w5.free.warned: {min: 0, max: 0}
   survey.w6.anchors.beyond_3_sigma: {min: 0, max: 0}
-  survey.w6.anchors.max_pos_m: {min: 0.116555, max: 0.116555}
-  survey.w6.anchors.max_rot_deg: {min: 1.01301, max: 1.01301}
+  survey.w6.anchors.max_pos_m: {min: 0.0175514, max: 0.0175514}
+  survey.w6.anchors.max_rot_deg: {min: 0.560059, max: 0.560059}
   survey.w6.anchors.not_placed: {min: 0, max: 0}
   survey.w6.anchors.warned: {min: 0, max: 0}
-  survey.w6.free.beyond_3_sigma: {min: 3, max: 3}
-  survey.w6.free.max_pos_m: {min: 0.0635144, max: 0.0635144}
-  survey.w6.free.max_rot_deg: {min: 1.26612, max: 1.26612}
+  survey.w6.free.beyond_3_sigma: {min: 0, max: 0}
+  survey.w6.free.max_pos_m: {min: 0.0210403, max: 0.0210403}
+  survey.w6.free.max_rot_deg: {min: 0.610635, max: 0.610635}
   survey.w6.free.not_placed: {min: 0, max: 0}
   survey.w6.free.warned: {min: 0, max: 0}
   survey.w7.anchors.beyond_3_sigma: {min: 0, max: 0}
-  survey.w7.anchors.max_pos_m: {min: 0.0311803, max: 0.0311803}
-  survey.w7.anchors.max_rot_deg: {min: 1.04872, max: 1.04872}
+  survey.w7.anchors.max_pos_m: {min: 0.0312076, max: 0.0312076}
+  survey.w7.anchors.max_rot_deg: {min: 1.04894, max: 1.04894}
   survey.w7.anchors.not_placed: {min: 0, max: 0}
   survey.w7.anchors.warned: {min: 0, max: 0}
   survey.w7.free.beyond_3_sigma: {min: 0, max: 0}
-  survey.w7.free.max_pos_m: {min: 0.0363925, max: 0.0363925}
-  survey.w7.free.max_rot_deg: {min: 1.07176, max: 1.07176}
+  survey.w7.free.max_pos_m: {min: 0.0363906, max: 0.0363906}
+  survey.w7.free.max_rot_deg: {min: 1.07203, max: 1.07203}
   survey.w7.free.not_placed: {min: 0, max: 0}
   survey.w7.free.warned: {min: 0, max: 0}
   survey.w8.anchors.beyond_3_sigma: {min: 0, max: 0}
-  survey.w8.anchors.max_pos_m: {min: 0.0168766, max: 0.0168766}
-  survey.w8.anchors.max_rot_deg: {min: 0.560513, max: 0.560513}
+  survey.w8.anchors.max_pos_m: {min: 0.0168166, max: 0.0168166}
+  survey.w8.anchors.max_rot_deg: {min: 0.560318, max: 0.560318}
   survey.w8.anchors.not_placed: {min: 0, max: 0}
   survey.w8.anchors.warned: {min: 0, max: 0}
   survey.w8.free.beyond_3_sigma: {min: 0, max: 0}
-  survey.w8.free.max_pos_m: {min: 0.0132329, max: 0.0132329}
-  survey.w8.free.max_rot_deg: {min: 0.548192, max: 0.548192}
+  survey.w8.free.max_pos_m: {min: 0.0132344, max: 0.0132344}
+  survey.w8.free.max_rot_deg: {min: 0.548194, max: 0.548194}
   survey.w8.free.not_placed: {min: 0, max: 0}
   survey.w8.free.warned: {min: 0, max: 0}
   sweep.all.covered: {min: 17, max: 17}

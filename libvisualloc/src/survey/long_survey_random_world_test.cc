@@ -14,7 +14,7 @@
 // took the best candidate; its position error, one camera, is over 1 cm
 // and within 3 sigma), and warehouse_survey (at seed 1: at seed 3 it
 // misses the goal, see there). SweepWorlds1To8 surveys worlds 1-8 both
-// ways (590 s): it runs in `scripts/benchmark --only survey`
+// ways (354 s on the loaded machine): it runs in `scripts/benchmark --only survey`
 // (VISUALLOC_FIGURES_OUT set, or VISUALLOC_SURVEY_SWEEP=1), which writes
 // its figures (the README's table of randomized worlds, doc/figures.yaml
 // survey.*); the normal run checks worlds 4 and 1 against those figures.
@@ -206,7 +206,7 @@ TEST(LongSurveyRandomWorld, WarehouseSurveyWithoutAnchorsMeetsTheGoalAfterAlignm
 TEST(LongSurveyRandomWorld, SweepWorlds1To8) {
   const char* sweep = std::getenv("VISUALLOC_SURVEY_SWEEP");
   if (!testing::measuringFigures() && !(sweep && std::string(sweep) == "1"))
-    GTEST_SKIP() << "the sweep of worlds 1-8 (about 10 min) runs in `scripts/benchmark --only survey` "
+    GTEST_SKIP() << "the sweep of worlds 1-8 (about 6 min) runs in `scripts/benchmark --only survey` "
                     "(or with VISUALLOC_SURVEY_SWEEP=1)";
   constexpr int kWorlds = 8;
   int met[2] = {0, 0}, consistent[2] = {0, 0}, warned[2] = {0, 0};

@@ -58,7 +58,8 @@ double tagScore(const Rig& rig, const TagMap& map, State* state, const std::vect
 
 InitResult initialiseSurvey(const Rig& rig, const TagMap& map, const std::vector<Observation>& observations,
                             const std::vector<bool>& alive, const std::vector<StampedPose>& odometry,
-                            TimeNs max_gap_ns, bool planar, double planar_z_m, State* state) {
+                            TimeNs max_gap_ns, TimeNs replace_within_ns, bool planar, double planar_z_m,
+                            State* state) {
   InitResult init;
   init.frame_posed.assign(state->frames.size(), false);
   init.tag_placed.assign(map.size(), false);
@@ -67,6 +68,7 @@ InitResult initialiseSurvey(const Rig& rig, const TagMap& map, const std::vector
   bool any_posed = false;
   std::vector<int> placer(map.size(), -1);     // the frame that placed each tag
   std::vector<double> placed_edge(map.size(), 0.0);  // the mean edge [px] of the sighting that placed it
+  std::vector<TimeNs> first_ns(map.size(), 0);       // the stamp of the frame that first placed it
 
   for (int pass = 0; pass < 3; ++pass) {
     bool changed = false;
@@ -134,12 +136,17 @@ InitResult initialiseSurvey(const Rig& rig, const TagMap& map, const std::vector
           init.tag_placed[o.tag] = true;
           placer[o.tag] = static_cast<int>(f);
           placed_edge[o.tag] = edgePx(o.corners_px);
+          first_ns[o.tag] = frame.stamp_ns;
           h.push_back(oi);
           continue;
         }
-        // A closer view places a tag better than the far one that placed it.
+        // A closer view places a tag better than the far one that placed
+        // it, when it comes soon after: random world 3's tag 15, placed at
+        // t = 0 from a 55 px view, was put 4 m off by a 180 px view at t =
+        // 120 s through a frame carried by metres of raw odometry drift,
+        // and the first window (0-40 s, 273 sightings of it) never recovered.
         const double edge = edgePx(o.corners_px);
-        if (edge >= kCloserFactor * placed_edge[o.tag]) {
+        if (edge >= kCloserFactor * placed_edge[o.tag] && frame.stamp_ns - first_ns[o.tag] <= replace_within_ns) {
           const std::vector<Pose3> c = tagCandidates(rig, map, *state, o);
           if (!c.empty()) {
             state->tags[o.tag] = toQuatPose(c.front());

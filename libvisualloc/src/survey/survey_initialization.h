@@ -22,12 +22,17 @@ struct InitResult {
 // the first frame's base_link: frames carried by the odometry (T_odom_base)
 // from the frame before, or without it (or across a gap in it) from the
 // placed tags in view; tags from the first frame that sees them, again
-// from a sighting 1.5 times as large (closer) when one comes. Observations with alive[i] false are ignored. Frames no placed
+// from a sighting 1.5 times as large (closer) when one comes within
+// `replace_within_ns` of the tag's first sighting (with odometry: a frame
+// carried by the raw odometry further from that one carries more drift
+// than a closer view removes; random world 3). Observations with alive[i]
+// false are ignored. Frames no placed
 // tag and no odometry can pose are retried in up to two more passes (tags
 // placed later in the log may pose them); those left are not posed. With
 // `planar`, frame poses are kept on the floor (z = planar_z_m, level).
 InitResult initialiseSurvey(const Rig& rig, const TagMap& map, const std::vector<calib::Observation>& observations,
                             const std::vector<bool>& alive, const std::vector<StampedPose>& odometry,
-                            TimeNs max_odometry_gap_ns, bool planar, double planar_z_m, calib::State* state);
+                            TimeNs max_odometry_gap_ns, TimeNs replace_within_ns, bool planar, double planar_z_m,
+                            calib::State* state);
 
 }  // namespace visualloc::survey

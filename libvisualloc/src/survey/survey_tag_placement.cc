@@ -2,6 +2,7 @@
 // odometry, a tag put in the best of its candidate poses, refined alone,
 // re-examined, or dropped when seen too little (Surveyor, survey/surveyor.h).
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -18,7 +19,8 @@ namespace visualloc::survey {
 
 // After a window's solve: the frames after end_ns carried by the odometry
 // from the last solved frame, and the tags no solved frame sees placed
-// from their largest sighting through those frames.
+// from their largest sighting (in the next window when they have one there)
+// through those frames.
 void Surveyor::seedTail(TimeNs end_ns) {
   const std::vector<int> a = active();
   int last = -1;
@@ -31,30 +33,66 @@ void Surveyor::seedTail(TimeNs end_ns) {
   const TimeNs gap = secondsToNs(options_.solver.max_odometry_gap_s);
   const auto odo_last = calib::interpolateOdometry(odometry_, state_.frames[last].stamp_ns, gap);
   if (!odo_last) return;
-  const Pose3 T_map_odom = calib::fromFramePose(state_.frames[last].pose) * odo_last->inverse();
+  // Frame to frame, each odometry step corrected by the systematic errors
+  // (scale, yaw drift, yaw scale) the solved windows estimated
+  // (correctOdometry, calibration/cost_functions.h): the raw odometry would
+  // carry its full yaw drift into the tail (random world 3: -0.183 deg/m,
+  // 10 deg over the 55 m before its first loop closes, metres off where the
+  // loop closes). Across a gap in the odometry the rest keeps its start.
+  Pose3 T_map_base = calib::fromFramePose(state_.frames[last].pose);
+  Pose3 odo_prev = *odo_last;
   for (calib::Frame& f : state_.frames) {
     if (f.stamp_ns <= end_ns) continue;
-    if (const auto odo = calib::interpolateOdometry(odometry_, f.stamp_ns, gap)) f.pose = calib::toFramePose(T_map_odom * *odo);
+    const auto odo = calib::interpolateOdometry(odometry_, f.stamp_ns, gap);
+    if (!odo) break;
+    const Pose3 D = odo_prev.inverse() * *odo;
+    const double yaw = std::atan2(D.linear()(1, 0), D.linear()(0, 0));
+    Eigen::Matrix3d R_C;
+    Eigen::Vector3d t_C;
+    calib::correctOdometry(state_.odometry_bias, D.linear(), D.translation(), D.translation().norm(), yaw, &R_C, &t_C);
+    Pose3 C = Pose3::Identity();
+    C.linear() = R_C;
+    C.translation() = t_C;
+    T_map_base = T_map_base * C;
+    odo_prev = *odo;
+    f.pose = calib::toFramePose(T_map_base);
   }
-  std::vector<int> largest(work_.size(), -1);
-  std::vector<double> edge(work_.size(), 0.0);
+  // The largest sighting in the next window (end_ns, end_ns + kWindowS]
+  // when the tag has one there, else its largest later one (placed again
+  // after the next window anyway): a view further on comes through a frame
+  // carried by more odometry drift than the next window starts from (the
+  // start's rule, survey_initialization.h; random world 3).
+  const TimeNs next_end = end_ns + secondsToNs(kWindowS);
+  std::vector<std::vector<std::pair<double, int>>> views(work_.size());  // (edge sum [px], sighting)
+  std::vector<bool> in_next(work_.size(), false);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     const calib::Observation& o = obs_[oi];
-    if (!alive_[oi] || pending_[oi] || solved_tag[o.tag] || state_.frames[o.frame].stamp_ns <= end_ns) continue;
+    const TimeNs stamp = state_.frames[o.frame].stamp_ns;
+    // Pending sightings too: behind their camera at the old start, which
+    // placing the tag from the new frames is to fix.
+    if (!alive_[oi] || solved_tag[o.tag] || stamp <= end_ns) continue;
+    const bool next = stamp <= next_end;
+    if (in_next[o.tag] && !next) continue;
+    if (next && !in_next[o.tag]) views[o.tag].clear();
+    in_next[o.tag] = in_next[o.tag] || next;
     double e = 0.0;
     for (int k = 0; k < 4; ++k) e += (o.corners_px[(k + 1) % 4] - o.corners_px[k]).norm();
-    if (e > edge[o.tag]) {
-      edge[o.tag] = e;
-      largest[o.tag] = static_cast<int>(oi);
-    }
+    views[o.tag].push_back({e, static_cast<int>(oi)});
   }
+  // The largest view that gives a pose: the very largest is often a tag
+  // cut by a fisheye's rim or beyond its field, which gives none (random
+  // world 3's tags 6-13: none was ever placed by this, and they kept their
+  // start poses from the raw odometry, 65-550 px off).
   for (std::size_t t = 0; t < work_.size(); ++t) {
-    if (largest[t] < 0) continue;
-    const calib::Observation& o = obs_[largest[t]];
-    const auto c = solveTagPoseCandidates(rig_.cameras[o.camera].model, o.corners_px, work_.tags()[t].size_m);
-    if (c.empty()) continue;
-    const Pose3 T_map_camera = calib::fromFramePose(state_.frames[o.frame].pose) * rig_.cameras[o.camera].T_base_camera;
-    state_.tags[t] = calib::toQuatPose(T_map_camera * c.front().T_camera_tag);
+    std::sort(views[t].begin(), views[t].end(), std::greater<>());
+    for (const auto& [e, oi] : views[t]) {
+      const calib::Observation& o = obs_[oi];
+      const auto c = solveTagPoseCandidates(rig_.cameras[o.camera].model, o.corners_px, work_.tags()[t].size_m);
+      if (c.empty()) continue;
+      const Pose3 T_map_camera = calib::fromFramePose(state_.frames[o.frame].pose) * rig_.cameras[o.camera].T_base_camera;
+      state_.tags[t] = calib::toQuatPose(T_map_camera * c.front().T_camera_tag);
+      break;
+    }
   }
   // A corner behind its camera cannot enter the problem: it waits
   // (pending_) for a later start that puts it in front.
@@ -157,6 +195,28 @@ int Surveyor::repairTags() {
   int changed = 0;
   for (std::size_t t = 0; t < work_.size(); ++t)
     if (!by_tag[t].empty() && placeTag(static_cast<int>(t), by_tag[t])) ++changed;
+  return changed;
+}
+
+// After a window's solve: the tags its sightings fit badly (median RMS
+// over kWindowRepairPx; a placed tag fits at the corner noise, 0.2-0.5 px)
+// re-examined on their sightings so far (placeTag), so that a tag stuck in
+// the wrong one of its two planar poses is not built on by the windows
+// after it. Not enough for random world 3: its tag 14 (41 sightings at
+// 0-2 s by camera back2 while the robot turns on the spot) fits at a
+// median 7.5 px after the first window and neither candidate fits better;
+// its revisit at 111 s then drags the third window (0.64 -> 1.18 px) and
+// the survey diverges (README "Surveying the map"). Returns how many changed.
+int Surveyor::repairWindowTags() {
+  std::vector<std::vector<int>> by_tag(work_.size());
+  for (int oi : active()) by_tag[obs_[oi].tag].push_back(oi);
+  int changed = 0;
+  for (std::size_t t = 0; t < work_.size(); ++t) {
+    if (by_tag[t].empty()) continue;
+    std::vector<double> r;
+    for (int oi : by_tag[t]) r.push_back(calib::observationRms(rig_, work_, state_, obs_[oi]));
+    if (median(r) > kWindowRepairPx && placeTag(static_cast<int>(t), by_tag[t])) ++changed;
+  }
   return changed;
 }
 

@@ -33,6 +33,7 @@ constexpr double kWindowLossPx = 10.0;     // robust loss scale of those solves
 constexpr double kOutlierRoundMinShare = 0.001;  // outlier rounds stop when they change fewer sightings
 constexpr int kWindowMaxIterations = 50;   // a window's solve is a start: at most this many iterations
 constexpr double kWindowHeldS = 60.0;      // a window's solve holds the frames older than this before its end
+constexpr double kWindowRepairPx = 2.0;    // after a window's solve, a tag whose sightings' median RMS is above this is placed again
 constexpr double kKeyframeS = 0.05;        // with odometry: frames this close after a key share its pose (Surveyor::buildKeyframes)
 
 // "family:id" (core/tag_id.h).
@@ -60,6 +61,7 @@ class Surveyor {
   void seedTail(TimeNs end_ns);
   bool placeTag(int tag, std::vector<int> sightings);
   int repairTags();
+  int repairWindowTags();
   void refineTag(int tag, const std::vector<int>& sightings);
   void dropThinTags();
   double estimatePixelSigma(const std::vector<int>& active) const;

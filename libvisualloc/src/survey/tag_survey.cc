@@ -230,11 +230,18 @@ std::unique_ptr<SurveyProblem> Surveyor::solve(const std::string& stage, double 
   else
     config.max_iterations = options_.solver.max_iterations;
   config.start = start_;
+  auto median_rms = [&]() {
+    std::vector<double> r;
+    for (int oi : in_problem) r.push_back(calib::observationRms(rig_, work_, state_, obs_[oi]));
+    return median(r);
+  };
+  const double rms_before = median_rms();
   StageReport report;
   auto problem = solveSurveyStage(rig_, work_, options_, obs_, in_problem, config, &state_, &report);
   result_.iterations += report.iterations;
   say(stage + ": " + std::to_string(in_problem.size()) + " sightings in the problem, " +
-      std::to_string(report.iterations) + " iterations");
+      std::to_string(report.iterations) + " iterations, median RMS " + std::to_string(rms_before).substr(0, 6) +
+      " -> " + std::to_string(median_rms()).substr(0, 6) + " px");
   result_.converged = report.converged;
   result_.odometry_links = static_cast<int>(config.links.size());
   return problem;
@@ -325,8 +332,15 @@ SurveyResult Surveyor::run() {
 
   // The start, in the first frame's local frame.
   std::vector<bool> row_ok(obs_.size(), true);
-  const InitResult init = initialiseSurvey(rig_, work_, obs_, row_ok, odometry_,
-                                           secondsToNs(o.max_odometry_gap_s), planar_, o.planar_z_m, &state_);
+  // With odometry, a tag is re-placed from a closer view only within the
+  // first window's span of its first sighting: the windows (step 0) start
+  // from at most kWindowS of odometry drift, and seedTail places the later
+  // tags from views in the window that first holds them. Without odometry
+  // every frame is posed from the placed tags in view, not dead-reckoned.
+  const TimeNs replace_within =
+      odometry_.empty() ? std::numeric_limits<TimeNs>::max() : secondsToNs(kWindowS);
+  const InitResult init = initialiseSurvey(rig_, work_, obs_, row_ok, odometry_, secondsToNs(o.max_odometry_gap_s),
+                                           replace_within, planar_, o.planar_z_m, &state_);
   alive_.assign(obs_.size(), true);
   pending_.assign(obs_.size(), false);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
@@ -369,6 +383,11 @@ SurveyResult Surveyor::run() {
       stamp_limit_ = end;
       if (active().empty()) continue;
       solve("window", kCoarseTolerance, kWindowLossPx, {}, end - secondsToNs(kWindowHeldS));
+      const int repaired = repairWindowTags();
+      if (repaired > 0) {
+        say(std::to_string(repaired) + " tags of the window placed again from its solved frames");
+        solve("window (tags placed again)", kCoarseTolerance, kWindowLossPx, {}, end - secondsToNs(kWindowHeldS));
+      }
       seedTail(end);
       ++windows;
     }
