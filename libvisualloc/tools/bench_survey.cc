@@ -19,7 +19,8 @@
 // surveyed map, position RMSE / max of each against the ground truth and
 // their ratio (issue 16: within 1.3x). --verbose (stderr): a random world's
 // description (rig, rates, noise), the survey's stages with Ceres's time split, each
-// compared tag's error and sigma, the sightings set aside by reason and
+// compared tag's error and sigma and what the drive showed it (sightings,
+// their mean edge [px] and view angle [deg] from the true poses), the sightings set aside by reason and
 // time. Last line: one JSON object.
 #include <algorithm>
 #include <chrono>
@@ -35,6 +36,7 @@
 #include "commands.h"
 #include "json_writer.h"
 #include "visualloc/core/tag_id.h"
+#include "visualloc/core/transform.h"
 #include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/sim/random_world.h"
@@ -83,6 +85,31 @@ int runBenchSurvey(int argc, char** argv) {
   so.seed = static_cast<std::uint64_t>(seed);
   const SimulatedRun run = simulate(scenario, so);
   if (args.has("verbose") && args.has("random-world")) std::fprintf(stderr, "%s", describeWorld(scenario).c_str());
+  // --verbose: what the drive shows of each tag (README "how to drive a
+  // survey"): its sightings, their size (mean corner-quad edge [px]) and the
+  // angle [deg] between the tag's normal and the ray from the camera (true
+  // poses), as min / median / max.
+  std::map<std::pair<std::string, int>, std::pair<std::vector<double>, std::vector<double>>> shown;
+  if (args.has("verbose")) {
+    std::size_t g = 0;
+    for (const Sighting& s : run.sightings) {
+      const MapTag* t = run.world_tags.find(s.family, s.tag_id);
+      const int c = run.rig.indexOf(s.camera);
+      if (!t || c < 0 || run.groundtruth.size() < 2) continue;
+      while (g + 2 < run.groundtruth.size() && run.groundtruth[g + 1].stamp_ns <= s.stamp_ns) ++g;
+      const StampedPose& a = run.groundtruth[g];
+      const StampedPose& b = run.groundtruth[g + 1];
+      const double u = std::clamp(static_cast<double>(s.stamp_ns - a.stamp_ns) / std::max<double>(1.0, static_cast<double>(b.stamp_ns - a.stamp_ns)), 0.0, 1.0);
+      const Pose3 T_map_camera = interpolate(a.pose, b.pose, u) * run.rig.cameras[c].T_base_camera;
+      const Eigen::Vector3d ray = (t->T_map_tag.translation() - T_map_camera.translation()).normalized();
+      const Eigen::Vector3d normal = t->T_map_tag.linear().col(2);
+      double e = 0.0;
+      for (int k = 0; k < 4; ++k) e += (s.corners_px[(k + 1) % 4] - s.corners_px[k]).norm();
+      auto& [edges, angles] = shown[{s.family, s.tag_id}];
+      edges.push_back(0.25 * e);
+      angles.push_back(std::acos(std::clamp(std::abs(ray.dot(normal)), 0.0, 1.0)) * 180.0 / M_PI);
+    }
+  }
 
   using Key = std::pair<std::string, int>;  // family, id
   std::map<Key, std::set<TimeNs>> frames_of;
@@ -169,6 +196,16 @@ int runBenchSurvey(int argc, char** argv) {
                    truth->T_map_tag.translation().z(), 1e3 * dp, 1e3 * e.x(), 1e3 * e.y(), 1e3 * e.z(),
                    dr * 180.0 / M_PI, 1e3 * s->sigma_m, s->sigma_rad * 180.0 / M_PI,
                    frames_of[{truth->family, truth->id}].size());
+      auto spread = [](std::vector<double> v) {
+        if (v.empty()) return std::string("-");
+        std::sort(v.begin(), v.end());
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.0f / %.0f / %.0f", v.front(), v[v.size() / 2], v.back());
+        return std::string(buf);
+      };
+      const auto& [edges, angles] = shown[{truth->family, truth->id}];
+      std::fprintf(stderr, "  shown: %zu sightings, edge %s px, view angle %s deg\n", edges.size(), spread(edges).c_str(),
+                   spread(angles).c_str());
     }
   }
   const double rms_m = pairs.empty() ? 0.0 : std::sqrt(sum2 / pairs.size());
