@@ -185,8 +185,8 @@ TEST(LongSurveyRandomWorld, World1HasNoTagInItsWrongPlanarPose) {
   checkWorldFigures(1, true, out);
 }
 
-// Simulation seed 1: 9.6 mm / 0.173 deg. NOT at every seed: seed 3 gives
-// 14.8 mm / 0.264 deg (none beyond 3 sigma; README "Surveying the map"):
+// Simulation seed 1: 9.4 mm / 0.117 deg. NOT at every seed: seed 3 gives
+// 14.9 mm / 0.164 deg (none beyond 3 sigma; README "Surveying the map"):
 // the goal on warehouse_survey without anchors is met at seed 1 only, open.
 TEST(LongSurveyRandomWorld, WarehouseSurveyWithoutAnchorsMeetsTheGoalAfterAlignmentAtSeed1) {
   Scenario s = loadScenario(resolveScenarioPath("warehouse_survey"));
