@@ -14,7 +14,7 @@
 // took the best candidate; its position error, one camera, is over 1 cm
 // and within 3 sigma), and warehouse_survey (at seed 1: at seed 3 it
 // misses the goal, see there). SweepWorlds1To8 surveys worlds 1-8 both
-// ways (590 s): it runs in `scripts/benchmark --only survey`
+// ways (354 s on the loaded machine): it runs in `scripts/benchmark --only survey`
 // (VISUALLOC_FIGURES_OUT set, or VISUALLOC_SURVEY_SWEEP=1), which writes
 // its figures (the README's table of randomized worlds, doc/figures.yaml
 // survey.*); the normal run checks worlds 4 and 1 against those figures.
@@ -185,8 +185,8 @@ TEST(LongSurveyRandomWorld, World1HasNoTagInItsWrongPlanarPose) {
   checkWorldFigures(1, true, out);
 }
 
-// Simulation seed 1: 9.6 mm / 0.173 deg. NOT at every seed: seed 3 gives
-// 14.8 mm / 0.264 deg (none beyond 3 sigma; README "Surveying the map"):
+// Simulation seed 1: 9.4 mm / 0.117 deg. NOT at every seed: seed 3 gives
+// 14.9 mm / 0.164 deg (none beyond 3 sigma; README "Surveying the map"):
 // the goal on warehouse_survey without anchors is met at seed 1 only, open.
 TEST(LongSurveyRandomWorld, WarehouseSurveyWithoutAnchorsMeetsTheGoalAfterAlignmentAtSeed1) {
   Scenario s = loadScenario(resolveScenarioPath("warehouse_survey"));
@@ -206,7 +206,7 @@ TEST(LongSurveyRandomWorld, WarehouseSurveyWithoutAnchorsMeetsTheGoalAfterAlignm
 TEST(LongSurveyRandomWorld, SweepWorlds1To8) {
   const char* sweep = std::getenv("VISUALLOC_SURVEY_SWEEP");
   if (!testing::measuringFigures() && !(sweep && std::string(sweep) == "1"))
-    GTEST_SKIP() << "the sweep of worlds 1-8 (about 10 min) runs in `scripts/benchmark --only survey` "
+    GTEST_SKIP() << "the sweep of worlds 1-8 (about 6 min) runs in `scripts/benchmark --only survey` "
                     "(or with VISUALLOC_SURVEY_SWEEP=1)";
   constexpr int kWorlds = 8;
   int met[2] = {0, 0}, consistent[2] = {0, 0}, warned[2] = {0, 0};
