@@ -366,9 +366,9 @@ figures:
   survey.w8.free.not_placed: {min: 0, max: 0}
   survey.w8.free.warned: {min: 0, max: 0}
   survey_images.warehouse_survey.images: {min: 4501, max: 4501}
-  survey_images.warehouse_survey.ratio: {min: 1.67148, max: 1.67148}
-  survey_images.warehouse_survey.surveyed_map.pos_max_m: {min: 0.0333637, max: 0.0333637}
-  survey_images.warehouse_survey.surveyed_map.pos_rmse_m: {min: 0.0077661, max: 0.0077661}
+  survey_images.warehouse_survey.ratio: {min: 1.63619, max: 1.63619}
+  survey_images.warehouse_survey.surveyed_map.pos_max_m: {min: 0.0337858, max: 0.0337858}
+  survey_images.warehouse_survey.surveyed_map.pos_rmse_m: {min: 0.0076021, max: 0.0076021}
   survey_images.warehouse_survey.true_map.pos_max_m: {min: 0.0273411, max: 0.0273411}
   survey_images.warehouse_survey.true_map.pos_rmse_m: {min: 0.00464623, max: 0.00464623}
   sweep.all.covered: {min: 17, max: 17}
