@@ -29,6 +29,7 @@
 #include <set>
 #include <string>
 
+#include "testing/survey_anchors.h"
 #include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/eval/trajectory_metrics.h"
 #include "visualloc/sim/scenario.h"
@@ -54,26 +55,9 @@ void surveyThenLocalize(const std::string& name, int laps, const Bounds& b) {
   so.seed = 1;
   const SimulatedRun run = simulate(scenario, so);
 
-  std::map<int, std::set<TimeNs>> frames_of;  // one family in this scenario
-  for (const Sighting& s : run.sightings) frames_of[s.tag_id].insert(s.stamp_ns);
+  const std::map<int, std::set<TimeNs>> frames_of = testing::framesOfEachTag(run.sightings);
   // Anchors: the 3 most seen tags at least 8 m apart, at their true poses.
-  std::vector<std::pair<int, int>> by_count;
-  for (const auto& [id, stamps] : frames_of) by_count.push_back({-static_cast<int>(stamps.size()), id});
-  std::sort(by_count.begin(), by_count.end());
-  std::vector<SurveyAnchor> anchors;
-  for (const auto& [neg, id] : by_count) {
-    const MapTag* t = run.world_tags.find("tag36h11", id);
-    ASSERT_TRUE(t);
-    bool far = true;
-    for (const SurveyAnchor& a : anchors) far = far && (a.T_map_tag.translation() - t->T_map_tag.translation()).norm() > 8.0;
-    if (!far) continue;
-    SurveyAnchor a;
-    a.id = id;
-    a.size_m = t->size_m;
-    a.T_map_tag = t->T_map_tag;
-    anchors.push_back(a);
-    if (anchors.size() == 3) break;
-  }
+  const std::vector<SurveyAnchor> anchors = testing::mostSeenAnchors(run, 3, 8.0);
   ASSERT_EQ(anchors.size(), 3u);
   SurveyOptions o;
   o.default_tag_size_m = run.map.default_size_m;
