@@ -174,6 +174,7 @@ def read_ppm(png):
 
 def check(args):
     log = open(args.log, errors="replace").read()
+    lines = status_lines(args.log)
     config = open(args.config).read()
     problems = []
 
@@ -187,8 +188,8 @@ def check(args):
             problems.append("rviz log error: " + line.strip())
 
     # 2. Each display became Ok, and its last reported level is Ok.
-    for cls, name in (("TagMapDisplay", "Tags"), ("CameraViewDisplay", "Cameras")):
-        levels = re.findall(r'visualloc_rviz: %s "%s": status (\w+)' % (cls, name), log)
+    for cls, name in DISPLAYS:
+        levels = [level for c, n, level, _ in lines if (c, n) == (cls, name)]
         if "Ok" not in levels:
             problems.append('%s "%s" never reported status Ok (levels: %s)' % (cls, name, levels))
         elif levels[-1] != "Ok":

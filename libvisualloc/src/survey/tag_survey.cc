@@ -230,18 +230,23 @@ std::unique_ptr<SurveyProblem> Surveyor::solve(const std::string& stage, double 
   else
     config.max_iterations = options_.solver.max_iterations;
   config.start = start_;
+  // The median RMS before and after, for the progress line only: not
+  // computed (every sighting of the problem projected) when nobody listens.
+  const bool listening = static_cast<bool>(options_.solver.progress);
   auto median_rms = [&]() {
     std::vector<double> r;
     for (int oi : in_problem) r.push_back(calib::observationRms(rig_, work_, state_, obs_[oi]));
     return median(r);
   };
-  const double rms_before = median_rms();
+  const double rms_before = listening ? median_rms() : 0.0;
   StageReport report;
   auto problem = solveSurveyStage(rig_, work_, options_, obs_, in_problem, config, &state_, &report);
   result_.iterations += report.iterations;
-  say(stage + ": " + std::to_string(in_problem.size()) + " sightings in the problem, " +
-      std::to_string(report.iterations) + " iterations, median RMS " + std::to_string(rms_before).substr(0, 6) +
-      " -> " + std::to_string(median_rms()).substr(0, 6) + " px");
+  if (listening) {
+    say(stage + ": " + std::to_string(in_problem.size()) + " sightings in the problem, " +
+        std::to_string(report.iterations) + " iterations, median RMS " + std::to_string(rms_before).substr(0, 6) +
+        " -> " + std::to_string(median_rms()).substr(0, 6) + " px");
+  }
   result_.converged = report.converged;
   result_.odometry_links = static_cast<int>(config.links.size());
   return problem;
