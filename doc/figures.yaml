@@ -7,15 +7,15 @@ figures:
   bad_start.ekf.recovery_s: {min: 0.0156667, max: 0.0156667}
   bench.images90.d2_kept: {min: 0.0254372, max: 0.0342827}
   bench.images90.d2_pos_rmse_m: {min: 0.00467054, max: 0.00572871}
-  bench.images90.d2_ratio: {min: 0.242196, max: 0.242997}
+  bench.images90.d2_ratio: {min: 0.242974, max: 0.24452}
   bench.images90.d2_same_id: {min: 0.895634, max: 0.90514}
   bench.images90.full_pos_rmse_m: {min: 0.00433979, max: 0.00564859}
   bench.images90.guided_kept: {min: 0.988871, max: 0.989883}
   bench.images90.guided_padded_kept: {min: 0.988871, max: 0.989883}
-  bench.images90.guided_padded_ratio: {min: 0.146992, max: 0.159329}
+  bench.images90.guided_padded_ratio: {min: 0.152128, max: 0.160705}
   bench.images90.guided_padded_same_id: {min: 0.99947, max: 1}
   bench.images90.guided_pos_rmse_m: {min: 0.00434043, max: 0.00564771}
-  bench.images90.guided_ratio: {min: 0.147561, max: 0.160461}
+  bench.images90.guided_ratio: {min: 0.15219, max: 0.161911}
   bench.images90.guided_same_id: {min: 0.99947, max: 1}
   calibration_data.euroc.cam1_pos_m: {min: 0.00229552, max: 0.00229552}
   calibration_data.euroc.cam1_rot_deg: {min: 0.118953, max: 0.118953}
