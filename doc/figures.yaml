@@ -371,6 +371,59 @@ figures:
   survey_images.warehouse_survey.surveyed_map.pos_rmse_m: {min: 0.0076021, max: 0.0076021}
   survey_images.warehouse_survey.true_map.pos_max_m: {min: 0.0273411, max: 0.0273411}
   survey_images.warehouse_survey.true_map.pos_rmse_m: {min: 0.00464623, max: 0.00464623}
+  survey_maps.euroc.max_pos_m: {min: 0.00506981, max: 0.00506981}
+  survey_maps.euroc.max_rot_deg: {min: 1.93918, max: 1.93918}
+  survey_maps.euroc.rms_pos_m: {min: 0.0021025, max: 0.0021025}
+  survey_maps.euroc.tags: {min: 36, max: 36}
+  survey_maps.false_positives.displacement_m: {min: 0.980972, max: 0.980972}
+  survey_maps.false_positives.kept: {min: 55, max: 55}
+  survey_maps.false_positives.moved: {min: 1, max: 1}
+  survey_maps.false_positives.moved_id: {min: 3, max: 3}
+  survey_maps.false_positives.not_kept: {min: 0, max: 0}
+  survey_maps.false_positives.spurious_placed: {min: 0, max: 0}
+  survey_maps.sparse_survey_2.beyond_3_sigma: {min: 0, max: 0}
+  survey_maps.sparse_survey_2.max_pos_m: {min: 0.00896336, max: 0.00896336}
+  survey_maps.sparse_survey_2.max_rot_deg: {min: 0.171923, max: 0.171923}
+  survey_maps.sparse_survey_2.rms_pos_m: {min: 0.00461694, max: 0.00461694}
+  survey_maps.sparse_survey_2.sightings: {min: 3074, max: 3074}
+  survey_maps.sparse_survey_2.sightings_used: {min: 3074, max: 3074}
+  survey_maps.sparse_survey_2.tags: {min: 12, max: 12}
+  survey_maps.tagslam.max_pos_m: {min: 0.00128874, max: 0.00128874}
+  survey_maps.tagslam.max_rot_deg: {min: 0.179072, max: 0.179072}
+  survey_maps.tagslam.rms_pos_m: {min: 0.000738383, max: 0.000738383}
+  survey_maps.tagslam.tags: {min: 13, max: 13}
+  survey_maps.warehouse_loop_100s.anchors.beyond_3_sigma: {min: 0, max: 0}
+  survey_maps.warehouse_loop_100s.anchors.max_pos_m: {min: 0.0541064, max: 0.0541064}
+  survey_maps.warehouse_loop_100s.anchors.max_rot_deg: {min: 0.658021, max: 0.658021}
+  survey_maps.warehouse_loop_100s.anchors.tags: {min: 56, max: 56}
+  survey_maps.warehouse_loop_100s.free.beyond_3_sigma: {min: 0, max: 0}
+  survey_maps.warehouse_loop_100s.free.max_pos_m: {min: 0.0586802, max: 0.0586802}
+  survey_maps.warehouse_loop_100s.free.max_rot_deg: {min: 0.690205, max: 0.690205}
+  survey_maps.warehouse_loop_100s.free.tags: {min: 56, max: 56}
+  survey_maps.warehouse_loop_6.beyond_3_sigma: {min: 0, max: 0}
+  survey_maps.warehouse_loop_6.localize.ratio: {min: 1.65016, max: 1.65016}
+  survey_maps.warehouse_loop_6.localize.surveyed_map.pos_rmse_m: {min: 0.00842911, max: 0.00842911}
+  survey_maps.warehouse_loop_6.localize.true_map.pos_rmse_m: {min: 0.00510806, max: 0.00510806}
+  survey_maps.warehouse_loop_6.max_pos_m: {min: 0.0160484, max: 0.0160484}
+  survey_maps.warehouse_loop_6.max_rot_deg: {min: 0.5047, max: 0.5047}
+  survey_maps.warehouse_loop_6.rms_pos_m: {min: 0.00766742, max: 0.00766742}
+  survey_maps.warehouse_loop_6.sightings: {min: 10418, max: 10418}
+  survey_maps.warehouse_loop_6.sightings_used: {min: 10418, max: 10418}
+  survey_maps.warehouse_loop_6.tags: {min: 56, max: 56}
+  survey_maps.warehouse_survey_4.beyond_3_sigma: {min: 0, max: 0}
+  survey_maps.warehouse_survey_4.free.beyond_3_sigma: {min: 0, max: 0}
+  survey_maps.warehouse_survey_4.free.max_pos_m: {min: 0.00939382, max: 0.00939382}
+  survey_maps.warehouse_survey_4.free.max_rot_deg: {min: 0.116765, max: 0.116765}
+  survey_maps.warehouse_survey_4.free.tags: {min: 56, max: 56}
+  survey_maps.warehouse_survey_4.localize.ratio: {min: 1.22488, max: 1.22488}
+  survey_maps.warehouse_survey_4.localize.surveyed_map.pos_rmse_m: {min: 0.00623554, max: 0.00623554}
+  survey_maps.warehouse_survey_4.localize.true_map.pos_rmse_m: {min: 0.00509072, max: 0.00509072}
+  survey_maps.warehouse_survey_4.max_pos_m: {min: 0.0088145, max: 0.0088145}
+  survey_maps.warehouse_survey_4.max_rot_deg: {min: 0.121517, max: 0.121517}
+  survey_maps.warehouse_survey_4.rms_pos_m: {min: 0.004332, max: 0.004332}
+  survey_maps.warehouse_survey_4.sightings: {min: 32831, max: 32831}
+  survey_maps.warehouse_survey_4.sightings_used: {min: 32831, max: 32831}
+  survey_maps.warehouse_survey_4.tags: {min: 56, max: 56}
   sweep.all.covered: {min: 17, max: 17}
   sweep.all.ekf_worse_than_seed: {min: 0, max: 0}
   sweep.all.slowest_first_fix_s: {min: 3.83396, max: 3.83396}

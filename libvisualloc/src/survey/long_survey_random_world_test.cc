@@ -185,9 +185,10 @@ TEST(LongSurveyRandomWorld, World1HasNoTagInItsWrongPlanarPose) {
   checkWorldFigures(1, true, out);
 }
 
-// Simulation seed 1: 9.4 mm / 0.117 deg. NOT at every seed: seed 3 gives
-// 14.9 mm / 0.164 deg (none beyond 3 sigma; README "Surveying the map"):
-// the goal on warehouse_survey without anchors is met at seed 1 only, open.
+// Simulation seed 1 (its figures: the README's table survey_maps,
+// doc/figures.yaml survey_maps.warehouse_survey_4.free.*, producer
+// survey_maps_free). NOT at every seed: at seed 3 it misses the goal (none
+// beyond 3 sigma; doc/notes/survey.md): met at seed 1 only, open.
 TEST(LongSurveyRandomWorld, WarehouseSurveyWithoutAnchorsMeetsTheGoalAfterAlignmentAtSeed1) {
   Scenario s = loadScenario(resolveScenarioPath("warehouse_survey"));
   s.route.laps = 4;
@@ -197,6 +198,11 @@ TEST(LongSurveyRandomWorld, WarehouseSurveyWithoutAnchorsMeetsTheGoalAfterAlignm
   EXPECT_GE(out.compared, 50);
   EXPECT_TRUE(out.meetsGoal()) << out.max_m * 1e3 << " mm, " << out.max_rad / kDeg << " deg, "
                                << out.beyond_3_sigma << " beyond 3 sigma, " << out.not_placed << " not placed";
+  const std::string k = "survey_maps.warehouse_survey_4.free.";
+  checkFigure(k + "tags", out.compared, Band::kCount);
+  checkFigure(k + "max_pos_m", out.max_m, Band::kError);
+  checkFigure(k + "max_rot_deg", out.max_rad / kDeg, Band::kError);
+  checkFigure(k + "beyond_3_sigma", out.beyond_3_sigma, Band::kCount);
 }
 
 // Worlds 1-8, 3 anchors and none: each world's figures, and how many meet

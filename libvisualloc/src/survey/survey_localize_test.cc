@@ -7,20 +7,23 @@
 // within 3 reported sigma, and the localizer on the surveyed map close to
 // what it reaches on the true map.
 //
-// Issue 16 asks for 1 cm / 0.5 deg and 1.3x. This drive reaches 16.1 mm /
-// 0.505 deg max (RMS 7.7 mm) and 1.55x (ekf RMSE 5.6 mm on the true map,
-// 8.7 mm on the surveyed one): the survey is limited by the information in
-// the drive (the reported sigmas agree with the errors: none beyond 3
-// sigma; errors fall as 1 / sqrt(laps): 1 lap 67 mm, 3 laps 34 mm, 6 laps
-// 16 mm), so the bounds below are what it reaches, with a margin.
+// Issue 16 asks for 1 cm / 0.5 deg and 1.3x. The 6-lap demo drive does not
+// reach them (README "Surveying the map", block survey_maps): the survey is
+// limited by the information in that drive (the reported sigmas agree with
+// the errors: none beyond 3 sigma), so its bounds below are what it
+// reaches, with a margin.
 //
 // Then the survey drives of the built-in maps (scenarios/warehouse_survey,
 // sparse_survey: 0.5 m/s, each lap round the racks both ways, as the README
 // tells a user to drive a survey): there the issue's 1 cm / 0.5 deg is
-// asserted, and the issue's 1.3x. warehouse_survey, 4 laps (32,831
-// sightings): max 9.1 mm / 0.12 deg, localizer 5.3 mm RMSE on the true map,
-// 6.4 mm on the surveyed one (1.21x); sparse_survey, 2 laps: 9.0 mm / 0.17
-// deg (not localized: its long stretches without tags are another test's).
+// asserted, and the issue's 1.3x (warehouse_survey; sparse_survey is not
+// localized: its long stretches without tags are another test's).
+//
+// Each drive's figures (tags, max and RMS error, tags beyond 3 sigma,
+// sightings used, the localizer's RMSE on both maps and their ratio) are
+// the README's table survey_maps (doc/figures.yaml survey_maps.*, producer
+// survey_maps of scripts/benchmark): checked against it here
+// (testing/figures.h). Simulation seed 1 (fixed: the bounds were set on it).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -29,6 +32,7 @@
 #include <set>
 #include <string>
 
+#include "testing/figures.h"
 #include "testing/survey_anchors.h"
 #include "visualloc/localizer/dataset_replay.h"
 #include "visualloc/eval/trajectory_metrics.h"
@@ -39,6 +43,9 @@
 namespace visualloc {
 namespace {
 
+using testing::Band;
+using testing::checkFigure;
+
 constexpr double kDeg = M_PI / 180.0;
 
 struct Bounds {
@@ -48,7 +55,8 @@ struct Bounds {
   double min_used = 1.0;          // share of the sightings used (all: the drives are clean)
 };
 
-void surveyThenLocalize(const std::string& name, int laps, const Bounds& b) {
+// `key`: the drive's figures, doc/figures.yaml survey_maps.KEY.*.
+void surveyThenLocalize(const std::string& name, int laps, const std::string& key, const Bounds& b) {
   Scenario scenario = loadScenario(resolveScenarioPath(name));
   scenario.route.laps = laps;
   SimulationOptions so;
@@ -64,8 +72,8 @@ void surveyThenLocalize(const std::string& name, int laps, const Bounds& b) {
   const SurveyResult r = surveyTags(run.rig, run.sightings, run.odometry, anchors, o);
   EXPECT_GE(r.sightings_used, b.min_used * r.sightings_total) << "the sightings of this clean drive are usable";
 
-  double max_m = 0.0, max_rad = 0.0;
-  int checked = 0;
+  double max_m = 0.0, max_rad = 0.0, sum_sq_m = 0.0;
+  int checked = 0, beyond_3_sigma = 0;
   for (const MapTag& truth : run.world_tags.tags()) {
     const auto f = frames_of.find(truth.id);
     if (f == frames_of.end() || f->second.size() < 5) continue;
@@ -77,15 +85,28 @@ void surveyThenLocalize(const std::string& name, int laps, const Bounds& b) {
     EXPECT_LE(dp, 3.0 * s->sigma_m) << "tag " << truth.id << ": " << dp * 1e3 << " mm, sigma " << s->sigma_m * 1e3;
     EXPECT_LE(dr, 3.0 * s->sigma_rad) << "tag " << truth.id << ": " << dr / kDeg << " deg, sigma "
                                       << s->sigma_rad / kDeg;
+    beyond_3_sigma += dp > 3.0 * s->sigma_m || dr > 3.0 * s->sigma_rad ? 1 : 0;
     max_m = std::max(max_m, dp);
     max_rad = std::max(max_rad, dr);
+    sum_sq_m += dp * dp;
     ++checked;
   }
   EXPECT_GE(checked, b.min_tags);
-  std::printf("%s, %d laps: %d tags, max error %.1f mm / %.3f deg\n", name.c_str(), laps, checked, max_m * 1e3,
-              max_rad / kDeg);
+  const double rms_m = checked ? std::sqrt(sum_sq_m / checked) : 0.0;
+  std::printf("%s, %d laps: %d tags, max error %.1f mm / %.3f deg, RMS %.1f mm, %d beyond 3 sigma; %d of %d "
+              "sightings used\n",
+              name.c_str(), laps, checked, max_m * 1e3, max_rad / kDeg, rms_m * 1e3, beyond_3_sigma,
+              r.sightings_used, r.sightings_total);
   EXPECT_LT(max_m, b.max_m);
   EXPECT_LT(max_rad, b.max_rad);
+  const std::string k = "survey_maps." + key + ".";
+  checkFigure(k + "tags", checked, Band::kCount);
+  checkFigure(k + "max_pos_m", max_m, Band::kError);
+  checkFigure(k + "max_rot_deg", max_rad / kDeg, Band::kError);
+  checkFigure(k + "rms_pos_m", rms_m, Band::kError);
+  checkFigure(k + "beyond_3_sigma", beyond_3_sigma, Band::kCount);
+  checkFigure(k + "sightings", r.sightings_total, Band::kCount);
+  checkFigure(k + "sightings_used", r.sightings_used, Band::kCount);
   if (b.max_ratio <= 0.0) return;
 
   Dataset d = datasetOf(run);
@@ -104,23 +125,25 @@ void surveyThenLocalize(const std::string& name, int laps, const Bounds& b) {
               on_truth.pos_rmse_m * 1e3, on_survey.pos_rmse_m * 1e3, ratio);
   EXPECT_LT(ratio, b.max_ratio);
   EXPECT_LT(on_survey.pos_rmse_m, b.max_rmse_m);
+  checkFigure(k + "localize.true_map.pos_rmse_m", on_truth.pos_rmse_m, Band::kError);
+  checkFigure(k + "localize.surveyed_map.pos_rmse_m", on_survey.pos_rmse_m, Band::kError);
+  checkFigure(k + "localize.ratio", ratio, Band::kRatio);
 }
 
 TEST(SurveyThenLocalize, SixLapsOfTheWarehouseWithThreeAnchors) {
-  surveyThenLocalize("warehouse_loop", 6, {0.025, 0.6 * kDeg, 50, 1.8, 0.012});
+  surveyThenLocalize("warehouse_loop", 6, "warehouse_loop_6", {0.025, 0.6 * kDeg, 50, 1.8, 0.012});
 }
 
 // The issue's goal on the survey drives: 1 cm / 0.5 deg.
 TEST(SurveyThenLocalize, SurveyDriveOfTheWarehouseWithThreeAnchors) {
-  // Open: 756 of its 32,831 sightings (2.3 %) are set aside as "behind the
-  // camera at the start" (in clusters, at 40-60, 280-300, 340-360, 400-440
-  // and 640-680 s), which they are not: held to 97 % used until that is
-  // found.
-  surveyThenLocalize("warehouse_survey", 4, {0.010, 0.5 * kDeg, 50, 1.3, 0.008, 0.97});
+  // Held to 97 % of the sightings used (a fault of the start once set 2.3 %
+  // aside as "behind the camera"; fixed, every sighting is now used: the
+  // figure sightings_used, doc/notes/survey.md).
+  surveyThenLocalize("warehouse_survey", 4, "warehouse_survey_4", {0.010, 0.5 * kDeg, 50, 1.3, 0.008, 0.97});
 }
 
 TEST(SurveyThenLocalize, SurveyDriveOfTheSparseMapWithThreeAnchors) {
-  surveyThenLocalize("sparse_survey", 2, {0.010, 0.5 * kDeg, 12, 0.0, 0.0});
+  surveyThenLocalize("sparse_survey", 2, "sparse_survey_2", {0.010, 0.5 * kDeg, 12, 0.0, 0.0});
 }
 
 }  // namespace

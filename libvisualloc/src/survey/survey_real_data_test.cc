@@ -8,12 +8,17 @@
 //     own sessions by up to 2 cm).
 // The rigs are the data sets' published calibrations (expected_rig.yaml);
 // no odometry (hand-held).
+// Their figures are the last rows of the README's table survey_maps
+// (doc/figures.yaml survey_maps.euroc.* / survey_maps.tagslam.*, producer
+// survey_maps_real of scripts/benchmark): checked against it here
+// (testing/figures.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <string>
 
+#include "testing/figures.h"
 #include "visualloc/io/atomic_file.h"
 #include "visualloc/io/csv_files.h"
 #include "visualloc/io/yaml_files.h"
@@ -64,14 +69,25 @@ Agreement surveyAndCompare(const std::string& dir, double tag_size_m) {
   return g;
 }
 
+// The figures of one data set: doc/figures.yaml survey_maps.KEY.*.
+void checkAgreementFigures(const std::string& key, const Agreement& g) {
+  using testing::Band;
+  const std::string k = "survey_maps." + key + ".";
+  testing::checkFigure(k + "tags", g.tags, Band::kCount);
+  testing::checkFigure(k + "rms_pos_m", g.rms_m, Band::kError);
+  testing::checkFigure(k + "max_pos_m", g.max_m, Band::kError);
+  testing::checkFigure(k + "max_rot_deg", g.max_rad * 180 / M_PI, Band::kError);
+}
+
 TEST(SurveyRealData, EurocGridLayout) {
   const std::string dir = std::string(VISUALLOC_SHARED_DATA) + "/euroc-stereo-grid";
   if (!fileExists(dir + "/sightings.csv")) GTEST_SKIP() << dir << " is absent (real data, ../shared/data)";
   const Agreement g = surveyAndCompare(dir, 0.088);
   EXPECT_EQ(g.tags, 36);      // the whole 6x6 grid
-  EXPECT_LT(g.rms_m, 0.003);  // measured: RMS 2.1 mm, max 5.1 mm, max 1.9 deg (8.8 cm tags, 30 frames)
+  EXPECT_LT(g.rms_m, 0.003);  // 8.8 cm tags, 30 frames; the measured figures: README, survey_maps
   EXPECT_LT(g.max_m, 0.008);
   EXPECT_LT(g.max_rad, 3.0 * M_PI / 180);
+  checkAgreementFigures("euroc", g);
 }
 
 TEST(SurveyRealData, TagslamTagPoses) {
@@ -79,8 +95,9 @@ TEST(SurveyRealData, TagslamTagPoses) {
   if (!fileExists(dir + "/sightings.csv")) GTEST_SKIP() << dir << " is absent (real data, ../shared/data)";
   const Agreement g = surveyAndCompare(dir, 0.16);
   EXPECT_EQ(g.tags, 13);     // the 13 of its 16 tags that sightings.csv shows
-  EXPECT_LT(g.max_m, 0.02);  // TagSLAM's own sessions differ by up to 2 cm; measured: RMS 0.7 mm, max 1.3 mm
+  EXPECT_LT(g.max_m, 0.02);  // TagSLAM's own sessions differ by up to 2 cm; the measured figures: README, survey_maps
   EXPECT_LT(g.max_rad, 2.0 * M_PI / 180);
+  checkAgreementFigures("tagslam", g);
 }
 
 }  // namespace

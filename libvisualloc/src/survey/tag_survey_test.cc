@@ -2,13 +2,20 @@
 // around the warehouse with 3 anchor tags, the same without anchors (then
 // only the shape can be checked: after a rigid alignment), and a survey
 // update against a stale map in which one tag has moved (false_positives).
+// Their figures are rows of the README's table survey_maps (doc/figures.yaml
+// survey_maps.warehouse_loop_100s.*, survey_maps.false_positives.*, producer
+// survey_maps_short of scripts/benchmark): checked against it here
+// (testing/figures.h). Simulation seed 1 (fixed).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
+#include <string>
 
+#include "testing/figures.h"
 #include "visualloc/sim/scenario.h"
 #include "visualloc/sim/simulator.h"
 #include "visualloc/survey/map_comparison.h"
@@ -16,6 +23,9 @@
 
 namespace visualloc {
 namespace {
+
+using testing::Band;
+using testing::checkFigure;
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kDriveS = 100.0;  // one lap and a bit: the loop closes once
@@ -91,6 +101,15 @@ Errors compare(const SimulatedRun& run, const SurveyResult& r, const Pose3& T_tr
   return e;
 }
 
+// The figures of one survey against the truth: doc/figures.yaml survey_maps.KEY.*.
+void checkErrorFigures(const std::string& key, const Errors& e) {
+  const std::string k = "survey_maps." + key + ".";
+  checkFigure(k + "tags", e.checked, Band::kCount);
+  checkFigure(k + "max_pos_m", e.max_pos_m, Band::kError);
+  checkFigure(k + "max_rot_deg", e.max_rot_rad / kDeg, Band::kError);
+  checkFigure(k + "beyond_3_sigma", e.outside_3_sigma, Band::kCount);
+}
+
 TEST(TagSurvey, WarehouseLoopWithThreeAnchors) {
   const SimulatedRun run = simulateScenario("warehouse_loop", kDriveS);
   const std::vector<SurveyAnchor> anchors = pickAnchors(run);
@@ -108,6 +127,7 @@ TEST(TagSurvey, WarehouseLoopWithThreeAnchors) {
   // printout says (README, "Surveying the map"): bounded here at 8 cm / 1 deg.
   EXPECT_LT(e.max_pos_m, 0.08);
   EXPECT_LT(e.max_rot_rad, 1.0 * kDeg);
+  checkErrorFigures("warehouse_loop_100s.anchors", e);
 }
 
 TEST(TagSurvey, WarehouseLoopWithoutAnchorsAfterAlignment) {
@@ -133,6 +153,7 @@ TEST(TagSurvey, WarehouseLoopWithoutAnchorsAfterAlignment) {
               e.max_pos_m * 1e3, e.max_rot_rad / kDeg, e.outside_3_sigma);
   EXPECT_LT(e.max_pos_m, 0.08);
   EXPECT_LT(e.max_rot_rad, 1.0 * kDeg);
+  checkErrorFigures("warehouse_loop_100s.free", e);
 }
 
 TEST(TagSurvey, UpdateFindsTheMovedTagAndNoOther) {
@@ -152,10 +173,27 @@ TEST(TagSurvey, UpdateFindsTheMovedTagAndNoOther) {
   EXPECT_LT((out->T_map_tag.translation() - truth->T_map_tag.translation()).norm(), 0.05);
   EXPECT_NEAR(r.moved[0].displacement_m, 1.0, 0.05);
   // Spurious ids are not in the output map.
-  for (const MapTag& t : r.map.tags()) EXPECT_LT(t.id, 500) << "a false decode was placed";
+  int spurious = 0;
+  for (const MapTag& t : r.map.tags()) {
+    EXPECT_LT(t.id, 500) << "a false decode was placed";
+    spurious += t.id >= 500 ? 1 : 0;
+  }
   // Unmoved tags are kept exactly as they were.
-  for (const SurveyedTag& t : r.tags)
-    if (t.id != 3 && !t.is_new) EXPECT_TRUE(t.kept) << t.id;
+  int kept = 0, not_kept = 0;
+  for (const SurveyedTag& t : r.tags) {
+    if (t.id == 3 || t.is_new) continue;
+    EXPECT_TRUE(t.kept) << t.id;
+    (t.kept ? kept : not_kept) += 1;
+  }
+  std::printf("update: %zu flagged as moved (tag %d, %.3f m), %d spurious ids placed, %d tags kept, %d changed\n",
+              r.moved.size(), r.moved[0].id, r.moved[0].displacement_m, spurious, kept, not_kept);
+  const std::string k = "survey_maps.false_positives.";
+  checkFigure(k + "moved", static_cast<double>(r.moved.size()), Band::kCount);
+  checkFigure(k + "moved_id", r.moved[0].id, Band::kCount);
+  checkFigure(k + "displacement_m", r.moved[0].displacement_m, Band::kError);
+  checkFigure(k + "spurious_placed", spurious, Band::kCount);
+  checkFigure(k + "kept", kept, Band::kCount);
+  checkFigure(k + "not_kept", not_kept, Band::kCount);
 }
 
 }  // namespace
