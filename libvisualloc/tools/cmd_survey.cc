@@ -52,7 +52,9 @@ void printResult(const SurveyResult& r) {
   std::printf("\n%-14s %-9s %28s %10s %10s %7s %7s\n", "tag", "status", "position [m]", "sigma[mm]", "sigma[deg]",
               "frames", "RMS px");
   for (const SurveyedTag& t : r.tags) {
-    const char* status = t.kept ? "kept" : (t.is_new ? "new" : (t.anchor ? "anchor" : "surveyed"));
+    // "ambiguous": its other planar pose fits about as well (its sigma covers both; a warning says so).
+    const char* status = t.flip_ambiguous ? "ambiguous"
+                                          : (t.kept ? "kept" : (t.is_new ? "new" : (t.anchor ? "anchor" : "surveyed")));
     const Eigen::Vector3d p = t.T_map_tag.translation();
     char pos[64];
     std::snprintf(pos, sizeof(pos), "%.4f %.4f %.4f", p.x(), p.y(), p.z());
@@ -87,7 +89,9 @@ std::string resultJson(const SurveyResult& r, const std::string& out_path) {
     max_sigma_m = std::max(max_sigma_m, t.sigma_m);
     max_sigma_deg = std::max(max_sigma_deg, t.sigma_rad * kDeg);
   }
-  std::string moved = "[", unplaced = "[";
+  std::string moved = "[", unplaced = "[", ambiguous = "[";
+  for (const SurveyedTag& t : r.tags)
+    if (t.flip_ambiguous) ambiguous += (ambiguous.size() > 1 ? ",\"" : "\"") + TagId{t.family, t.id}.toString() + "\"";
   for (const MovedTag& m : r.moved) {
     JsonObject j;
     j.add("family", m.family).add("id", m.id).add("displacement_m", m.displacement_m).add("rotation_deg",
@@ -111,6 +115,7 @@ std::string resultJson(const SurveyResult& r, const std::string& out_path) {
       .add("max_sigma_deg", max_sigma_deg)
       .raw("moved", moved + "]")
       .raw("unplaced", unplaced + "]")
+      .raw("orientation_ambiguous", ambiguous + "]")
       .add("relative", r.relative)
       .add("anchors_used", r.anchors_used)
       .add("loop_closures", r.loop_closures)

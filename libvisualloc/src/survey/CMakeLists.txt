@@ -8,6 +8,7 @@ target_sources(visualloc_core PRIVATE
   survey_problem.cc
   tag_survey.cc
   survey_tag_placement.cc
+  survey_flip_ambiguity.cc
   survey_result.cc
   survey_report.cc)
 visualloc_add_test(survey_map_comparison_test map_comparison_test.cc)
@@ -15,6 +16,8 @@ visualloc_add_test(survey_map_comparison_test map_comparison_test.cc)
 visualloc_add_test(survey_costs_test survey_costs_test.cc)
 # Against the simulator's truth (a 100 s drive each).
 visualloc_add_test(survey_test tag_survey_test.cc)
+# A tag whose two planar poses fit alike is flagged and its sigma covers both.
+visualloc_add_test(survey_flip_ambiguity_test survey_flip_ambiguity_test.cc)
 # A 6-lap survey drive, then the localizer on the surveyed map (~10,000 sightings).
 visualloc_add_test(survey_localize_test survey_localize_test.cc)
 # Issue 16's goal on randomized worlds driven as a survey, and warehouse_survey

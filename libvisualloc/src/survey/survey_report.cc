@@ -57,11 +57,13 @@ std::string surveyReportMarkdown(const SurveyResult& r, const std::string& title
   md << "\n## Tags\n\n";
   md << "sigma: the standard deviation of the position error (sqrt of the covariance's trace) and of the "
         "orientation error, from the solver's covariance with the sightings weighted by the estimated corner "
-        "noise.\n\n";
+        "noise; for a tag whose orientation is ambiguous (its other planar pose fits about as well), widened "
+        "to cover both poses.\n\n";
   md << "| tag | status | position [m] | sigma [mm] | sigma [deg] | frames | sightings | RMS [px] |\n"
         "|---|---|---|---|---|---|---|---|\n";
   for (const SurveyedTag& t : r.tags) {
-    const char* status = t.kept ? "kept" : (t.is_new ? "new" : (t.anchor ? "anchor" : "surveyed"));
+    std::string status = t.kept ? "kept" : (t.is_new ? "new" : (t.anchor ? "anchor" : "surveyed"));
+    if (t.flip_ambiguous) status += ", orientation ambiguous";
     const Eigen::Vector3d p = t.T_map_tag.translation();
     md << "| " << t.family << ":" << t.id << " | " << status << " | [" << fmt("%.4f", p.x()) << ", "
        << fmt("%.4f", p.y()) << ", " << fmt("%.4f", p.z()) << "] | "

@@ -235,6 +235,7 @@ void Surveyor::fillResult() {
       s.sigma_m = std::sqrt(tag_cov_[t].topLeftCorner<3, 3>().trace());
       s.sigma_rad = std::sqrt(tag_cov_[t].bottomRightCorner<3, 3>().trace());
     }
+    s.flip_ambiguous = flip_ambiguous_.size() > t && flip_ambiguous_[t];
     s.frames = static_cast<int>(frames[t].size());
     s.sightings = used[t];
     s.rms_px = used[t] ? std::sqrt(sq[t] / used[t]) : 0.0;

@@ -114,45 +114,65 @@ void Surveyor::seedTail(TimeNs end_ns) {
 // 0.72) taken and the other flip (0.42 px, the true one) then refused as
 // not 0.8 times 0.50: it stayed 46.6 deg off. Returns whether the tag changed.
 bool Surveyor::placeTag(int t, std::vector<int> sightings) {
+  constexpr double kClearlyBetter = 0.8;
+  const std::vector<int> scoring = scoringSightings(&sightings);
+  const calib::QuatPose current = state_.tags[t];
+  const double current_score = placementScore(scoring);
+  double best = std::numeric_limits<double>::infinity();
+  calib::QuatPose best_pose = current;
+  forEachCandidate(t, sightings, scoring, [&](double s) {
+    if (s < best) {
+      best = s;
+      best_pose = state_.tags[t];
+    }
+  });
+  const bool change = best < kClearlyBetter * current_score;
+  state_.tags[t] = change ? best_pose : current;
+  return change;
+}
+
+// `sightings` sorted largest first (the sum of the tag's edges in pixels:
+// the nearest, best-resolved views), and the first kScoreViews of them.
+std::vector<int> Surveyor::scoringSightings(std::vector<int>* sightings) const {
   auto edge = [&](int oi) {
     const TagCornersPx& c = obs_[oi].corners_px;
     double e = 0.0;
     for (int k = 0; k < 4; ++k) e += (c[(k + 1) % 4] - c[k]).norm();
     return e;
   };
-  std::sort(sightings.begin(), sightings.end(), [&](int x, int y) { return edge(x) > edge(y); });
-  constexpr std::size_t kCandidateViews = 4, kScoreViews = 60;
-  constexpr double kScoreCapPx = 10.0, kClearlyBetter = 0.8;
-  const std::vector<int> scoring(sightings.begin(), sightings.begin() + std::min(sightings.size(), kScoreViews));
-  auto score = [&]() {
-    double sum = 0.0;
-    for (int oi : scoring) {
-      const double r = calib::observationRms(rig_, work_, state_, obs_[oi]);
-      sum += std::isfinite(r) ? std::pow(std::min(r, kScoreCapPx), 2) : kScoreCapPx * kScoreCapPx;
-    }
-    return sum / static_cast<double>(std::max<std::size_t>(scoring.size(), 1));
-  };
-  const calib::QuatPose current = state_.tags[t];
-  const double current_score = score();
-  double best = std::numeric_limits<double>::infinity();
-  calib::QuatPose best_pose = current;
+  std::sort(sightings->begin(), sightings->end(), [&](int x, int y) { return edge(x) > edge(y); });
+  return std::vector<int>(sightings->begin(), sightings->begin() + std::min(sightings->size(), kScoreViews));
+}
+
+// How well the tag's current pose explains `scoring`: the mean over those
+// sightings of their squared RMS [px^2], each capped at kScoreCapPx (a
+// sighting behind its camera counts as the cap).
+double Surveyor::placementScore(const std::vector<int>& scoring) const {
+  double sum = 0.0;
+  for (int oi : scoring) {
+    const double r = calib::observationRms(rig_, work_, state_, obs_[oi]);
+    sum += std::isfinite(r) ? std::pow(std::min(r, kScoreCapPx), 2) : kScoreCapPx * kScoreCapPx;
+  }
+  return sum / static_cast<double>(std::max<std::size_t>(scoring.size(), 1));
+}
+
+// Each IPPE candidate of the kCandidateViews largest of `sightings` (sorted
+// largest first), through its sighting's frame, put in state_.tags[t],
+// refined alone on `scoring` (to its own minimum, as the solved pose is at
+// its), then `visit(score)`. Leaves state_.tags[t] at the last candidate:
+// the caller restores it.
+void Surveyor::forEachCandidate(int t, const std::vector<int>& sightings, const std::vector<int>& scoring,
+                                const std::function<void(double)>& visit) {
   for (std::size_t k = 0; k < std::min(sightings.size(), kCandidateViews); ++k) {
     const calib::Observation& o = obs_[sightings[k]];
     const Pose3 T_map_camera = calib::fromFramePose(state_.frames[o.frame].pose) * rig_.cameras[o.camera].T_base_camera;
     for (const TagPoseCandidate& c : solveTagPoseCandidates(rig_.cameras[o.camera].model, o.corners_px,
                                                             work_.tags()[t].size_m)) {
       state_.tags[t] = calib::toQuatPose(T_map_camera * c.T_camera_tag);
-      refineTag(t, scoring);  // to its own minimum, as the current pose is at its
-      const double s = score();
-      if (s < best) {
-        best = s;
-        best_pose = state_.tags[t];
-      }
+      refineTag(t, scoring);
+      visit(placementScore(scoring));
     }
   }
-  const bool change = best < kClearlyBetter * current_score;
-  state_.tags[t] = change ? best_pose : current;
-  return change;
 }
 
 // Tag t's pose refined on `sightings` with the frames and extrinsics held

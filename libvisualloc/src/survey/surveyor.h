@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -34,6 +35,10 @@ constexpr double kOutlierRoundMinShare = 0.001;  // outlier rounds stop when the
 constexpr int kWindowMaxIterations = 50;   // a window's solve is a start: at most this many iterations
 constexpr double kWindowHeldS = 60.0;      // a window's solve holds the frames older than this before its end
 constexpr double kWindowRepairPx = 2.0;    // after a window's solve, a tag whose sightings' median RMS is above this is placed again
+constexpr std::size_t kCandidateViews = 4;  // a tag is placed from the IPPE candidates of its this many largest sightings
+constexpr std::size_t kScoreViews = 60;    // and scored on its this many largest (Surveyor::placementScore)
+constexpr double kScoreCapPx = 10.0;       // a sighting's RMS counts at most this much in that score
+constexpr double kAmbiguousRatio = 1.5;    // the other planar pose of a tag scoring within this factor of the solved one: ambiguous
 constexpr double kKeyframeS = 0.05;        // with odometry: frames this close after a key share its pose (Surveyor::buildKeyframes)
 
 // "family:id" (core/tag_id.h).
@@ -60,6 +65,11 @@ class Surveyor {
   bool updateOutliers();
   void seedTail(TimeNs end_ns);
   bool placeTag(int tag, std::vector<int> sightings);
+  std::vector<int> scoringSightings(std::vector<int>* sightings) const;
+  double placementScore(const std::vector<int>& scoring) const;
+  void forEachCandidate(int tag, const std::vector<int>& sightings, const std::vector<int>& scoring,
+                        const std::function<void(double)>& visit);
+  void widenAmbiguousFlips();
   int repairTags();
   int repairWindowTags();
   void refineTag(int tag, const std::vector<int>& sightings);
@@ -104,6 +114,7 @@ class Surveyor {
   double pixel_sigma_px_ = 1.0;
   std::vector<Cov6> tag_cov_;         // per work tag (valid where tag_has_cov_)
   std::vector<bool> tag_has_cov_;
+  std::vector<bool> flip_ambiguous_;  // per work tag: widenAmbiguousFlips found its other planar pose as good
   std::vector<bool> moved_;           // per work tag
   std::vector<AnchorPrior> final_anchors_;
 };

@@ -504,7 +504,10 @@ SurveyResult Surveyor::run() {
       result_.relative = false;
     }
   }
-  if (options_.compute_covariance) computeCovariances(problem.get());
+  if (options_.compute_covariance) {
+    computeCovariances(problem.get());
+    widenAmbiguousFlips();
+  }
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     if (!alive_[oi]) continue;
     rms_[oi] = calib::observationRms(rig_, work_, state_, obs_[oi]);

@@ -127,6 +127,10 @@ struct SurveyedTag {
   Cov6 covariance = Cov6::Zero();
   double sigma_m = 0.0;    // sqrt(trace) of the position covariance (the RMS position error)
   double sigma_rad = 0.0;  // sqrt(trace) of the rotation covariance
+  // Its other planar pose (mirrored about the line of sight) explains its
+  // sightings about as well as the one written: the orientation is
+  // ambiguous, and the covariance is widened to cover both (a warning says so).
+  bool flip_ambiguous = false;
   int frames = 0;          // frames with an inlier sighting
   int sightings = 0;       // inlier sightings
   double rms_px = 0.0;     // RMS corner residual of those
