@@ -278,93 +278,109 @@ figures:
   sparse.ekf.pos_max_m: {min: 0.30834, max: 0.372512}
   sparse.ekf.pos_rmse_m: {min: 0.0863735, max: 0.102281}
   sparse.odometry.pos_max_m: {min: 7.43628, max: 7.7198}
+  survey.sweep.anchors.diverged: {min: 1, max: 1}
   survey.sweep.anchors.met: {min: 1, max: 1}
-  survey.sweep.anchors.warned: {min: 1, max: 1}
-  survey.sweep.anchors.within_3_sigma: {min: 6, max: 6}
+  survey.sweep.anchors.within_3_sigma: {min: 7, max: 7}
+  survey.sweep.free.diverged: {min: 1, max: 1}
   survey.sweep.free.met: {min: 1, max: 1}
-  survey.sweep.free.warned: {min: 1, max: 1}
   survey.sweep.free.within_3_sigma: {min: 5, max: 5}
   survey.sweep.worlds: {min: 8, max: 8}
+  survey.w1.anchors.ambiguous: {min: 0, max: 0}
   survey.w1.anchors.beyond_3_sigma: {min: 0, max: 0}
+  survey.w1.anchors.diverged: {min: 0, max: 0}
   survey.w1.anchors.max_pos_m: {min: 0.0395999, max: 0.0395999}
   survey.w1.anchors.max_rot_deg: {min: 0.531236, max: 0.531236}
   survey.w1.anchors.not_placed: {min: 0, max: 0}
-  survey.w1.anchors.warned: {min: 0, max: 0}
+  survey.w1.free.ambiguous: {min: 0, max: 0}
   survey.w1.free.beyond_3_sigma: {min: 1, max: 1}
+  survey.w1.free.diverged: {min: 0, max: 0}
   survey.w1.free.max_pos_m: {min: 0.0416009, max: 0.0416009}
   survey.w1.free.max_rot_deg: {min: 0.575347, max: 0.575347}
   survey.w1.free.not_placed: {min: 0, max: 0}
-  survey.w1.free.warned: {min: 0, max: 0}
-  survey.w2.anchors.beyond_3_sigma: {min: 1, max: 1}
+  survey.w2.anchors.ambiguous: {min: 3, max: 3}
+  survey.w2.anchors.beyond_3_sigma: {min: 0, max: 0}
+  survey.w2.anchors.diverged: {min: 0, max: 0}
   survey.w2.anchors.max_pos_m: {min: 0.0229016, max: 0.0229016}
-  survey.w2.anchors.max_rot_deg: {min: 43.6334, max: 43.6334}
+  survey.w2.anchors.max_rot_deg: {min: 0.922219, max: 0.922219}
   survey.w2.anchors.not_placed: {min: 0, max: 0}
-  survey.w2.anchors.warned: {min: 0, max: 0}
+  survey.w2.free.ambiguous: {min: 3, max: 3}
   survey.w2.free.beyond_3_sigma: {min: 1, max: 1}
-  survey.w2.free.max_pos_m: {min: 0.0191771, max: 0.0191771}
-  survey.w2.free.max_rot_deg: {min: 43.6989, max: 43.6989}
+  survey.w2.free.diverged: {min: 0, max: 0}
+  survey.w2.free.max_pos_m: {min: 0.0190653, max: 0.0190653}
+  survey.w2.free.max_rot_deg: {min: 0.933277, max: 0.933277}
   survey.w2.free.not_placed: {min: 0, max: 0}
-  survey.w2.free.warned: {min: 0, max: 0}
+  survey.w3.anchors.ambiguous: {min: 0, max: 0}
   survey.w3.anchors.beyond_3_sigma: {min: 22, max: 22}
+  survey.w3.anchors.diverged: {min: 1, max: 1}
   survey.w3.anchors.max_pos_m: {min: 1.65182e+08, max: 1.65182e+08}
   survey.w3.anchors.max_rot_deg: {min: 176.27, max: 176.27}
   survey.w3.anchors.not_placed: {min: 0, max: 0}
-  survey.w3.anchors.warned: {min: 1, max: 1}
+  survey.w3.free.ambiguous: {min: 0, max: 0}
   survey.w3.free.beyond_3_sigma: {min: 22, max: 22}
+  survey.w3.free.diverged: {min: 1, max: 1}
   survey.w3.free.max_pos_m: {min: 2.38849e+08, max: 2.38849e+08}
   survey.w3.free.max_rot_deg: {min: 175.598, max: 175.598}
   survey.w3.free.not_placed: {min: 0, max: 0}
-  survey.w3.free.warned: {min: 1, max: 1}
+  survey.w4.anchors.ambiguous: {min: 0, max: 0}
   survey.w4.anchors.beyond_3_sigma: {min: 0, max: 0}
+  survey.w4.anchors.diverged: {min: 0, max: 0}
   survey.w4.anchors.max_pos_m: {min: 0.00137944, max: 0.00137944}
   survey.w4.anchors.max_rot_deg: {min: 0.201305, max: 0.201305}
   survey.w4.anchors.not_placed: {min: 0, max: 0}
-  survey.w4.anchors.warned: {min: 0, max: 0}
+  survey.w4.free.ambiguous: {min: 0, max: 0}
   survey.w4.free.beyond_3_sigma: {min: 0, max: 0}
+  survey.w4.free.diverged: {min: 0, max: 0}
   survey.w4.free.max_pos_m: {min: 0.00126347, max: 0.00126347}
   survey.w4.free.max_rot_deg: {min: 0.201543, max: 0.201543}
   survey.w4.free.not_placed: {min: 0, max: 0}
-  survey.w4.free.warned: {min: 0, max: 0}
+  survey.w5.anchors.ambiguous: {min: 0, max: 0}
   survey.w5.anchors.beyond_3_sigma: {min: 0, max: 0}
+  survey.w5.anchors.diverged: {min: 0, max: 0}
   survey.w5.anchors.max_pos_m: {min: 0.125511, max: 0.125511}
   survey.w5.anchors.max_rot_deg: {min: 0.618281, max: 0.618281}
   survey.w5.anchors.not_placed: {min: 0, max: 0}
-  survey.w5.anchors.warned: {min: 0, max: 0}
+  survey.w5.free.ambiguous: {min: 0, max: 0}
   survey.w5.free.beyond_3_sigma: {min: 0, max: 0}
+  survey.w5.free.diverged: {min: 0, max: 0}
   survey.w5.free.max_pos_m: {min: 0.064088, max: 0.064088}
   survey.w5.free.max_rot_deg: {min: 0.435087, max: 0.435087}
   survey.w5.free.not_placed: {min: 0, max: 0}
-  survey.w5.free.warned: {min: 0, max: 0}
+  survey.w6.anchors.ambiguous: {min: 0, max: 0}
   survey.w6.anchors.beyond_3_sigma: {min: 0, max: 0}
+  survey.w6.anchors.diverged: {min: 0, max: 0}
   survey.w6.anchors.max_pos_m: {min: 0.0175514, max: 0.0175514}
   survey.w6.anchors.max_rot_deg: {min: 0.560059, max: 0.560059}
   survey.w6.anchors.not_placed: {min: 0, max: 0}
-  survey.w6.anchors.warned: {min: 0, max: 0}
+  survey.w6.free.ambiguous: {min: 0, max: 0}
   survey.w6.free.beyond_3_sigma: {min: 0, max: 0}
+  survey.w6.free.diverged: {min: 0, max: 0}
   survey.w6.free.max_pos_m: {min: 0.0210403, max: 0.0210403}
   survey.w6.free.max_rot_deg: {min: 0.610635, max: 0.610635}
   survey.w6.free.not_placed: {min: 0, max: 0}
-  survey.w6.free.warned: {min: 0, max: 0}
+  survey.w7.anchors.ambiguous: {min: 0, max: 0}
   survey.w7.anchors.beyond_3_sigma: {min: 0, max: 0}
+  survey.w7.anchors.diverged: {min: 0, max: 0}
   survey.w7.anchors.max_pos_m: {min: 0.0312076, max: 0.0312076}
   survey.w7.anchors.max_rot_deg: {min: 1.04894, max: 1.04894}
   survey.w7.anchors.not_placed: {min: 0, max: 0}
-  survey.w7.anchors.warned: {min: 0, max: 0}
+  survey.w7.free.ambiguous: {min: 0, max: 0}
   survey.w7.free.beyond_3_sigma: {min: 0, max: 0}
+  survey.w7.free.diverged: {min: 0, max: 0}
   survey.w7.free.max_pos_m: {min: 0.0363906, max: 0.0363906}
   survey.w7.free.max_rot_deg: {min: 1.07203, max: 1.07203}
   survey.w7.free.not_placed: {min: 0, max: 0}
-  survey.w7.free.warned: {min: 0, max: 0}
+  survey.w8.anchors.ambiguous: {min: 0, max: 0}
   survey.w8.anchors.beyond_3_sigma: {min: 0, max: 0}
+  survey.w8.anchors.diverged: {min: 0, max: 0}
   survey.w8.anchors.max_pos_m: {min: 0.0168166, max: 0.0168166}
   survey.w8.anchors.max_rot_deg: {min: 0.560318, max: 0.560318}
   survey.w8.anchors.not_placed: {min: 0, max: 0}
-  survey.w8.anchors.warned: {min: 0, max: 0}
+  survey.w8.free.ambiguous: {min: 0, max: 0}
   survey.w8.free.beyond_3_sigma: {min: 0, max: 0}
+  survey.w8.free.diverged: {min: 0, max: 0}
   survey.w8.free.max_pos_m: {min: 0.0132344, max: 0.0132344}
   survey.w8.free.max_rot_deg: {min: 0.548194, max: 0.548194}
   survey.w8.free.not_placed: {min: 0, max: 0}
-  survey.w8.free.warned: {min: 0, max: 0}
   survey_images.warehouse_survey.images: {min: 4501, max: 4501}
   survey_images.warehouse_survey.ratio: {min: 1.63619, max: 1.63619}
   survey_images.warehouse_survey.surveyed_map.pos_max_m: {min: 0.0337858, max: 0.0337858}

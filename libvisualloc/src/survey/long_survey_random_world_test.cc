@@ -52,12 +52,17 @@ struct Outcome {
   int compared = 0;      // tags seen in >= 5 frames and placed
   int not_placed = 0;    // tags seen in >= 5 frames the survey did not place
   int beyond_3_sigma = 0;  // compared tags off by more than 3 reported sigma (position or orientation)
-  int warnings = 0;      // e.g. "did not converge"
+  int warnings = 0;      // all of them
+  bool diverged = false;   // a warning "did not converge"
+  int ambiguous = 0;       // tags reported with an ambiguous orientation (their sigma covers both planar poses)
   double max_m = 0.0, max_rad = 0.0;
+  // An ambiguous tag is no failure in itself: its error still counts
+  // against the goal, its widened sigma against the 3-sigma rule.
   bool meetsGoal() const {
-    return compared > 0 && not_placed == 0 && beyond_3_sigma == 0 && warnings == 0 && max_m <= kGoalM &&
+    return compared > 0 && not_placed == 0 && beyond_3_sigma == 0 && !diverged && max_m <= kGoalM &&
            max_rad <= kGoalRad;
   }
+  bool consistent() const { return beyond_3_sigma == 0 && not_placed == 0 && !diverged; }
 };
 
 SimulatedRun simulateDrive(const Scenario& scenario, int seed = testing::figuresSeed()) {
@@ -97,7 +102,10 @@ Outcome surveyAgainstTruth(const SimulatedRun& run, bool with_anchors) {
   const SurveyResult r = surveyTags(run.rig, run.sightings, run.odometry, anchors, o);
   Outcome out;
   out.warnings = static_cast<int>(r.warnings.size());
-  for (const std::string& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
+  for (const std::string& w : r.warnings) {
+    std::printf("  warning: %s\n", w.c_str());
+    out.diverged = out.diverged || w.find("did not converge") != std::string::npos;
+  }
 
   std::vector<std::pair<const MapTag*, const SurveyedTag*>> pairs;
   for (const MapTag& truth : run.world_tags.tags()) {
@@ -110,6 +118,7 @@ Outcome surveyAgainstTruth(const SimulatedRun& run, bool with_anchors) {
       ++out.not_placed;
     } else {
       pairs.push_back({&truth, &*s});
+      out.ambiguous += s->flip_ambiguous ? 1 : 0;
     }
   }
   out.compared = static_cast<int>(pairs.size());
@@ -148,14 +157,17 @@ Scenario surveyDriveOfWorld(int world) {
 // The figures of one world's survey (doc/figures.yaml survey.wN.anchors.* / .free.*).
 void checkWorldFigures(int world, bool with_anchors, const Outcome& out) {
   const std::string k = "survey.w" + std::to_string(world) + (with_anchors ? ".anchors." : ".free.");
-  std::printf("world %d, %s: %d tags, max %.1f mm / %.3f deg, %d beyond 3 sigma, %d not placed, %d warnings%s\n", world,
-              with_anchors ? "3 anchors" : "no anchor, aligned", out.compared, out.max_m * 1e3, out.max_rad / kDeg,
-              out.beyond_3_sigma, out.not_placed, out.warnings, out.meetsGoal() ? ": goal met" : ": goal NOT met");
+  std::printf("world %d, %s: %d tags, max %.1f mm / %.3f deg, %d beyond 3 sigma, %d not placed, %d ambiguous, "
+              "%d warnings%s%s\n",
+              world, with_anchors ? "3 anchors" : "no anchor, aligned", out.compared, out.max_m * 1e3,
+              out.max_rad / kDeg, out.beyond_3_sigma, out.not_placed, out.ambiguous, out.warnings,
+              out.diverged ? " (did not converge)" : "", out.meetsGoal() ? ": goal met" : ": goal NOT met");
   checkFigure(k + "max_pos_m", out.max_m, Band::kError);
   checkFigure(k + "max_rot_deg", out.max_rad / kDeg, Band::kError);
   checkFigure(k + "beyond_3_sigma", out.beyond_3_sigma, Band::kCount);
   checkFigure(k + "not_placed", out.not_placed, Band::kCount);
-  checkFigure(k + "warned", out.warnings > 0 ? 1 : 0, Band::kCount);
+  checkFigure(k + "diverged", out.diverged ? 1 : 0, Band::kCount);
+  checkFigure(k + "ambiguous", out.ambiguous, Band::kCount);
 }
 
 TEST(LongSurveyRandomWorld, World4MeetsTheGoalWithAndWithoutAnchors) {
@@ -178,7 +190,7 @@ TEST(LongSurveyRandomWorld, World4MeetsTheGoalWithAndWithoutAnchors) {
 // within 3 sigma.
 TEST(LongSurveyRandomWorld, World1HasNoTagInItsWrongPlanarPose) {
   const Outcome out = surveyAgainstTruth(simulateDrive(surveyDriveOfWorld(1)), true);
-  EXPECT_EQ(out.warnings, 0);
+  EXPECT_FALSE(out.diverged);
   EXPECT_EQ(out.not_placed, 0);
   EXPECT_EQ(out.beyond_3_sigma, 0);
   EXPECT_LT(out.max_rad, 2.0 * kDeg);
@@ -215,7 +227,7 @@ TEST(LongSurveyRandomWorld, SweepWorlds1To8) {
     GTEST_SKIP() << "the sweep of worlds 1-8 (about 6 min) runs in `scripts/benchmark --only survey` "
                     "(or with VISUALLOC_SURVEY_SWEEP=1)";
   constexpr int kWorlds = 8;
-  int met[2] = {0, 0}, consistent[2] = {0, 0}, warned[2] = {0, 0};
+  int met[2] = {0, 0}, consistent[2] = {0, 0}, diverged[2] = {0, 0};
   for (int w = 1; w <= kWorlds; ++w) {
     const SimulatedRun run = simulateDrive(surveyDriveOfWorld(w));
     for (const bool anchors : {true, false}) {
@@ -223,9 +235,9 @@ TEST(LongSurveyRandomWorld, SweepWorlds1To8) {
       const Outcome out = surveyAgainstTruth(run, anchors);
       EXPECT_GE(out.compared, 10);
       checkWorldFigures(w, anchors, out);
-      warned[anchors ? 0 : 1] += out.warnings > 0 ? 1 : 0;
+      diverged[anchors ? 0 : 1] += out.diverged ? 1 : 0;
       met[anchors ? 0 : 1] += out.meetsGoal() ? 1 : 0;
-      consistent[anchors ? 0 : 1] += out.beyond_3_sigma == 0 && out.not_placed == 0 && out.warnings == 0 ? 1 : 0;
+      consistent[anchors ? 0 : 1] += out.consistent() ? 1 : 0;
     }
   }
   checkFigure("survey.sweep.worlds", kWorlds, Band::kCount);
@@ -233,8 +245,8 @@ TEST(LongSurveyRandomWorld, SweepWorlds1To8) {
   checkFigure("survey.sweep.free.met", met[1], Band::kCount);
   checkFigure("survey.sweep.anchors.within_3_sigma", consistent[0], Band::kCount);
   checkFigure("survey.sweep.free.within_3_sigma", consistent[1], Band::kCount);
-  checkFigure("survey.sweep.anchors.warned", warned[0], Band::kCount);
-  checkFigure("survey.sweep.free.warned", warned[1], Band::kCount);
+  checkFigure("survey.sweep.anchors.diverged", diverged[0], Band::kCount);
+  checkFigure("survey.sweep.free.diverged", diverged[1], Band::kCount);
 }
 
 }  // namespace

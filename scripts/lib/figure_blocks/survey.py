@@ -14,19 +14,20 @@ def render(figs, meta):
     def cell(prefix):
         pos, rot = t.get(prefix + ".max_pos_m")[1], t.get(prefix + ".max_rot_deg")[1]
         beyond, missing = count(prefix + ".beyond_3_sigma"), count(prefix + ".not_placed")
-        warned = count(prefix + ".warned")
-        met = pos <= GOAL_M and rot <= GOAL_DEG and beyond == 0 and missing == 0 and not warned
-        if warned and pos > 1.0:
+        diverged, ambiguous = count(prefix + ".diverged"), count(prefix + ".ambiguous")
+        met = pos <= GOAL_M and rot <= GOAL_DEG and beyond == 0 and missing == 0 and not diverged
+        if diverged:
             return f"diverged (warning \"did not converge\"), {beyond} beyond 3 sigma", met
         text = f"{length(pos)} / {deg(rot)}, {beyond} beyond 3 sigma"
         if missing:
             text += f", {missing} not placed"
-        if warned:
-            text += ", a warning"
+        if ambiguous:
+            text += f", {ambiguous} ambiguous"
         return text, met
 
     lines = [
-        "| world (survey drive, 2 laps) | 3 anchors: max error, tags beyond 3 sigma | no anchor, aligned | "
+        "| world (survey drive, 2 laps) | 3 anchors: max error, tags beyond 3 sigma (and reported ambiguous) "
+        "| no anchor, aligned | "
         "issue's goal (1 cm / 0.5 deg, 3 sigma) |",
         "|---|---|---|---|",
     ]
@@ -42,5 +43,5 @@ def render(figs, meta):
                  f"({count('survey.sweep.anchors.within_3_sigma')} with every tag placed and within 3 sigma) "
                  f"| {count('survey.sweep.free.met')} of {count('survey.sweep.worlds')} "
                  f"({count('survey.sweep.free.within_3_sigma')} within 3 sigma) "
-                 f"| {count('survey.sweep.anchors.warned')} / {count('survey.sweep.free.warned')} did not converge |")
+                 f"| {count('survey.sweep.anchors.diverged')} / {count('survey.sweep.free.diverged')} did not converge |")
     return "\n".join(lines)
