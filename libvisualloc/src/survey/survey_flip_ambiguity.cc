@@ -28,8 +28,7 @@ constexpr double kSameMinimumMinRad = 2.0 * 3.14159265358979 / 180.0;  // closer
 }  // namespace
 
 void Surveyor::widenAmbiguousFlips() {
-  std::vector<std::vector<int>> by_tag(work_.size());
-  for (int oi : active()) by_tag[obs_[oi].tag].push_back(oi);
+  const std::vector<std::vector<int>> by_tag = sightingsByTag(active());
   flip_ambiguous_.assign(work_.size(), false);
   for (std::size_t t = 0; t < work_.size(); ++t) {
     if (by_tag[t].empty() || tag_dropped_[t] || anchor_of_tag_[t] >= 0) continue;

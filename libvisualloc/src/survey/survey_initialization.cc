@@ -10,6 +10,12 @@
 
 namespace visualloc::survey {
 
+double edgePx(const TagCornersPx& c) {
+  double e = 0.0;
+  for (int k = 0; k < 4; ++k) e += (c[(k + 1) % 4] - c[k]).norm();
+  return 0.25 * e;
+}
+
 namespace {
 
 using calib::fromFramePose;
@@ -24,13 +30,6 @@ constexpr double kRefineLossPx = 2.0;      // Cauchy scale of a frame's refineme
 constexpr double kReplaceGatePx = 8.0;     // a placed tag that fits a later sighting worse is re-examined
 constexpr std::size_t kReplaceWindow = 8;  // from its first sightings only
 constexpr double kCloserFactor = 1.5;      // a sighting this much larger re-places its tag
-
-// Mean edge of the corner quadrilateral [px].
-double edgePx(const TagCornersPx& c) {
-  double e = 0.0;
-  for (int k = 0; k < 4; ++k) e += (c[(k + 1) % 4] - c[k]).norm();
-  return 0.25 * e;
-}
 
 // T_map_tag candidates of one observation through its frame's pose.
 std::vector<Pose3> tagCandidates(const Rig& rig, const TagMap& map, const State& state, const Observation& o) {

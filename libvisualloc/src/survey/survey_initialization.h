@@ -11,6 +11,9 @@
 
 namespace visualloc::survey {
 
+// Mean edge of a tag's corner quadrilateral [px]: how large a sighting is.
+double edgePx(const TagCornersPx& c);
+
 struct InitResult {
   std::vector<bool> frame_posed;  // per state frame
   std::vector<bool> tag_placed;   // per map tag

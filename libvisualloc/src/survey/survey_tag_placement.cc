@@ -63,7 +63,7 @@ void Surveyor::seedTail(TimeNs end_ns) {
   // carried by more odometry drift than the next window starts from (the
   // start's rule, survey_initialization.h; random world 3).
   const TimeNs next_end = end_ns + secondsToNs(kWindowS);
-  std::vector<std::vector<std::pair<double, int>>> views(work_.size());  // (edge sum [px], sighting)
+  std::vector<std::vector<std::pair<double, int>>> views(work_.size());  // (mean edge [px], sighting)
   std::vector<bool> in_next(work_.size(), false);
   for (std::size_t oi = 0; oi < obs_.size(); ++oi) {
     const calib::Observation& o = obs_[oi];
@@ -75,9 +75,7 @@ void Surveyor::seedTail(TimeNs end_ns) {
     if (in_next[o.tag] && !next) continue;
     if (next && !in_next[o.tag]) views[o.tag].clear();
     in_next[o.tag] = in_next[o.tag] || next;
-    double e = 0.0;
-    for (int k = 0; k < 4; ++k) e += (o.corners_px[(k + 1) % 4] - o.corners_px[k]).norm();
-    views[o.tag].push_back({e, static_cast<int>(oi)});
+    views[o.tag].push_back({edgePx(o.corners_px), static_cast<int>(oi)});
   }
   // The largest view that gives a pose: the very largest is often a tag
   // cut by a fisheye's rim or beyond its field, which gives none (random
@@ -105,7 +103,7 @@ void Surveyor::seedTail(TimeNs end_ns) {
 // posed frames): its current pose, or either IPPE candidate of one of its
 // largest sightings through that sighting's frame, each refined alone on
 // them; the candidate with the lowest score (the mean squared RMS [px^2],
-// each sighting's capped at kScoreCapPx) replaces the current pose when it
+// each sighting's capped at kPlacementScoreCapPx) replaces the current pose when it
 // is clearly lower (kClearlyBetter times the current's). A far or grazing
 // view's two candidates fit it alike, and a solve does not get from one to
 // the other; the other views tell them apart. The lowest candidate, not the
@@ -131,27 +129,22 @@ bool Surveyor::placeTag(int t, std::vector<int> sightings) {
   return change;
 }
 
-// `sightings` sorted largest first (the sum of the tag's edges in pixels:
+// `sightings` sorted largest first (the tag's mean edge in pixels:
 // the nearest, best-resolved views), and the first kScoreViews of them.
 std::vector<int> Surveyor::scoringSightings(std::vector<int>* sightings) const {
-  auto edge = [&](int oi) {
-    const TagCornersPx& c = obs_[oi].corners_px;
-    double e = 0.0;
-    for (int k = 0; k < 4; ++k) e += (c[(k + 1) % 4] - c[k]).norm();
-    return e;
-  };
-  std::sort(sightings->begin(), sightings->end(), [&](int x, int y) { return edge(x) > edge(y); });
+  std::sort(sightings->begin(), sightings->end(),
+            [&](int x, int y) { return edgePx(obs_[x].corners_px) > edgePx(obs_[y].corners_px); });
   return std::vector<int>(sightings->begin(), sightings->begin() + std::min(sightings->size(), kScoreViews));
 }
 
 // How well the tag's current pose explains `scoring`: the mean over those
-// sightings of their squared RMS [px^2], each capped at kScoreCapPx (a
+// sightings of their squared RMS [px^2], each capped at kPlacementScoreCapPx (a
 // sighting behind its camera counts as the cap).
 double Surveyor::placementScore(const std::vector<int>& scoring) const {
   double sum = 0.0;
   for (int oi : scoring) {
     const double r = calib::observationRms(rig_, work_, state_, obs_[oi]);
-    sum += std::isfinite(r) ? std::pow(std::min(r, kScoreCapPx), 2) : kScoreCapPx * kScoreCapPx;
+    sum += std::isfinite(r) ? std::pow(std::min(r, kPlacementScoreCapPx), 2) : kPlacementScoreCapPx * kPlacementScoreCapPx;
   }
   return sum / static_cast<double>(std::max<std::size_t>(scoring.size(), 1));
 }
@@ -205,6 +198,13 @@ void Surveyor::refineTag(int t, const std::vector<int>& sightings) {
   if (summary.IsSolutionUsable()) state_.tags[t] = tag;
 }
 
+// `sightings` (indices into obs_) grouped by their work tag.
+std::vector<std::vector<int>> Surveyor::sightingsByTag(const std::vector<int>& sightings) const {
+  std::vector<std::vector<int>> by_tag(work_.size());
+  for (int oi : sightings) by_tag[obs_[oi].tag].push_back(oi);
+  return by_tag;
+}
+
 // Every tag re-examined against its sightings (placeTag); returns how many changed.
 int Surveyor::repairTags() {
   // Outliers too, and tags dropped for want of inlier frames: a tag placed
@@ -228,8 +228,7 @@ int Surveyor::repairTags() {
 // its revisit at 111 s then drags the third window (0.64 -> 1.18 px) and
 // the survey diverges (README "Surveying the map"). Returns how many changed.
 int Surveyor::repairWindowTags() {
-  std::vector<std::vector<int>> by_tag(work_.size());
-  for (int oi : active()) by_tag[obs_[oi].tag].push_back(oi);
+  const std::vector<std::vector<int>> by_tag = sightingsByTag(active());
   int changed = 0;
   for (std::size_t t = 0; t < work_.size(); ++t) {
     if (by_tag[t].empty()) continue;

@@ -37,7 +37,7 @@ constexpr double kWindowHeldS = 60.0;      // a window's solve holds the frames 
 constexpr double kWindowRepairPx = 2.0;    // after a window's solve, a tag whose sightings' median RMS is above this is placed again
 constexpr std::size_t kCandidateViews = 4;  // a tag is placed from the IPPE candidates of its this many largest sightings
 constexpr std::size_t kScoreViews = 60;    // and scored on its this many largest (Surveyor::placementScore)
-constexpr double kScoreCapPx = 10.0;       // a sighting's RMS counts at most this much in that score
+constexpr double kPlacementScoreCapPx = 10.0;  // a sighting's RMS counts at most this much in that score
 constexpr double kAmbiguousRatio = 1.5;    // the other planar pose of a tag scoring within this factor of the solved one: ambiguous
 constexpr double kKeyframeS = 0.05;        // with odometry: frames this close after a key share its pose (Surveyor::buildKeyframes)
 
@@ -65,6 +65,7 @@ class Surveyor {
   bool updateOutliers();
   void seedTail(TimeNs end_ns);
   bool placeTag(int tag, std::vector<int> sightings);
+  std::vector<std::vector<int>> sightingsByTag(const std::vector<int>& sightings) const;
   std::vector<int> scoringSightings(std::vector<int>* sightings) const;
   double placementScore(const std::vector<int>& scoring) const;
   void forEachCandidate(int tag, const std::vector<int>& sightings, const std::vector<int>& scoring,
