@@ -83,6 +83,17 @@ if(VISUALLOC_BUILD_TESTS)
   enable_testing()
 endif()
 
+# ctest's wall-clock limit per test binary, in seconds: a guard against a
+# hang, not a speed check (speed is measured by `visualloc bench`). It must
+# hold on a loaded machine: with two test runs and a CPU-bound process on
+# each core, the longest Release binary (random_world_calibration_test) took
+# 730 s and extrinsic_calibration_test under ASan went past 900 s (the old
+# limit). scripts/test sets 3600 s for the ASan build, 5-10x slower.
+set(VISUALLOC_TEST_TIMEOUT_S 1800 CACHE STRING "ctest timeout per test binary, in seconds (a hang guard)")
+if(NOT VISUALLOC_TEST_TIMEOUT_S MATCHES "^[1-9][0-9]*$")
+  message(FATAL_ERROR "VISUALLOC_TEST_TIMEOUT_S must be a positive whole number of seconds, not '${VISUALLOC_TEST_TIMEOUT_S}'")
+endif()
+
 # visualloc_add_test(<name> <sources>...): a gtest next to the code it tests.
 # One ctest entry a binary (several binaries simulate a drive once for all
 # their cases in a shared fixture: an entry a case would redo it a case), run
@@ -107,7 +118,7 @@ function(visualloc_add_test name)
     VISUALLOC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/test_tmp"
     VISUALLOC_CLI="$<TARGET_FILE:visualloc>")
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 900
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${VISUALLOC_TEST_TIMEOUT_S}
     ENVIRONMENT "GTEST_OUTPUT=xml:${CMAKE_BINARY_DIR}/gtest_results/${name}.xml")
 endfunction()
 
