@@ -81,18 +81,39 @@ target_link_libraries(visualloc_testing INTERFACE visualloc_eval visualloc_sim v
 if(VISUALLOC_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
+  # ctest's wall-clock limit per test binary, in seconds: a guard against a
+  # hang, not a speed check (speed is measured by `visualloc bench`). It must
+  # hold on a loaded machine: with two test runs and a CPU-bound process on
+  # each core, the longest Release binary (random_world_calibration_test) took
+  # 1118 s and extrinsic_calibration_test under ASan 1401 s (past the old 900 s
+  # limit). scripts/test sets 3600 s for the ASan build, 5-15x slower.
+  set(VISUALLOC_TEST_TIMEOUT_S 1800 CACHE STRING "ctest timeout per test binary, in seconds (a hang guard)")
+  if(NOT VISUALLOC_TEST_TIMEOUT_S MATCHES "^[1-9][0-9]*$")
+    message(FATAL_ERROR "VISUALLOC_TEST_TIMEOUT_S must be a positive whole number of seconds, not '${VISUALLOC_TEST_TIMEOUT_S}'")
+  endif()
 endif()
 
-# ctest's wall-clock limit per test binary, in seconds: a guard against a
-# hang, not a speed check (speed is measured by `visualloc bench`). It must
-# hold on a loaded machine: with two test runs and a CPU-bound process on
-# each core, the longest Release binary (random_world_calibration_test) took
-# 730 s and extrinsic_calibration_test under ASan went past 900 s (the old
-# limit). scripts/test sets 3600 s for the ASan build, 5-10x slower.
-set(VISUALLOC_TEST_TIMEOUT_S 1800 CACHE STRING "ctest timeout per test binary, in seconds (a hang guard)")
-if(NOT VISUALLOC_TEST_TIMEOUT_S MATCHES "^[1-9][0-9]*$")
-  message(FATAL_ERROR "VISUALLOC_TEST_TIMEOUT_S must be a positive whole number of seconds, not '${VISUALLOC_TEST_TIMEOUT_S}'")
-endif()
+# The end-to-end tests: the tool run over whole simulated drives and the sweeps
+# over random worlds (minutes each in Release, about 10x that under the
+# sanitizers). With VISUALLOC_BUILD_LONG_TESTS=OFF they are neither built nor
+# registered: scripts/test's ASan + UBSan build does that, to keep CI within
+# its time; the code they drive is run there by each module's unit tests, and
+# these tests run in the Release build (scripts/test step 1). One list, here.
+option(VISUALLOC_BUILD_LONG_TESTS "Build the end-to-end tests (whole drives, random-world sweeps)" ON)
+set(VISUALLOC_LONG_TESTS
+  long_sim_images_test long_relocalization_images_test long_survey_random_world_test
+  long_survey_localize_images_test cli_localize_test calibrate_cli_test random_world_calibration_test
+  calibration_time_offset_test survey_test survey_localize_test localizer_world_sweep_test
+  localizer_world_sweep_images_test calibration_sweep_test intrinsics_calibration_test)
+# ctest's estimated cost (seconds, Release, loaded machine): with -j, ctest starts
+# the costliest first, so that the longest binary does not start last on a fresh
+# build that has no timings of its own yet (a scheduling hint, no limit).
+set(VISUALLOC_TEST_COSTS
+  random_world_calibration_test=1118 calibrate_cli_test=599 cli_localize_test=554
+  long_survey_localize_images_test=414 localizer_world_sweep_images_test=303
+  long_survey_random_world_test=281 long_relocalization_images_test=268
+  calibration_time_offset_test=207 survey_localize_test=182 extrinsic_calibration_test=88
+  calibration_uncertainty_test=34)
 
 # visualloc_add_test(<name> <sources>...): a gtest next to the code it tests.
 # One ctest entry a binary (several binaries simulate a drive once for all
@@ -103,6 +124,9 @@ endif()
 # skipped cases, each skip with its reason.
 function(visualloc_add_test name)
   if(NOT VISUALLOC_BUILD_TESTS)
+    return()
+  endif()
+  if(NOT VISUALLOC_BUILD_LONG_TESTS AND name IN_LIST VISUALLOC_LONG_TESTS)
     return()
   endif()
   add_executable(${name} ${ARGN})
@@ -120,6 +144,11 @@ function(visualloc_add_test name)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT ${VISUALLOC_TEST_TIMEOUT_S}
     ENVIRONMENT "GTEST_OUTPUT=xml:${CMAKE_BINARY_DIR}/gtest_results/${name}.xml")
+  foreach(_cost IN LISTS VISUALLOC_TEST_COSTS)
+    if(_cost MATCHES "^${name}=([0-9]+)$")
+      set_tests_properties(${name} PROPERTIES COST ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
 endfunction()
 
 # The robot library and the node include no simulator, evaluation or test

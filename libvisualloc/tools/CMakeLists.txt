@@ -23,14 +23,15 @@ if(TARGET cli_outputs_test)
   add_dependencies(cli_outputs_test visualloc)
 endif()
 
-# The README's figure tables are rendered from doc/figures.yaml (scripts/benchmark):
-# a hand edit or a stale table fails here; the figures themselves are checked
+# The figure tables of README.md and doc/sweeps.md are rendered from
+# doc/figures.yaml (scripts/benchmark): a hand edit or a stale table fails here; the figures themselves are checked
 # against the code by the end-to-end tests (src/testing/figures.h).
 if(VISUALLOC_BUILD_TESTS)
   find_package(Python3 COMPONENTS Interpreter)
   if(Python3_FOUND)
     add_test(NAME readme_figures_test
              COMMAND ${Python3_EXECUTABLE} ${_visualloc_repo_root}/scripts/lib/figures.py check
-                     ${_visualloc_repo_root}/README.md ${_visualloc_repo_root}/doc/figures.yaml)
+                     ${_visualloc_repo_root}/README.md ${_visualloc_repo_root}/doc/sweeps.md
+                     ${_visualloc_repo_root}/doc/figures.yaml)
   endif()
 endif()

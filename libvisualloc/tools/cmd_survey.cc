@@ -165,8 +165,10 @@ int runSurvey(int argc, char** argv) {
         "Reads DIR/sightings.csv, the rig (DIR/rig.yaml) and, when present, DIR/odometry.csv; never DIR/map.yaml.\n"
         "Estimates the pose of every tag seen, with its sigma. Without --anchor the map is only relative: its\n"
         "frame is the robot's first pose. With --map, tags that moved beyond 3 sigma are reported and\n"
-        "re-estimated, new tags added, the others kept (README, \"Surveying the map\"). The last line is one\n"
-        "JSON object.\n");
+        "re-estimated, new tags added, the others kept (README, \"Surveying the map\"). A tag whose two planar\n"
+        "poses fit its sightings alike (far, seen nearly head-on from one side) is reported \"ambiguous\": a\n"
+        "warning, its status in the report, orientation_ambiguous in the JSON; its sigma is widened to cover\n"
+        "both poses. Drive past it again from another direction, or nearer. The last line is one JSON object.\n");
     return 0;
   }
   if (args.positional().size() != 1) throw CliError("expects one dataset folder (see --help)");

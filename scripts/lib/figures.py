@@ -7,12 +7,16 @@
   figures.py update OUT.yaml MEASURED...                 the same for the figures measured;
                                                          OUT.yaml's other figures are kept
                                                          (scripts/benchmark --only)
-  figures.py render README.md FIGURES.yaml               rewrites the README's figure blocks
-  figures.py check README.md FIGURES.yaml                exit 1 (with a diff) when they differ
+  figures.py render DOC... FIGURES.yaml                  rewrites the figure blocks of each DOC
+                                                         (README.md, doc/sweeps.md)
+  figures.py check DOC... FIGURES.yaml                   exit 1 (with a diff) when they differ
 
-A figure block in the README is the text between "<!-- figures:NAME -->" and
-"<!-- /figures -->"; it is made by scripts/lib/figure_blocks/NAME.py (its render(figs, meta)) from doc/figures.yaml and
-never edited by hand. scripts/benchmark runs the measurements and then
+A figure block is the text between "<!-- figures:NAME -->" (or
+"<!-- figures:NAME SCOPE -->") and "<!-- /figures -->"; it is made by
+scripts/lib/figure_blocks/NAME.py (its render(figs, meta), or
+render(figs, meta, scope=SCOPE)) from doc/figures.yaml and never edited by hand.
+The README's blocks hold the rows every CI run checks against the code; the
+rows only a benchmark sweep checks (scope "sweep") are in doc/sweeps.md. scripts/benchmark runs the measurements and then
 `render`; `readme_figures_test` (ctest) runs `check`; the end-to-end tests
 (libvisualloc/src/testing/figures.h) check each figure against the code.
 doc/figures.yaml is read and written here line by line (no YAML library
@@ -27,7 +31,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 BLOCKS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "figure_blocks")
 
-BEGIN = re.compile(r"<!-- figures:([a-z_]+) -->")
+BEGIN = re.compile(r"<!-- figures:([a-z_]+)(?: ([a-z_]+))? -->")
 END = "<!-- /figures -->"
 
 
@@ -72,28 +76,29 @@ def aggregate(out_path, seeds, measured_paths, keep=None):
             f.write(f"  {k}: {{min: {min(v):.6g}, max: {max(v):.6g}}}\n")
 
 
-def load_block(name):
+def load_block(name, doc_path):
     """The renderer of block NAME: scripts/lib/figure_blocks/NAME.py's render(figs, meta)."""
     path = os.path.join(BLOCKS_DIR, name + ".py")
     if not os.path.isfile(path):
         known = sorted(f[:-3] for f in os.listdir(BLOCKS_DIR) if f.endswith(".py"))
-        sys.exit(f"README: unknown figure block {name} (known: {', '.join(known)}; one file each in {BLOCKS_DIR})")
+        sys.exit(f"{doc_path}: unknown figure block {name} (known: {', '.join(known)}; one file each in {BLOCKS_DIR})")
     spec = importlib.util.spec_from_file_location("figure_block_" + name, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module.render
 
 
-def render_text(readme, figures, meta):
+def render_text(readme, figures, meta, doc_path):
     out, pos = [], 0
     for m in BEGIN.finditer(readme):
         if m.start() < pos:
             continue
         end = readme.find(END, m.end())
         if end < 0:
-            sys.exit(f"README: {m.group(0)} has no {END}")
+            sys.exit(f"{doc_path}: {m.group(0)} has no {END}")
         out.append(readme[pos:m.end()])
-        out.append("\n" + load_block(m.group(1))(figures, meta) + "\n")
+        render = load_block(m.group(1), doc_path)
+        out.append("\n" + (render(figures, meta, scope=m.group(2)) if m.group(2) else render(figures, meta)) + "\n")
         pos = end
     out.append(readme[pos:])
     return "".join(out)
@@ -107,28 +112,30 @@ def main(argv):
         old, meta = read_figures(argv[2])
         aggregate(argv[2], meta.get("seeds", "?"), argv[3:], keep=old)
         return 0
-    if len(argv) == 4 and argv[1] in ("render", "check"):
-        readme_path, figures_path = argv[2], argv[3]
+    if len(argv) >= 4 and argv[1] in ("render", "check"):
+        doc_paths, figures_path = argv[2:-1], argv[-1]
         figures, meta = read_figures(figures_path)
-        with open(readme_path) as f:
-            readme = f.read()
-        try:
-            new = render_text(readme, figures, meta)
-        except KeyError as e:
-            print(f"{readme_path}: {e.args[0]}", file=sys.stderr)
-            return 1
-        if argv[1] == "render":
-            with open(readme_path, "w") as f:
-                f.write(new)
-            return 0
-        if new != readme:
-            sys.stdout.writelines(difflib.unified_diff(readme.splitlines(True), new.splitlines(True),
-                                                       readme_path, "rendered from " + figures_path))
-            print(f"{readme_path}: its figure tables differ from {figures_path}: "
-                  "run scripts/benchmark (or scripts/lib/figures.py render)", file=sys.stderr)
-            return 1
-        print(f"{readme_path}: figure tables match {figures_path}")
-        return 0
+        stale = False
+        for doc_path in doc_paths:
+            with open(doc_path) as f:
+                doc = f.read()
+            try:
+                new = render_text(doc, figures, meta, doc_path)
+            except KeyError as e:
+                print(f"{doc_path}: {e.args[0]}", file=sys.stderr)
+                return 1
+            if argv[1] == "render":
+                with open(doc_path, "w") as f:
+                    f.write(new)
+            elif new != doc:
+                sys.stdout.writelines(difflib.unified_diff(doc.splitlines(True), new.splitlines(True),
+                                                           doc_path, "rendered from " + figures_path))
+                print(f"{doc_path}: its figure tables differ from {figures_path}: "
+                      "run scripts/benchmark (or scripts/lib/figures.py render)", file=sys.stderr)
+                stale = True
+            else:
+                print(f"{doc_path}: figure tables match {figures_path}")
+        return 1 if stale else 0
     print(__doc__, file=sys.stderr)
     return 2
 

@@ -19,8 +19,8 @@
 // CI runs worlds 1-8 (EightWorlds...: scripts/benchmark --only
 // calibration_worlds measures its figures); the 24-world sweep (Sweep...)
 // runs only when its figures are measured (scripts/benchmark --only
-// calibration_sweep) or with VISUALLOC_CALIBRATION_SWEEP=1. Both bind the
-// README's randomized-worlds table (doc/figures.yaml, calibration_worlds.*).
+// calibration_sweep) or with VISUALLOC_CALIBRATION_SWEEP=1. They bind the
+// README's table and doc/sweeps.md's (doc/figures.yaml calibration_worlds.*).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -11,10 +11,10 @@
 // Rendering and detecting cost about 1-2.5 min of CPU a world, so:
 // - scripts/benchmark (producer sweep_images; VISUALLOC_FIGURES_OUT set), or
 //   VISUALLOC_SWEEP_IMAGES_ALL=1, runs worlds 1-6 (kAllWorlds): every
-//   figure of the README's "From rendered images" table, each world's row
-//   and the summary;
-// - a normal run (CI) runs worlds kCiWorlds only, and checks their rows of that
-//   table against doc/figures.yaml (testing/figures.h bands: errors within
+//   figure of doc/sweeps.md's "from rendered images" table, each world's
+//   row and the summary;
+// - a normal run (CI) runs worlds kCiWorlds only, and checks their rows (the
+//   README's table) against doc/figures.yaml (testing/figures.h bands: errors within
 //   1.3x, first fix within 2x, coverage within 0.02, camera counts exactly)
 //   and the bounds above (about 1.5 min of CPU).
 // The images go to VISUALLOC_TEST_TMP/world_sweep_images/world_N and are

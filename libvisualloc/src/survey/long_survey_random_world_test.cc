@@ -16,8 +16,8 @@
 // misses the goal, see there). SweepWorlds1To8 surveys worlds 1-8 both
 // ways (354 s on the loaded machine): it runs in `scripts/benchmark --only survey`
 // (VISUALLOC_FIGURES_OUT set, or VISUALLOC_SURVEY_SWEEP=1), which writes
-// its figures (the README's table of randomized worlds, doc/figures.yaml
-// survey.*); the normal run checks worlds 4 and 1 against those figures.
+// its figures (doc/sweeps.md's survey table, doc/figures.yaml survey.*);
+// the normal run checks worlds 4 and 1 (the README's table) against them.
 #include <gtest/gtest.h>
 
 #include <algorithm>

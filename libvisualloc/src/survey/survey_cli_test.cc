@@ -72,6 +72,17 @@ TEST(SurveyCli, SurveysASimulatedDriveWithAnchors) {
   EXPECT_NE(md.find("## Residuals per camera"), std::string::npos);
 }
 
+// The help names every output a user reads, the ambiguity check's included
+// (a tag in either of its two planar poses: what it says and what to do).
+TEST(SurveyCli, HelpSaysWhatTheOutputsMean) {
+  const std::string dir = tmpDir("help");
+  const auto r = runTool({"survey", "--help"}, dir + "/help", 30);
+  ASSERT_TRUE(r.exitedWith(0)) << r.describe() << r.err;
+  for (const char* what : {"--anchor", "--map", "only relative", "moved beyond 3 sigma", "new tags added", "\"ambiguous\"",
+                           "orientation_ambiguous", "from another direction", "JSON object"})
+    EXPECT_NE(r.out.find(what), std::string::npos) << "the help does not say " << what << ":\n" << r.out;
+}
+
 TEST(SurveyCli, BadInputIsAClearError) {
   const Scene s = makeScene();
   // An unknown key in the anchors file: file, line, key.

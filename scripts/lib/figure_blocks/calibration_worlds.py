@@ -1,13 +1,17 @@
-"""README "Calibrating the camera extrinsics": the calibration on randomized worlds driven as a calibration drive
-(random_world_calibration_test, once: producers calibration_worlds, worlds 1-8 as CI runs them, and
-calibration_sweep, 24 worlds, rendered when measured)."""
+"""The calibration on randomized worlds driven as a calibration drive (random_world_calibration_test, once).
+
+README "Calibrating the camera extrinsics" (no scope): worlds 1-8, what every CI run checks
+(producer calibration_worlds). doc/sweeps.md (scope "sweep"): the 24-world sweep, checked when it
+runs (producer calibration_sweep: scripts/benchmark --only calibration_sweep)."""
 from figure_format import Table, deg, length  # noqa: F401
 
 GROUPS = [("all", "all rigs"), ("plumb_bob", "plumb_bob only"), ("pinhole", "pinhole only"),
           ("equidistant", "equidistant (fisheye) only"), ("mixed", "mixed models")]
 
 
-def render(figs, meta):
+def render(figs, meta, scope=None):
+    if scope not in (None, "sweep"):
+        raise KeyError(f"figure block calibration_worlds: unknown scope {scope!r} (none, or sweep)")
     t = Table(figs)
 
     def count(key):
@@ -29,8 +33,8 @@ def render(figs, meta):
         "| start 20 cm / 10 deg off |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    # Worlds 1-8 (what CI asserts), then the 24-world sweep when it has been measured.
-    for prefix, span in [("calibration_worlds.ci", "worlds 1-8"), ("calibration_worlds.sweep", "worlds 1-24")]:
+    spans = [("calibration_worlds.sweep", "worlds 1-24")] if scope == "sweep" else [("calibration_worlds.ci", "worlds 1-8")]
+    for prefix, span in spans:
         for group, label in GROUPS:
             if f"{prefix}.{group}.worlds" in figs:
                 lines.append(row(f"{span}: {label}", f"{prefix}.{group}"))

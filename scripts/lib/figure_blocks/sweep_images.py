@@ -1,8 +1,16 @@
-"""README "Any rig": the sweep of randomized worlds from rendered images (world_sweep_images_test, once)."""
+"""The sweep of randomized worlds from rendered images (world_sweep_images_test, once).
+
+README "Any rig" (no scope): the worlds every CI run checks (the test's kCiWorlds). doc/sweeps.md
+(scope "sweep"): worlds 1-6 and their summary, checked when the sweep runs
+(scripts/benchmark --only sweep_images, or VISUALLOC_SWEEP_IMAGES_ALL=1)."""
 from figure_format import Table, deg, length
 
+CI_WORLDS = (3, 6)  # world_sweep_images_test.cc kCiWorlds
 
-def render(figs, meta):
+
+def render(figs, meta, scope=None):
+    if scope not in (None, "sweep"):
+        raise KeyError(f"figure block sweep_images: unknown scope {scope!r} (none, or sweep)")
     t = Table(figs)
 
     def count(key):
@@ -14,6 +22,8 @@ def render(figs, meta):
         "|---|---|---|---|---|---|---|",
     ]
     for w in worlds:
+        if scope != "sweep" and w not in CI_WORLDS:
+            continue
         k = f"sweep_images.world_{w}."
         models = [m for m in ("pinhole", "plumb_bob", "equidistant") if count(k + "has_" + m)]
         n = count(k + "cameras")
@@ -29,6 +39,8 @@ def render(figs, meta):
         seed = t.hi(k + "seed_pos_rmse_m", length) if k + "seed_pos_rmse_m" in figs else "-"
         lines.append("| " + " | ".join([str(w), rig, t.hi(k + "tag_size_m", lambda x: f"{x:.2f} m"), covered, ekf,
                                         fix, seed]) + " |")
+    if scope != "sweep":
+        return "\n".join(lines)
     a = "sweep_images.all."
     summary = (f"{count(a + 'covered')} of {count(a + 'worlds')} covered, {count(a + 'within_bounds')} within the bounds; "
                f"ekf worse than seed: {count(a + 'ekf_worse_than_seed')}")
