@@ -11,6 +11,10 @@
     <arg name="output_dir" value="$(arg sim_dir)"/>
     <arg name="duration_s" value="$(arg duration_s)"/>
     <arg name="use_sim_time" value="true"/>
+    <!-- Every image rendered before the clock starts: rendered while playing,
+         a loaded run spent 10 of the 30 s of robot time rendering, and the
+         shot came as the robot left the fixed view. -->
+    <arg name="render_first" value="true"/>
   </include>
 
   <include file="$(find visualloc)/launch/visualloc.launch">

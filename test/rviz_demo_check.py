@@ -2,10 +2,11 @@
 """Helpers of test/rviz_demo_test.sh (the rviz plugin's end-to-end test).
 
   rviz_demo_check.py shoot --out shot.png --log rviz.log [--topic T] [--timeout S]
-                           [--tags N] [--pose-out shot.json]
+                           [--tags N] [--pose-out shot.json] [--base-x-range MIN MAX]
       waits until the localizer has used N tags within the last 0.8 s of wall
       and of robot time (or, after --timeout, at least one; after --give-up
-      it fails) and the latest
+      it fails), the base frame's x in the fixed frame is within
+      --base-x-range (m: the stretch of the drive the fixed view shows) and the latest
       status both displays logged in rviz.log is Ok (a display that lost the
       tf of the base frame is Warn), then takes a screenshot of the whole
       (virtual) screen with ImageMagick's `import -window root` while the
@@ -89,6 +90,16 @@ def shoot(args):
     tf_buffer = tf2_ros.Buffer()
     tf2_ros.TransformListener(tf_buffer)
 
+    def base_in_range():
+        # The newest map -> base x within --base-x-range (m); False while there is no such tf.
+        if not args.base_x_range:
+            return True
+        try:
+            t = tf_buffer.lookup_transform(args.fixed_frame, args.base_frame, rospy.Time(0))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+            return False
+        return args.base_x_range[0] <= t.transform.translation.x <= args.base_x_range[1]
+
     def base_pose():
         # The newest map -> base transform, as rviz draws the pyramids with it.
         t = tf_buffer.lookup_transform(args.fixed_frame, args.base_frame, rospy.Time(0), rospy.Duration(5.0))
@@ -103,7 +114,7 @@ def shoot(args):
         # picture); after --timeout, one is enough; after --give-up, fail.
         while time.time() < deadline:
             n = len(recent())
-            if displays_ok()[0] and (n >= args.tags or (n > 0 and time.time() >= prefer_until)):
+            if displays_ok()[0] and (n >= args.tags or (n > 0 and time.time() >= prefer_until)) and base_in_range():
                 break
             time.sleep(0.02)
         ok, n_lines = displays_ok()
@@ -113,6 +124,9 @@ def shoot(args):
                  (args.give_up, latest_levels(status_lines(args.log))))
         if not ids:
             fail("no image with a used tag on %s within %.0f s" % (args.topic, args.give_up))
+        if not base_in_range():
+            fail("the base frame '%s' was not within x %s m of '%s' within %.0f s" %
+                 (args.base_frame, args.base_x_range, args.fixed_frame, args.give_up))
         before = base_pose() if args.pose_out else None
         # rviz renders at up to 30 fps, far fewer on a loaded machine with
         # software OpenGL: a few frames later the sighting and pose are drawn.
@@ -257,6 +271,8 @@ def main():
     s.add_argument("--log", required=True, help="rviz's log: shoot while both displays' latest status is Ok")
     s.add_argument("--fixed-frame", default="map")
     s.add_argument("--base-frame", default="base_link")
+    s.add_argument("--base-x-range", type=float, nargs=2, metavar=("MIN", "MAX"),
+                   help="shoot only while the base frame's x in the fixed frame is within [MIN, MAX] m")
     c = sub.add_parser("check")
     c.add_argument("--log", required=True)
     c.add_argument("--png", required=True)

@@ -110,9 +110,14 @@ fi
 # Ok: CameraViewDisplay is Ok on the rig and detections, then Warn until the
 # localizer's first fix puts the tf of base_link in rviz (8 s later in a
 # loaded run), and a shot in between has no pyramids (the CI failure of
-# 2026-12-17).
+# 2026-12-17). It also waits for the robot to be in the stretch of the south
+# aisle the fixed view of rviz_demo_content.rviz shows (x 6-32 m; the view
+# looks along -y, so larger x is further left): two loaded runs of 4306d18
+# shot it at x ~ 33 m, at the view's left edge (a camera's axis or the whole
+# rig out of the view), after the simulator had rendered its images while
+# playing (rviz_demo.launch now renders them first).
 python3 "$here/rviz_demo_check.py" shoot --out "$shot" --log "$logs/rviz.log" --timeout 10 --give-up 200 \
-  --tags 2 --pose-out "$work/shot.json"
+  --tags 2 --pose-out "$work/shot.json" --base-x-range 6 32
 sleep 1   # let late log lines (a status change after the shot) reach the log
 # --content checks that a tag in use at the shot shows the used colour where
 # its pose projects; how many pixels that is depends on which tags the robot
