@@ -24,6 +24,7 @@ needed): `  key: {min: A, max: B}` under `figures:`.
 """
 import difflib
 import importlib.util
+import inspect
 import os
 import re
 import sys
@@ -33,6 +34,7 @@ BLOCKS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "figure_bl
 
 BEGIN = re.compile(r"<!-- figures:([a-z_]+)(?: ([a-z_]+))? -->")
 END = "<!-- /figures -->"
+SCOPES = ("sweep",)  # a block's rows: none (README: what every CI run checks), or "sweep" (doc/sweeps.md)
 
 
 def read_figures(path):
@@ -97,7 +99,11 @@ def render_text(readme, figures, meta, doc_path):
         if end < 0:
             sys.exit(f"{doc_path}: {m.group(0)} has no {END}")
         out.append(readme[pos:m.end()])
+        if m.group(2) and m.group(2) not in SCOPES:
+            sys.exit(f"{doc_path}: {m.group(0)}: unknown scope {m.group(2)} (known: {', '.join(SCOPES)})")
         render = load_block(m.group(1), doc_path)
+        if m.group(2) and "scope" not in inspect.signature(render).parameters:
+            sys.exit(f"{doc_path}: {m.group(0)}: block {m.group(1)} has no scopes")
         out.append("\n" + (render(figures, meta, scope=m.group(2)) if m.group(2) else render(figures, meta)) + "\n")
         pos = end
     out.append(readme[pos:])

@@ -10,8 +10,6 @@ GROUPS = [("all", "all rigs"), ("plumb_bob", "plumb_bob only"), ("pinhole", "pin
 
 
 def render(figs, meta, scope=None):
-    if scope not in (None, "sweep"):
-        raise KeyError(f"figure block calibration_worlds: unknown scope {scope!r} (none, or sweep)")
     t = Table(figs)
 
     def count(key):

@@ -37,8 +37,6 @@ def render(figs, meta, scope=None):
         "issue's goal (1 cm / 0.5 deg, 3 sigma) |",
         "|---|---|---|---|",
     ]
-    if scope not in (None, "sweep"):
-        raise KeyError(f"figure block survey: unknown scope {scope!r} (none, or sweep)")
     worlds = 0
     while f"survey.w{worlds + 1}.anchors.max_pos_m" in figs:
         worlds += 1

@@ -9,8 +9,6 @@ CI_WORLDS = (3, 6)  # world_sweep_images_test.cc kCiWorlds
 
 
 def render(figs, meta, scope=None):
-    if scope not in (None, "sweep"):
-        raise KeyError(f"figure block sweep_images: unknown scope {scope!r} (none, or sweep)")
     t = Table(figs)
 
     def count(key):
